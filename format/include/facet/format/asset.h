@@ -1,0 +1,145 @@
+// facet/format/asset.h — the data model of a Facet talking-head asset (glTF extension
+// FACET_talking_head, version 1.0), as plain, editable, offline structs.
+//
+// An Asset is what the exporter fills and what `write_glb` packs; `read_glb` gives it back.
+// The runtime (facet::sdk) turns a validated Asset into its own compact immutable form.
+//
+//   facet::format::Asset asset = ...;            // filled by the exporter
+//   std::vector<uint8_t> glb;
+//   facet::format::Error err = facet::format::write_glb(asset, &glb);
+//   if (!err.ok()) { /* err.code, err.message, err.pointer */ }
+//
+// Coordinate conventions (normative, see docs/extensions/FACET_talking_head/README.md):
+// - Model space: glTF axes, metres, +Y up, +Z out of the face (towards the frontal camera),
+//   +X to the subject's left. Origin: the head's rotation centre.
+// - Cameras: OpenCV pinhole convention (x right, y down, z forward). A camera's extrinsics map a
+//   model-space point X to camera space as  Xc = R * X + t  (R row-major, t in metres).
+//   View 0 is the frontal camera, view 1 the half-profile camera (~45 degrees yaw).
+// - Pixel coordinates: origin at the top-left corner of the top-left pixel, x right, y down;
+//   pixel centres at (i + 0.5, j + 0.5).
+// - Head pose (yaw, pitch, roll, radians) rotates the model about its origin before the camera:
+//   X' = Ry(yaw) * Rx(pitch) * Rz(roll) * X  (glTF axes; yaw positive turns the face towards +X).
+// - Parameter vector of one frame: [S (mode_count shape coefficients, in standard deviations),
+//   T (prototype_count texture weights, sum 1)]. T weights the prototypes of both views alike;
+//   the view blend rho (paper eq. 14) comes from the pose.
+// - Prototype blending happens on sRGB-encoded 8-bit values (not linear light), so the CPU
+//   synthesizer and a GPU shader sampling UNORM (not SRGB) textures agree.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace facet::format {
+
+// Version of the FACET_talking_head extension that this library writes and reads.
+constexpr uint32_t kExtensionVersionMajor = 1;
+constexpr uint32_t kExtensionVersionMinor = 0;
+constexpr const char* kExtensionName = "FACET_talking_head";
+
+// An encoded image as stored in the glTF (PNG or JPEG bytes) with its declared size.
+struct Image {
+  std::string name;
+  std::string mime_type;          // "image/png" or "image/jpeg"
+  uint32_t width_px = 0;          // declared; the decoded image MUST have this size
+  uint32_t height_px = 0;
+  uint32_t channels = 3;          // declared channel count after decoding: 1 (mask), 3 or 4
+  std::vector<uint8_t> encoded;   // the file bytes
+};
+
+// One calibrated capture camera.
+struct Camera {
+  std::string name;
+  uint32_t image_width_px = 0;
+  uint32_t image_height_px = 0;
+  double fx_px = 0, fy_px = 0, cx_px = 0, cy_px = 0;
+  std::array<double, 5> distortion{};   // OpenCV k1 k2 p1 p2 k3 of the original camera
+  std::array<double, 9> R{1, 0, 0, 0, 1, 0, 0, 0, 1};  // model -> camera, row-major
+  std::array<double, 3> t{};            // metres
+};
+
+// The per-view texture layout: the mean shape projected into the view, cropped to a
+// rectangle; all prototypes of the view are warped (at export) onto this layout.
+struct ViewLayout {
+  uint32_t width_px = 0;                // layout image size (e.g. 256 x 192)
+  uint32_t height_px = 0;
+  // Layout pixel (u, v) corresponds to capture-image pixel  origin + scale * (u, v).
+  std::array<double, 2> origin_px{};
+  double scale = 1.0;
+  // 2-D mean-shape mesh in layout pixels: 2 floats per non-rigid vertex (vertex_count * 2).
+  std::vector<float> vertices_px;
+  // Triangles visible in this view (indices into the non-rigid vertices), 3 per triangle.
+  std::vector<uint32_t> triangles;
+  // Coverage mask of the non-rigid part in layout pixels (1 channel, 255 inside, feathered edge).
+  Image mask;
+  // prototype_count shape-normalized prototype images, each width_px x height_px, RGB.
+  std::vector<Image> prototypes;
+  // The reference (neutral) capture frame of this view, full camera size, RGB; gives the rigid
+  // part and the background (paper section 5).
+  Image reference_frame;
+};
+
+// The non-rigid 3-D point distribution model (paper section 2.2, eq. 4-8).
+struct ShapeModel {
+  uint32_t vertex_count = 0;            // L
+  uint32_t mode_count = 0;              // K (N_s in the paper)
+  std::vector<float> mean;              // 3L, model space, metres
+  std::vector<float> modes;             // K x 3L, row k = unit eigenvector u_k (orthonormal)
+  std::vector<float> eigenvalues;       // K, m^2, positive, non-increasing
+  std::vector<uint32_t> triangles;      // 3-D mesh topology, 3 per triangle
+  // For each vertex the iBUG-68 landmark index it stands for, or -1 for a vertex added to
+  // densify the mesh.
+  std::vector<int32_t> landmark_ids;    // L
+};
+
+// The rigid head part (paper section 5): its own glTF primitive.
+struct RigidPart {
+  std::vector<float> positions;         // 3 per vertex, model space, metres
+  std::vector<uint32_t> triangles;      // 3 per triangle
+  std::vector<float> uv0;               // 2 per vertex, normalized [0,1], into view 0's reference frame
+  std::vector<float> uv1;               // 2 per vertex, normalized [0,1], into view 1's reference frame
+  std::vector<int32_t> landmark_ids;    // per vertex, iBUG index or -1
+};
+
+// Phoneme classes and their trajectory Gaussians (paper section 4, after Ezzat et al. 2002).
+struct PhonemeModel {
+  std::vector<std::string> class_names;           // C classes; includes the silence class
+  uint32_t silence_class = 0;                     // index into class_names
+  // Phoneme symbol (espeak-ng / alignment symbol) -> class index.
+  std::vector<std::pair<std::string, uint32_t>> inventory;
+  uint32_t parameter_count = 0;                   // D = mode_count + prototype_count
+  std::vector<float> means;                       // C x D
+  std::vector<float> variances;                   // C x D, diagonal covariances, > 0
+  float smoothness = 1.0f;                        // lambda of the trajectory cost
+  uint32_t smoothness_order = 2;                  // order of the difference operator W (1 or 2)
+};
+
+// Who and what the asset was made from.
+struct Subject {
+  std::string name;
+  std::string language;                           // "en", "cmn", ...
+  std::string landmark_markup = "ibug68";
+  std::string generator;                          // tool and version that wrote it
+};
+
+// A whole Facet asset.
+struct Asset {
+  uint32_t version_major = kExtensionVersionMajor;
+  uint32_t version_minor = kExtensionVersionMinor;
+  Subject subject;
+  float frame_rate_hz = 25.0f;
+  uint32_t prototype_count = 0;                   // N
+  ShapeModel shape;
+  RigidPart rigid;
+  std::array<Camera, 2> cameras;                  // view 0 frontal, view 1 half-profile
+  std::array<ViewLayout, 2> views;
+  // N x K shape coefficients (standard deviations) of each prototype frame.
+  std::vector<float> prototype_shape_coefficients;
+  std::vector<uint32_t> prototype_frame_ids;      // N, corpus frame index of each prototype
+  uint32_t reference_prototype = 0;               // index of the neutral prototype (I_1)
+  PhonemeModel phonemes;
+  bool draco_rigid = false;                       // write the rigid primitive with Draco
+};
+
+}  // namespace facet::format

@@ -1,0 +1,163 @@
+// facet/avatar.hpp — the runtime form of a Facet talking-head asset: compact, immutable, one
+// allocation.
+//
+// An Avatar is built once from a FACET_talking_head .glb (bytes or file) or from an in-memory
+// format::Asset; building validates the asset (format::validate) and refuses invalid ones with the
+// validator's messages, then decodes every prototype image, the masks and the reference frames into
+// a single block. After that nothing in it changes: any number of threads may evaluate and
+// synthesize frames from one Avatar concurrently, each with its own workspace (see
+// facet/workspace.hpp). Avatars are movable, not copyable; share one with `const Avatar&` or wrap
+// it in a std::shared_ptr<const Avatar>.
+//
+//   facet::Avatar avatar;
+//   facet::Error err = facet::Avatar::load_file("subject.glb", &avatar);
+//   if (!err.ok()) { std::fprintf(stderr, "%s\n", err.message.c_str()); return 1; }
+//   std::printf("%u modes, %u prototypes\n", avatar.shape_mode_count(), avatar.prototype_count());
+//
+// Conventions are those of facet/format/asset.h (normative): model space in metres with glTF axes
+// (+Y up, +Z out of the face), OpenCV pinhole cameras (Xc = R * X + t), pixel origin at the top-left
+// corner of the top-left pixel, head pose X' = Ry(yaw) * Rx(pitch) * Rz(roll) * X, parameter vector
+// [S (shape coefficients in standard deviations), T (texture weights, sum 1)], prototype blending
+// on sRGB-encoded 8-bit values.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "facet/span.hpp"
+#include "facet/status.hpp"
+
+namespace facet {
+
+namespace format {
+struct Asset;
+}
+
+// Number of capture views of every asset: 0 = frontal, 1 = half-profile.
+constexpr uint32_t kViewCount = 2;
+
+// A pinhole camera, same convention as format::Camera (OpenCV: x right, y down, z forward).
+// Xc = R * X + t maps a (posed) model-space point X (metres) to camera space; the pixel is
+// (fx * Xc.x / Xc.z + cx, fy * Xc.y / Xc.z + cy). Lens distortion is not modelled: the runtime
+// renders an ideal pinhole image. width_px x height_px is the size of the image the camera makes
+// (the size of the synthesize output).
+struct Camera {
+  uint32_t width_px = 0;
+  uint32_t height_px = 0;
+  double fx_px = 0, fy_px = 0, cx_px = 0, cy_px = 0;
+  std::array<double, 9> R{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major, model -> camera
+  std::array<double, 3> t{};                            // metres
+};
+
+// Head pose in radians: rotates the model about its origin (the head's rotation centre) before
+// the camera, X' = Ry(yaw) * Rx(pitch) * Rz(roll) * X. Yaw positive turns the face towards +X.
+struct Pose {
+  float yaw_rad = 0;
+  float pitch_rad = 0;
+  float roll_rad = 0;
+};
+
+// Geometry of one view's shape-normalized texture layout (asset.h ViewLayout). Layout pixel
+// (u, v) corresponds to capture-image pixel origin_px + scale * (u, v).
+struct LayoutInfo {
+  uint32_t width_px = 0;
+  uint32_t height_px = 0;
+  std::array<double, 2> origin_px{};
+  double scale = 1.0;
+  uint32_t triangle_count = 0;   // triangles visible in this view
+};
+
+// A decoded 8-bit image owned by the Avatar (row-major, tightly packed rows, top row first).
+struct ImageView {
+  const uint8_t* pixels = nullptr;
+  uint32_t width_px = 0;
+  uint32_t height_px = 0;
+  uint32_t channels = 0;   // 1 (mask) or 3 (RGB)
+};
+
+class Avatar {
+ public:
+  Avatar();
+  ~Avatar();
+  Avatar(Avatar&&) noexcept;
+  Avatar& operator=(Avatar&&) noexcept;
+  Avatar(const Avatar&) = delete;
+  Avatar& operator=(const Avatar&) = delete;
+
+  // Builds an Avatar from an asset. Runs format::validate; on any error returns kInvalidAsset with
+  // the validator's report as message and leaves *out empty. Decodes all images (kInvalidAsset if
+  // one does not decode to its declared size). Allocates (once for the result). Thread safety:
+  // reentrant; `asset` is only read.
+  static Error create(const format::Asset& asset, Avatar* out);
+  // Parses a .glb (format::read_glb; kParseError for bytes that are not a Facet glb, kInvalidAsset
+  // for a glb that does not validate) and builds the Avatar. Safe on untrusted bytes.
+  static Error load_bytes(const uint8_t* data, size_t size, Avatar* out);
+  // Reads a file (kIoError) and calls load_bytes.
+  static Error load_file(const std::string& path, Avatar* out);
+
+  // True once created; every other query requires it (an empty Avatar answers 0 / empty).
+  bool loaded() const { return data_ != nullptr; }
+
+  // --- counts (all pure, thread-safe) ---
+  uint32_t shape_mode_count() const;       // K, length of S and of the glTF morph weights
+  uint32_t prototype_count() const;        // N, length of T, layers of each view's texture array
+  uint32_t parameter_count() const;        // K + N, length of a trajectory sample
+  uint32_t vertex_count() const;           // L, non-rigid vertices
+  uint32_t triangle_count() const;         // M, non-rigid 3-D triangles (shape topology)
+  uint32_t rigid_vertex_count() const;
+  uint32_t rigid_triangle_count() const;
+  uint32_t reference_prototype() const;    // index of the neutral prototype I_1
+  uint32_t phoneme_class_count() const;
+  uint32_t silence_class() const;
+  float frame_rate_hz() const;             // trajectory frame rate of the asset
+  float smoothness() const;                // lambda of the trajectory cost
+  uint32_t smoothness_order() const;       // order of the difference operator W (1 or 2)
+  // Bytes of the per-thread workspace that EvaluateJob and SynthesizeJob need (independent of
+  // the output size). Use facet::Workspace or any buffer aligned to 64 bytes.
+  size_t workspace_bytes() const;
+  // Bytes of the Avatar's single block (decoded images included).
+  size_t memory_bytes() const;
+
+  // --- model data (spans into the Avatar; valid while it lives) ---
+  Span<const float> mean_shape() const;            // 3L, model space, metres
+  // K x 3L, row k = u_k * sqrt(eigenvalue_k) (metres per standard deviation): exactly the glTF
+  // POSITION morph target k, so the glTF morph weight of mode k equals s_k.
+  Span<const float> scaled_modes() const;
+  Span<const float> eigenvalues() const;           // K, m^2
+  Span<const uint32_t> triangles() const;          // 3M indices into the non-rigid vertices
+  Span<const float> rigid_positions() const;       // 3 per rigid vertex, model space, metres
+  Span<const uint32_t> rigid_triangles() const;
+  // K coefficients (standard deviations) of prototype i; empty span if i >= N.
+  Span<const float> prototype_shape_coefficients(uint32_t prototype) const;
+
+  // --- per-view data (empty / zero for view >= kViewCount) ---
+  Camera capture_camera(uint32_t view) const;      // the calibrated capture camera of the view
+  LayoutInfo layout(uint32_t view) const;
+  Span<const float> layout_vertices(uint32_t view) const;    // 2L, layout pixels
+  Span<const uint32_t> layout_triangles(uint32_t view) const; // 3 per triangle visible in view
+  // Prototype i of the view, shape-normalized, layout-sized RGB. Layer i of the GPU texture array
+  // is prototype i: the texture weight T[i] multiplies it.
+  ImageView prototype_image(uint32_t view, uint32_t prototype) const;
+  ImageView mask_image(uint32_t view) const;       // layout-sized, 1 channel, feathered edge
+  ImageView reference_frame(uint32_t view) const;  // capture-sized RGB (rigid part, background)
+
+  // --- phonemes ---
+  // Class of a phoneme symbol: exact match in the inventory, else the match after dropping stress
+  // marks and case; -1 if unknown. No allocation. Thread-safe.
+  int32_t phoneme_class(const char* symbol) const;
+  const char* phoneme_class_name(uint32_t cls) const;   // "" if out of range
+  Span<const float> class_mean(uint32_t cls) const;      // D = K + N
+  Span<const float> class_variance(uint32_t cls) const;  // D, > 0
+
+  // Implementation detail: the single immutable block.
+  struct Data;
+  const Data* data() const { return data_; }
+
+ private:
+  Data* data_ = nullptr;   // one allocation holding the header and every array
+};
+
+}  // namespace facet

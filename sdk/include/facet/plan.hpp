@@ -1,0 +1,121 @@
+// facet/plan.hpp — speech planning: timed phonemes -> a smooth trajectory of frame parameters.
+//
+// Implements the trajectory synthesis of Ezzat, Geiger & Poggio 2002 ("Trainable videorealistic
+// speech animation", used by the paper in section 4): each phoneme class has a Gaussian
+// (mean mu_c, diagonal variance sigma_c^2) over the parameter vector [S, T]; for an utterance of F
+// frames at the asset's frame rate, every parameter dimension y (F values) minimizes
+//
+//     (y - mu)^T D^T Sigma^-1 D (y - mu)  +  lambda * y^T W^T W y
+//
+// where mu_t, Sigma_t are the mean and variance of the class of the phoneme at frame t, W is the
+// finite-difference operator of order Avatar::smoothness_order() (1 or 2; rows t = order..F-1, no
+// boundary padding), lambda = Avatar::smoothness(), and D is the duration weighting:
+//
+//     D_tt = 1 / sqrt(n_p)   with n_p the number of frames of the phoneme that frame t lies in,
+//
+// so every phoneme pulls with the same total weight whatever its length (Ezzat et al.: "emphasize
+// the shorter phonemes and de-emphasize the longer ones"); the exporter trains lambda under this
+// same convention. The normal equations (D^T Sigma^-1 D + lambda W^T W) y = D^T Sigma^-1 D mu are
+// symmetric positive definite and banded (tridiagonal for order 1, pentadiagonal for order 2),
+// solved per dimension by a banded Cholesky factorization in O(F).
+//
+// Frame i stands for time i / frame_rate; its phoneme is the one whose [start_s, end_s) contains
+// that time; times in gaps, before the first or after the last phoneme are silence. The trajectory
+// has floor(end * rate) + 1 frames, end = the last phoneme's end_s (plus PlanOptions::tail_s).
+//
+//   std::vector<facet::TimedPhoneme> phones = {{"sil", 0.0, 0.2}, {"h", 0.2, 0.28}, ...};
+//   facet::Trajectory traj;
+//   facet::Error err = facet::plan_trajectory(avatar, phones, {}, &traj);
+//   for (const std::string& w : traj.warnings()) std::fprintf(stderr, "%s\n", w.c_str());
+//   std::vector<float> params(avatar.parameter_count());
+//   traj.sample(0.5, params);   // no allocation; S = params[0..K), T = params[K..K+N)
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "facet/alignment.h"
+#include "facet/span.hpp"
+#include "facet/status.hpp"
+
+namespace facet {
+
+class Avatar;
+
+enum class UnknownPhonemePolicy : uint8_t {
+  kInvalid = 0,
+  kSilenceWithWarning = 1,  // map to the silence class, add a warning (default)
+  kFail = 2,                // plan fails with Status::kUnknownPhoneme naming the phoneme
+};
+
+struct PlanOptions {
+  UnknownPhonemePolicy unknown_phonemes = UnknownPhonemePolicy::kSilenceWithWarning;
+  double tail_s = 0.0;        // silence appended after the last phoneme, seconds, >= 0
+  float smoothness_scale = 1.0f;  // multiplies the asset's lambda (> 0); 1 = as trained
+};
+
+// A planned utterance: F frames of D = K + N parameters at the asset's frame rate. Immutable after
+// planning; sample() and frame() are const, allocation-free and safe from many threads.
+class Trajectory {
+ public:
+  bool empty() const { return frame_count_ == 0; }
+  uint32_t frame_count() const { return frame_count_; }
+  uint32_t parameter_count() const { return shape_mode_count_ + prototype_count_; }
+  uint32_t shape_mode_count() const { return shape_mode_count_; }
+  uint32_t prototype_count() const { return prototype_count_; }
+  double frame_rate_hz() const { return frame_rate_hz_; }
+  double duration_s() const;   // (frame_count - 1) / frame_rate, 0 when empty
+
+  // Parameters at time_s (seconds, clamped to [0, duration_s]): linear interpolation between the
+  // two neighbouring frames, then the texture weights are clamped to >= 0 and renormalized to sum
+  // 1 (the solve does not constrain them; if all are <= 0 the reference prototype gets weight 1).
+  // `parameters` must have exactly parameter_count() elements (kBufferSize), time_s finite
+  // (kNonFinite). No allocation.
+  Status sample(double time_s, Span<float> parameters) const;
+
+  // The raw solved frame i (D values, texture weights not renormalized); empty if out of range.
+  Span<const float> frame(uint32_t i) const;
+  // Class index of frame i (the phoneme class used as its target), -1 if out of range.
+  int32_t frame_class(uint32_t i) const;
+
+  // One line per phoneme that was mapped to silence ("unknown phoneme 'xx' (#3, 0.52 s) -> sil").
+  const std::vector<std::string>& warnings() const { return warnings_; }
+
+ private:
+  friend struct TrajectoryBuilder;
+  uint32_t frame_count_ = 0;
+  uint32_t shape_mode_count_ = 0;
+  uint32_t prototype_count_ = 0;
+  uint32_t reference_prototype_ = 0;
+  double frame_rate_hz_ = 0;
+  std::vector<float> frames_;        // F x D, row-major
+  std::vector<int32_t> classes_;     // F
+  std::vector<std::string> warnings_;
+};
+
+// Plans the trajectory of an utterance. Phonemes must be sorted with start_s <= end_s, finite,
+// non-negative and non-overlapping (beyond kAlignmentTolerance_s): kInvalidArgument naming the
+// index otherwise; an empty list gives kInvalidArgument. Allocates (the result). Takes well under
+// 1 ms for 10 s of speech. Thread safety: reentrant, the avatar is only read.
+Error plan_trajectory(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes,
+                      const PlanOptions& options, Trajectory* out);
+
+// Same from an alignment file (.lab or .TextGrid, see facet/alignment.h); parse errors come back as
+// kParseError (kIoError if unreadable) with the file:line message.
+Error plan_trajectory_from_file(const Avatar& avatar, const std::string& path,
+                                const PlanOptions& options, Trajectory* out);
+
+// Solves one dimension of the cost above for F frames (exposed for tests and the exporter's
+// lambda training): target[F], inv_variance_weight[F] (= D_tt^2 / sigma_t^2, > 0), lambda >= 0,
+// order 1 or 2; writes y[F]. `scratch` needs trajectory_scratch_doubles(F) doubles (the banded
+// factor). Returns kBufferSize for bad sizes, kInvalidArgument for a bad order, lambda or weight.
+// No allocation. Thread safety: reentrant.
+Status solve_trajectory_dimension(Span<const double> target, Span<const double> weight,
+                                  double lambda, uint32_t order, Span<double> scratch,
+                                  Span<double> y);
+
+// Scratch size (doubles) that solve_trajectory_dimension needs for F frames.
+constexpr size_t trajectory_scratch_doubles(size_t frame_count) { return 3 * frame_count; }
+
+}  // namespace facet

@@ -29,6 +29,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace facet::format {
@@ -140,6 +141,10 @@ struct Asset {
   uint32_t reference_prototype = 0;               // index of the neutral prototype (I_1)
   PhonemeModel phonemes;
   bool draco_rigid = false;                       // write the rigid primitive with Draco
+  // Root-level glTF extensions other than FACET_talking_head, as the text of one JSON object
+  // ({"EXT_a": {...}, ...}); read_glb keeps them here and write_glb writes them back (and lists
+  // them in extensionsUsed). Empty when there are none.
+  std::string other_extensions_json;
 };
 
 }  // namespace facet::format

@@ -38,7 +38,7 @@ set_target_properties(facet_exporter PROPERTIES EXPORT_NAME exporter)
 target_include_directories(facet_exporter PUBLIC ${facet_exporter_includes})
 target_link_libraries(facet_exporter
   PUBLIC facet::sdk facet::format ${OpenCV_LIBS}
-  PRIVATE Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
+  PUBLIC Eigen3::Eigen PRIVATE Ceres::ceres nlohmann_json::nlohmann_json Threads::Threads)
 facet_set_warnings(facet_exporter)
 if(NOT FACET_EXPORTER_HAS_PIPELINE)
   return()

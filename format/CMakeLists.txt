@@ -17,9 +17,12 @@ add_library(facet_format
   src/image_codec.cpp
   src/glb_container.cpp
   src/draco_rigid.cpp
+  src/json_fields.cpp
+  src/gltf_reader.cpp
   src/gltf_writer.cpp
   src/glb_file.cpp
   src/tinygltf_draco.cpp
+  src/validate.cpp
   src/synthetic_asset.cpp)
 add_library(facet::format ALIAS facet_format)
 set_target_properties(facet_format PROPERTIES EXPORT_NAME format OUTPUT_NAME facet_format)

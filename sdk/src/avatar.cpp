@@ -1,0 +1,507 @@
+// facet::Avatar: validation of a format::Asset, decoding of its images and packing of everything
+// the runtime needs into one immutable block (see avatar.hpp).
+#include "facet/avatar.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <new>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "avatar_data.h"
+#include "facet/format/asset.h"
+#include "facet/format/gltf_io.h"
+#include "facet/format/image_codec.h"
+#include "facet/format/validate.h"
+#include "facet/workspace.hpp"
+
+namespace facet {
+namespace {
+
+constexpr size_t kBlockAlignment = 64;
+
+size_t align_up(size_t v, size_t a) { return (v + a - 1) / a * a; }
+
+// Two-pass packing: the first pass (base == nullptr) only measures, the second places.
+class BlockPacker {
+ public:
+  explicit BlockPacker(std::byte* base) : base_(base) {}
+  template <class T>
+  T* place(size_t count) {
+    offset_ = align_up(offset_, kBlockAlignment);
+    T* p = base_ ? reinterpret_cast<T*>(base_ + offset_) : nullptr;
+    offset_ += count * sizeof(T);
+    return p;
+  }
+  template <class T>
+  const T* copy(const T* src, size_t count) {
+    T* p = place<T>(count);
+    if (p && count) std::memcpy(p, src, count * sizeof(T));
+    return p;
+  }
+  size_t size() const { return offset_; }
+
+ private:
+  std::byte* base_;
+  size_t offset_ = 0;
+};
+
+Camera to_camera(const format::Camera& c) {
+  Camera out;
+  out.width_px = c.image_width_px;
+  out.height_px = c.image_height_px;
+  out.fx_px = c.fx_px;
+  out.fy_px = c.fy_px;
+  out.cx_px = c.cx_px;
+  out.cy_px = c.cy_px;
+  out.R = c.R;
+  out.t = c.t;
+  return out;
+}
+
+// Yaw (atan2(x, z)) of the camera centre C = -R^T t in model space.
+float camera_yaw(const Camera& c) {
+  const double x = -(c.R[0] * c.t[0] + c.R[3] * c.t[1] + c.R[6] * c.t[2]);
+  const double z = -(c.R[2] * c.t[0] + c.R[5] * c.t[1] + c.R[8] * c.t[2]);
+  return static_cast<float>(std::atan2(x, z));
+}
+
+Error invalid(std::string msg) { return Error::make(Status::kInvalidAsset, std::move(msg)); }
+
+// Structural checks the runtime relies on for memory safety, whatever the validator says.
+Error check_structure(const format::Asset& a) {
+  const auto& s = a.shape;
+  const size_t L = s.vertex_count, K = s.mode_count, N = a.prototype_count;
+  if (L == 0 || N == 0) return invalid("asset has no vertices or no prototypes");
+  if (s.mean.size() != 3 * L) return invalid("shape.mean size != 3 * vertex_count");
+  if (s.modes.size() != K * 3 * L) return invalid("shape.modes size != mode_count * 3 * vertex_count");
+  if (s.eigenvalues.size() != K) return invalid("shape.eigenvalues size != mode_count");
+  if (s.triangles.size() % 3 != 0 || s.triangles.empty()) return invalid("shape.triangles not a multiple of 3");
+  for (uint32_t i : s.triangles)
+    if (i >= L) return invalid("shape.triangles index out of range");
+  for (float e : s.eigenvalues)
+    if (!(e > 0) || !std::isfinite(e)) return invalid("shape.eigenvalues must be positive and finite");
+  const auto& r = a.rigid;
+  const size_t R = r.positions.size() / 3;
+  if (r.positions.size() % 3 != 0 || r.triangles.size() % 3 != 0) return invalid("rigid arrays not multiples of 3");
+  if (r.uv0.size() != 2 * R || r.uv1.size() != 2 * R) return invalid("rigid uv0/uv1 size != 2 * rigid vertex count");
+  for (uint32_t i : r.triangles)
+    if (i >= R) return invalid("rigid.triangles index out of range");
+  if (a.prototype_shape_coefficients.size() != N * K) return invalid("prototype_shape_coefficients size != N * K");
+  if (a.reference_prototype >= N) return invalid("reference_prototype out of range");
+  for (size_t v = 0; v < kViewCount; ++v) {
+    const auto& vl = a.views[v];
+    if (vl.width_px < 2 || vl.height_px < 2 || vl.width_px > 16384 || vl.height_px > 16384)
+      return invalid("view layout size must be 2..16384 pixels per side");
+    if (vl.vertices_px.size() != 2 * L) return invalid("view layout vertices size != 2 * vertex_count");
+    if (vl.triangles.size() % 3 != 0) return invalid("view layout triangles not a multiple of 3");
+    for (uint32_t i : vl.triangles)
+      if (i >= L) return invalid("view layout triangle index out of range");
+    if (vl.prototypes.size() != N) return invalid("view prototype count != prototype_count");
+    if (!(vl.scale > 0) || !std::isfinite(vl.scale)) return invalid("view layout scale must be positive");
+    const auto& c = a.cameras[v];
+    if (!(c.fx_px > 0) || !(c.fy_px > 0)) return invalid("camera focal lengths must be positive");
+    if (c.image_width_px < 2 || c.image_height_px < 2 || c.image_width_px > 16384 || c.image_height_px > 16384)
+      return invalid("camera image size must be 2..16384 pixels per side");
+  }
+  const auto& p = a.phonemes;
+  const size_t C = p.class_names.size(), D = K + N;
+  if (C == 0 || p.silence_class >= C) return invalid("phoneme classes empty or silence_class out of range");
+  if (p.means.size() != C * D || p.variances.size() != C * D)
+    return invalid("phoneme means/variances size != class_count * (K + N)");
+  for (float v : p.variances)
+    if (!(v > 0) || !std::isfinite(v)) return invalid("phoneme variances must be positive");
+  for (const auto& e : p.inventory)
+    if (e.second >= C) return invalid("phoneme inventory class out of range");
+  if (p.smoothness_order != 1 && p.smoothness_order != 2) return invalid("smoothness_order must be 1 or 2");
+  if (!(p.smoothness >= 0) || !std::isfinite(p.smoothness)) return invalid("smoothness must be >= 0");
+  if (!(a.frame_rate_hz > 0) || !std::isfinite(a.frame_rate_hz)) return invalid("frame_rate_hz must be positive");
+  return {};
+}
+
+Error decode_checked(const format::Image& img, uint32_t w, uint32_t h, uint32_t channels,
+                     const char* what, std::vector<uint8_t>* px) {
+  if (img.width_px != w || img.height_px != h)
+    return invalid(std::string(what) + ": declared size differs from the layout/camera size");
+  format::Image copy_decl;
+  // decode_image converts to the declared channel count; ask for the count the runtime needs.
+  const format::Image* src = &img;
+  if (img.channels != channels) {
+    copy_decl.mime_type = img.mime_type;
+    copy_decl.width_px = img.width_px;
+    copy_decl.height_px = img.height_px;
+    copy_decl.channels = channels;
+    copy_decl.encoded = img.encoded;
+    src = &copy_decl;
+  }
+  format::Error e = format::decode_image(*src, px);
+  if (!e.ok()) return invalid(std::string(what) + ": " + e.to_string());
+  if (px->size() != size_t{w} * h * channels) return invalid(std::string(what) + ": decoded size mismatch");
+  return {};
+}
+
+}  // namespace
+
+bool normalize_phoneme_key(const char* symbol, char* out, size_t cap) {
+  size_t n = 0;
+  const auto* s = reinterpret_cast<const unsigned char*>(symbol);
+  while (*s) {
+    unsigned char c = *s;
+    // U+02C8 (ˈ) and U+02CC (ˌ) are CB 88 / CB 8C in UTF-8.
+    if (c == 0xCB && (s[1] == 0x88 || s[1] == 0x8C)) {
+      s += 2;
+      continue;
+    }
+    if (c == '\'' || c == ',' || (c >= '0' && c <= '9')) {
+      ++s;
+      continue;
+    }
+    if (c >= 'A' && c <= 'Z') c = static_cast<unsigned char>(c - 'A' + 'a');
+    if (n + 1 >= cap) return false;
+    out[n++] = static_cast<char>(c);
+    ++s;
+  }
+  out[n] = '\0';
+  return n > 0;
+}
+
+Avatar::Avatar() = default;
+Avatar::~Avatar() {
+  if (data_) {
+    data_->~Data();
+    ::operator delete(static_cast<void*>(data_), std::align_val_t(kBlockAlignment));
+  }
+}
+Avatar::Avatar(Avatar&& o) noexcept : data_(o.data_) { o.data_ = nullptr; }
+Avatar& Avatar::operator=(Avatar&& o) noexcept {
+  if (this != &o) {
+    Avatar tmp(std::move(*this));
+    data_ = o.data_;
+    o.data_ = nullptr;
+  }
+  return *this;
+}
+
+Error Avatar::create(const format::Asset& a, Avatar* out) {
+  if (!out) return Error::make(Status::kInvalidArgument, "out is null");
+  *out = Avatar();
+  Error err = check_structure(a);
+  if (!err.ok()) return err;
+  const format::ValidationReport report = format::validate(a);
+  if (!report.valid()) return invalid("asset does not validate:\n" + report.to_text());
+
+  const uint32_t L = a.shape.vertex_count, K = a.shape.mode_count, N = a.prototype_count;
+  const uint32_t M = static_cast<uint32_t>(a.shape.triangles.size() / 3);
+  const uint32_t R = static_cast<uint32_t>(a.rigid.positions.size() / 3);
+  const uint32_t RT = static_cast<uint32_t>(a.rigid.triangles.size() / 3);
+  const uint32_t C = static_cast<uint32_t>(a.phonemes.class_names.size());
+
+  // Decode every image once (temporary buffers; the block gets the copies).
+  std::vector<uint8_t> masks[kViewCount], refs[kViewCount];
+  std::vector<std::vector<uint8_t>> protos[kViewCount];
+  for (size_t v = 0; v < kViewCount; ++v) {
+    const auto& vl = a.views[v];
+    err = decode_checked(vl.mask, vl.width_px, vl.height_px, 1, "mask", &masks[v]);
+    if (!err.ok()) return err;
+    const auto& cam = a.cameras[v];
+    err = decode_checked(vl.reference_frame, cam.image_width_px, cam.image_height_px, 3,
+                         "reference frame", &refs[v]);
+    if (!err.ok()) return err;
+    protos[v].resize(N);
+    for (uint32_t i = 0; i < N; ++i) {
+      err = decode_checked(vl.prototypes[i], vl.width_px, vl.height_px, 3, "prototype", &protos[v][i]);
+      if (!err.ok()) return err;
+    }
+  }
+
+  // Strings: class names, inventory symbols and their normalized keys.
+  std::string strings;
+  std::vector<uint32_t> class_names(C);
+  for (uint32_t c = 0; c < C; ++c) {
+    class_names[c] = static_cast<uint32_t>(strings.size());
+    strings += a.phonemes.class_names[c];
+    strings.push_back('\0');
+  }
+  struct Entry {
+    uint32_t offset;
+    uint32_t cls;
+  };
+  std::vector<Entry> inv, norm;
+  for (const auto& e : a.phonemes.inventory) {
+    inv.push_back({static_cast<uint32_t>(strings.size()), e.second});
+    strings += e.first;
+    strings.push_back('\0');
+    char key[64];
+    if (normalize_phoneme_key(e.first.c_str(), key, sizeof key)) {
+      norm.push_back({static_cast<uint32_t>(strings.size()), e.second});
+      strings += key;
+      strings.push_back('\0');
+    }
+  }
+  auto by_symbol = [&strings](const Entry& x, const Entry& y) {
+    return std::strcmp(strings.c_str() + x.offset, strings.c_str() + y.offset) < 0;
+  };
+  std::stable_sort(inv.begin(), inv.end(), by_symbol);
+  std::stable_sort(norm.begin(), norm.end(), by_symbol);
+
+  // Which 3-D triangles each view textures (same vertex set, any rotation of the indices).
+  std::vector<uint8_t> in_view[kViewCount];
+  for (size_t v = 0; v < kViewCount; ++v) {
+    in_view[v].assign(M, 0);
+    std::vector<std::array<uint32_t, 3>> keys;
+    const auto& vt = a.views[v].triangles;
+    for (size_t t = 0; t + 2 < vt.size(); t += 3) {
+      std::array<uint32_t, 3> k = {vt[t], vt[t + 1], vt[t + 2]};
+      std::sort(k.begin(), k.end());
+      keys.push_back(k);
+    }
+    std::sort(keys.begin(), keys.end());
+    for (uint32_t t = 0; t < M; ++t) {
+      std::array<uint32_t, 3> k = {a.shape.triangles[3 * t], a.shape.triangles[3 * t + 1],
+                                   a.shape.triangles[3 * t + 2]};
+      std::sort(k.begin(), k.end());
+      in_view[v][t] = std::binary_search(keys.begin(), keys.end(), k) ? 1 : 0;
+    }
+  }
+
+  std::vector<float> scaled(size_t{K} * 3 * L);
+  for (uint32_t k = 0; k < K; ++k) {
+    const float sd = std::sqrt(a.shape.eigenvalues[k]);
+    for (size_t j = 0; j < 3 * size_t{L}; ++j) scaled[k * 3 * size_t{L} + j] = a.shape.modes[k * 3 * size_t{L} + j] * sd;
+  }
+
+  // Two passes: measure, allocate once, place.
+  auto pack = [&](std::byte* base, Data* d) -> size_t {
+    BlockPacker p(base);
+    p.place<Data>(1);
+    const float* mean = p.copy(a.shape.mean.data(), a.shape.mean.size());
+    const float* modes = p.copy(scaled.data(), scaled.size());
+    const float* eig = p.copy(a.shape.eigenvalues.data(), K);
+    const uint32_t* tris = p.copy(a.shape.triangles.data(), a.shape.triangles.size());
+    const float* rpos = p.copy(a.rigid.positions.data(), a.rigid.positions.size());
+    const uint32_t* rtri = p.copy(a.rigid.triangles.data(), a.rigid.triangles.size());
+    const float* ruv0 = p.copy(a.rigid.uv0.data(), a.rigid.uv0.size());
+    const float* ruv1 = p.copy(a.rigid.uv1.data(), a.rigid.uv1.size());
+    const float* coeffs = p.copy(a.prototype_shape_coefficients.data(), a.prototype_shape_coefficients.size());
+    const float* means = p.copy(a.phonemes.means.data(), a.phonemes.means.size());
+    const float* vars = p.copy(a.phonemes.variances.data(), a.phonemes.variances.size());
+    const char* str = p.copy(strings.data(), strings.size());
+    const uint32_t* cn = p.copy(class_names.data(), C);
+    uint32_t* inv_sym = p.place<uint32_t>(inv.size());
+    uint32_t* inv_cls = p.place<uint32_t>(inv.size());
+    uint32_t* norm_sym = p.place<uint32_t>(norm.size());
+    uint32_t* norm_cls = p.place<uint32_t>(norm.size());
+    ViewData views[kViewCount];
+    for (size_t v = 0; v < kViewCount; ++v) {
+      const auto& vl = a.views[v];
+      ViewData& vd = views[v];
+      vd.camera = to_camera(a.cameras[v]);
+      vd.layout.width_px = vl.width_px;
+      vd.layout.height_px = vl.height_px;
+      vd.layout.origin_px = vl.origin_px;
+      vd.layout.scale = vl.scale;
+      vd.layout.triangle_count = static_cast<uint32_t>(vl.triangles.size() / 3);
+      vd.capture_yaw_rad = camera_yaw(vd.camera);
+      vd.layout_vertices = p.copy(vl.vertices_px.data(), vl.vertices_px.size());
+      vd.layout_triangles = p.copy(vl.triangles.data(), vl.triangles.size());
+      vd.triangle_in_view = p.copy(in_view[v].data(), M);
+      vd.mask = p.copy(masks[v].data(), masks[v].size());
+      vd.prototype_stride = size_t{vl.width_px} * vl.height_px * 3;
+      uint8_t* pr = p.place<uint8_t>(vd.prototype_stride * N);
+      if (pr)
+        for (uint32_t i = 0; i < N; ++i) std::memcpy(pr + i * vd.prototype_stride, protos[v][i].data(), vd.prototype_stride);
+      vd.prototypes = pr;
+      vd.reference = p.copy(refs[v].data(), refs[v].size());
+      vd.reference_width_px = a.cameras[v].image_width_px;
+      vd.reference_height_px = a.cameras[v].image_height_px;
+    }
+    if (d) {
+      for (size_t i = 0; i < inv.size(); ++i) inv_sym[i] = inv[i].offset, inv_cls[i] = inv[i].cls;
+      for (size_t i = 0; i < norm.size(); ++i) norm_sym[i] = norm[i].offset, norm_cls[i] = norm[i].cls;
+      d->mode_count = K;
+      d->prototype_count = N;
+      d->vertex_count = L;
+      d->triangle_count = M;
+      d->rigid_vertex_count = R;
+      d->rigid_triangle_count = RT;
+      d->reference_prototype = a.reference_prototype;
+      d->class_count = C;
+      d->silence_class = a.phonemes.silence_class;
+      d->smoothness_order = a.phonemes.smoothness_order;
+      d->inventory_count = static_cast<uint32_t>(inv.size());
+      d->frame_rate_hz = a.frame_rate_hz;
+      d->smoothness = a.phonemes.smoothness;
+      d->mean = mean;
+      d->scaled_modes = modes;
+      d->eigenvalues = eig;
+      d->triangles = tris;
+      d->rigid_positions = rpos;
+      d->rigid_triangles = rtri;
+      d->rigid_uv[0] = ruv0;
+      d->rigid_uv[1] = ruv1;
+      d->prototype_coefficients = coeffs;
+      d->class_means = means;
+      d->class_variances = vars;
+      d->strings = str;
+      d->class_name_offsets = cn;
+      d->inventory_symbol = inv_sym;
+      d->inventory_class = inv_cls;
+      d->normalized_symbol = norm_sym;
+      d->normalized_class = norm_cls;
+      d->normalized_count = static_cast<uint32_t>(norm.size());
+      for (size_t v = 0; v < kViewCount; ++v) d->views[v] = views[v];
+    }
+    return p.size();
+  };
+  const size_t bytes = pack(nullptr, nullptr);
+  void* mem = ::operator new(bytes, std::align_val_t(kBlockAlignment), std::nothrow);
+  if (!mem) return Error::make(Status::kInternal, "out of memory");
+  auto* base = static_cast<std::byte*>(mem);
+  Data* d = new (base) Data();
+  pack(base, d);
+  d->block_bytes = bytes;
+  d->workspace_bytes = workspace_layout(*d).total;
+  out->data_ = d;
+  return {};
+}
+
+Error Avatar::load_bytes(const uint8_t* data, size_t size, Avatar* out) {
+  if (!out) return Error::make(Status::kInvalidArgument, "out is null");
+  *out = Avatar();
+  if (!data && size) return Error::make(Status::kInvalidArgument, "data is null");
+  format::Asset asset;
+  format::Error e = format::read_glb(data, size, &asset);
+  if (!e.ok()) {
+    const Status s = e.code == format::ErrorCode::kIoError ? Status::kIoError : Status::kParseError;
+    return Error::make(s, e.to_string());
+  }
+  return create(asset, out);
+}
+
+Error Avatar::load_file(const std::string& path, Avatar* out) {
+  if (!out) return Error::make(Status::kInvalidArgument, "out is null");
+  *out = Avatar();
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return Error::make(Status::kIoError, "cannot open " + path);
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (f.bad()) return Error::make(Status::kIoError, "cannot read " + path);
+  Error e = load_bytes(bytes.data(), bytes.size(), out);
+  if (!e.ok()) e.message = path + ": " + e.message;
+  return e;
+}
+
+#define FACET_Q(expr, fallback) (data_ ? (expr) : (fallback))
+uint32_t Avatar::shape_mode_count() const { return FACET_Q(data_->mode_count, 0u); }
+uint32_t Avatar::prototype_count() const { return FACET_Q(data_->prototype_count, 0u); }
+uint32_t Avatar::parameter_count() const { return FACET_Q(data_->mode_count + data_->prototype_count, 0u); }
+uint32_t Avatar::vertex_count() const { return FACET_Q(data_->vertex_count, 0u); }
+uint32_t Avatar::triangle_count() const { return FACET_Q(data_->triangle_count, 0u); }
+uint32_t Avatar::rigid_vertex_count() const { return FACET_Q(data_->rigid_vertex_count, 0u); }
+uint32_t Avatar::rigid_triangle_count() const { return FACET_Q(data_->rigid_triangle_count, 0u); }
+uint32_t Avatar::reference_prototype() const { return FACET_Q(data_->reference_prototype, 0u); }
+uint32_t Avatar::phoneme_class_count() const { return FACET_Q(data_->class_count, 0u); }
+uint32_t Avatar::silence_class() const { return FACET_Q(data_->silence_class, 0u); }
+float Avatar::frame_rate_hz() const { return FACET_Q(data_->frame_rate_hz, 0.0f); }
+float Avatar::smoothness() const { return FACET_Q(data_->smoothness, 0.0f); }
+uint32_t Avatar::smoothness_order() const { return FACET_Q(data_->smoothness_order, 0u); }
+size_t Avatar::workspace_bytes() const { return FACET_Q(data_->workspace_bytes, size_t{0}); }
+size_t Avatar::memory_bytes() const { return FACET_Q(data_->block_bytes, size_t{0}); }
+
+Span<const float> Avatar::mean_shape() const {
+  return FACET_Q(Span<const float>(data_->mean, 3 * size_t{data_->vertex_count}), Span<const float>());
+}
+Span<const float> Avatar::scaled_modes() const {
+  return FACET_Q(Span<const float>(data_->scaled_modes, size_t{data_->mode_count} * 3 * data_->vertex_count),
+                 Span<const float>());
+}
+Span<const float> Avatar::eigenvalues() const {
+  return FACET_Q(Span<const float>(data_->eigenvalues, data_->mode_count), Span<const float>());
+}
+Span<const uint32_t> Avatar::triangles() const {
+  return FACET_Q(Span<const uint32_t>(data_->triangles, 3 * size_t{data_->triangle_count}), Span<const uint32_t>());
+}
+Span<const float> Avatar::rigid_positions() const {
+  return FACET_Q(Span<const float>(data_->rigid_positions, 3 * size_t{data_->rigid_vertex_count}),
+                 Span<const float>());
+}
+Span<const uint32_t> Avatar::rigid_triangles() const {
+  return FACET_Q(Span<const uint32_t>(data_->rigid_triangles, 3 * size_t{data_->rigid_triangle_count}),
+                 Span<const uint32_t>());
+}
+Span<const float> Avatar::prototype_shape_coefficients(uint32_t prototype) const {
+  if (!data_ || prototype >= data_->prototype_count) return {};
+  return Span<const float>(data_->prototype_coefficients + size_t{prototype} * data_->mode_count, data_->mode_count);
+}
+Camera Avatar::capture_camera(uint32_t view) const {
+  if (!data_ || view >= kViewCount) return {};
+  return data_->views[view].camera;
+}
+LayoutInfo Avatar::layout(uint32_t view) const {
+  if (!data_ || view >= kViewCount) return {};
+  return data_->views[view].layout;
+}
+Span<const float> Avatar::layout_vertices(uint32_t view) const {
+  if (!data_ || view >= kViewCount) return {};
+  return Span<const float>(data_->views[view].layout_vertices, 2 * size_t{data_->vertex_count});
+}
+Span<const uint32_t> Avatar::layout_triangles(uint32_t view) const {
+  if (!data_ || view >= kViewCount) return {};
+  return Span<const uint32_t>(data_->views[view].layout_triangles, 3 * size_t{data_->views[view].layout.triangle_count});
+}
+ImageView Avatar::prototype_image(uint32_t view, uint32_t prototype) const {
+  if (!data_ || view >= kViewCount || prototype >= data_->prototype_count) return {};
+  const ViewData& v = data_->views[view];
+  return {v.prototypes + prototype * v.prototype_stride, v.layout.width_px, v.layout.height_px, 3};
+}
+ImageView Avatar::mask_image(uint32_t view) const {
+  if (!data_ || view >= kViewCount) return {};
+  const ViewData& v = data_->views[view];
+  return {v.mask, v.layout.width_px, v.layout.height_px, 1};
+}
+ImageView Avatar::reference_frame(uint32_t view) const {
+  if (!data_ || view >= kViewCount) return {};
+  const ViewData& v = data_->views[view];
+  return {v.reference, v.reference_width_px, v.reference_height_px, 3};
+}
+
+int32_t Avatar::phoneme_class(const char* symbol) const {
+  if (!data_ || !symbol) return -1;
+  const Data& d = *data_;
+  auto find = [&](const uint32_t* syms, const uint32_t* cls, uint32_t n, const char* key) -> int32_t {
+    uint32_t lo = 0, hi = n;
+    while (lo < hi) {
+      const uint32_t mid = lo + (hi - lo) / 2;
+      const int c = std::strcmp(d.strings + syms[mid], key);
+      if (c == 0) return static_cast<int32_t>(cls[mid]);
+      if (c < 0) lo = mid + 1;
+      else hi = mid;
+    }
+    return -1;
+  };
+  int32_t c = find(d.inventory_symbol, d.inventory_class, d.inventory_count, symbol);
+  if (c >= 0) return c;
+  char key[64];
+  if (!normalize_phoneme_key(symbol, key, sizeof key)) return -1;
+  return find(d.normalized_symbol, d.normalized_class, d.normalized_count, key);
+}
+const char* Avatar::phoneme_class_name(uint32_t cls) const {
+  if (!data_ || cls >= data_->class_count) return "";
+  return data_->strings + data_->class_name_offsets[cls];
+}
+Span<const float> Avatar::class_mean(uint32_t cls) const {
+  if (!data_ || cls >= data_->class_count) return {};
+  const size_t D = data_->mode_count + data_->prototype_count;
+  return Span<const float>(data_->class_means + cls * D, D);
+}
+Span<const float> Avatar::class_variance(uint32_t cls) const {
+  if (!data_ || cls >= data_->class_count) return {};
+  const size_t D = data_->mode_count + data_->prototype_count;
+  return Span<const float>(data_->class_variances + cls * D, D);
+}
+#undef FACET_Q
+
+}  // namespace facet

@@ -1,0 +1,97 @@
+// Internal: the single immutable block behind facet::Avatar, and the layout of the per-thread
+// workspace carved from a caller-owned buffer. Not installed.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "facet/avatar.hpp"
+
+namespace facet {
+
+struct ViewData {
+  Camera camera;
+  LayoutInfo layout;
+  float capture_yaw_rad = 0;
+  const float* layout_vertices = nullptr;     // 2L
+  const uint32_t* layout_triangles = nullptr; // 3 * layout.triangle_count
+  const uint8_t* triangle_in_view = nullptr;  // M: 1 if the 3-D triangle is textured in this view
+  const uint8_t* mask = nullptr;              // W x H
+  const uint8_t* prototypes = nullptr;        // N x (W x H x 3), planar per prototype
+  size_t prototype_stride = 0;                // W * H * 3
+  const uint8_t* reference = nullptr;         // ref_w x ref_h x 3
+  uint32_t reference_width_px = 0;
+  uint32_t reference_height_px = 0;
+};
+
+struct Avatar::Data {
+  size_t block_bytes = 0;
+  uint32_t mode_count = 0;        // K
+  uint32_t prototype_count = 0;   // N
+  uint32_t vertex_count = 0;      // L
+  uint32_t triangle_count = 0;    // M
+  uint32_t rigid_vertex_count = 0;
+  uint32_t rigid_triangle_count = 0;
+  uint32_t reference_prototype = 0;
+  uint32_t class_count = 0;
+  uint32_t silence_class = 0;
+  uint32_t smoothness_order = 2;
+  uint32_t inventory_count = 0;
+  uint32_t normalized_count = 0;
+  float frame_rate_hz = 25.0f;
+  float smoothness = 1.0f;
+
+  const float* mean = nullptr;               // 3L
+  const float* scaled_modes = nullptr;       // K x 3L
+  const float* eigenvalues = nullptr;        // K
+  const uint32_t* triangles = nullptr;       // 3M
+  const float* rigid_positions = nullptr;    // 3R
+  const uint32_t* rigid_triangles = nullptr; // 3RT
+  const float* rigid_uv[2] = {nullptr, nullptr};  // 2R each, normalized
+  const float* prototype_coefficients = nullptr;  // N x K
+  const float* class_means = nullptr;        // C x D
+  const float* class_variances = nullptr;    // C x D
+  const char* strings = nullptr;             // NUL-terminated strings
+  const uint32_t* class_name_offsets = nullptr;      // C
+  // Inventory sorted by symbol (strcmp) and, separately, by normalized symbol.
+  const uint32_t* inventory_symbol = nullptr;        // offsets into strings
+  const uint32_t* inventory_class = nullptr;
+  const uint32_t* normalized_symbol = nullptr;
+  const uint32_t* normalized_class = nullptr;
+
+  ViewData views[kViewCount];
+  size_t workspace_bytes = 0;
+};
+
+// Where each scratch array of a job lives inside the workspace (byte offsets, 64-aligned).
+struct WorkspaceLayout {
+  size_t model_vertices = 0;    // 3L float
+  size_t camera_vertices = 0;   // 3L float
+  size_t screen_vertices = 0;   // 2L float
+  size_t triangle_front = 0;    // M uint8
+  size_t triangle_depth = 0;    // M float
+  size_t triangle_order = 0;    // M uint32
+  size_t texture_weights = 0;   // N float
+  size_t rigid_camera = 0;      // 3R float
+  size_t rigid_screen = 0;      // 2R float
+  size_t rigid_depth = 0;       // RT float
+  size_t rigid_order = 0;       // RT uint32
+  size_t blended[kViewCount] = {0, 0};    // W x H x 3 uint8 per view
+  size_t row_spans[kViewCount] = {0, 0};  // 2H int32 per view
+  size_t accumulator = 0;       // 3 * max W uint16
+  size_t active_weights = 0;    // N ActiveWeight
+  size_t total = 0;
+};
+
+WorkspaceLayout workspace_layout(const Avatar::Data& d);
+
+template <class T>
+inline T* carve(Span<std::byte> ws, size_t offset) {
+  return reinterpret_cast<T*>(ws.data + offset);
+}
+
+// Lower-cases ASCII and drops stress / length marks and digits (', ,, ˈ, ˌ, 0-9) into out
+// (capacity cap, NUL-terminated). Returns false if it does not fit.
+bool normalize_phoneme_key(const char* symbol, char* out, size_t cap);
+
+}  // namespace facet

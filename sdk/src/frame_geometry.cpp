@@ -1,0 +1,202 @@
+// Frame geometry: paper eq. 8 (shape from S), eq. 12 (pose and camera), eq. 13 (projection),
+// eq. 14 (view blend from the effective viewing yaw).
+#include "frame_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace facet {
+namespace {
+
+bool all_finite(Span<const float> s) {
+  for (float v : s)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+bool camera_finite(const Camera& c) {
+  if (!std::isfinite(c.fx_px) || !std::isfinite(c.fy_px) || !std::isfinite(c.cx_px) || !std::isfinite(c.cy_px))
+    return false;
+  for (double v : c.R)
+    if (!std::isfinite(v)) return false;
+  for (double v : c.t)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+// Camera centre in model space rotated back into the unposed head frame: P^T * (-R^T t).
+void head_frame_camera_centre(const Camera& c, const double P[9], double out[3]) {
+  double cc[3];
+  for (int i = 0; i < 3; ++i) cc[i] = -(c.R[i] * c.t[0] + c.R[3 + i] * c.t[1] + c.R[6 + i] * c.t[2]);
+  for (int i = 0; i < 3; ++i) out[i] = P[i] * cc[0] + P[3 + i] * cc[1] + P[6 + i] * cc[2];
+}
+
+// rho[1] = clamp((effective - capture0) / (capture1 - capture0), 0, 1) from the camera centre c
+// expressed in the unposed head frame.
+ViewBlend blend_from_centre(const Avatar::Data& d, const double c[3]) {
+  ViewBlend b;
+  b.effective_yaw_rad = static_cast<float>(std::atan2(c[0], c[2]));
+  b.capture_yaw_rad[0] = d.views[0].capture_yaw_rad;
+  b.capture_yaw_rad[1] = d.views[1].capture_yaw_rad;
+  const float span = b.capture_yaw_rad[1] - b.capture_yaw_rad[0];
+  float r1 = std::fabs(span) > 1e-6f ? (b.effective_yaw_rad - b.capture_yaw_rad[0]) / span : 0.0f;
+  r1 = std::clamp(r1, 0.0f, 1.0f);
+  b.rho[0] = 1.0f - r1;
+  b.rho[1] = r1;
+  return b;
+}
+
+}  // namespace
+
+void pose_rotation(const Pose& pose, double out[9]) {
+  const double cy = std::cos(pose.yaw_rad), sy = std::sin(pose.yaw_rad);
+  const double cp = std::cos(pose.pitch_rad), sp = std::sin(pose.pitch_rad);
+  const double cr = std::cos(pose.roll_rad), sr = std::sin(pose.roll_rad);
+  const double ry[9] = {cy, 0, sy, 0, 1, 0, -sy, 0, cy};
+  const double rx[9] = {1, 0, 0, 0, cp, -sp, 0, sp, cp};
+  const double rz[9] = {cr, -sr, 0, sr, cr, 0, 0, 0, 1};
+  double t[9];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) t[3 * i + j] = rx[3 * i] * rz[j] + rx[3 * i + 1] * rz[3 + j] + rx[3 * i + 2] * rz[6 + j];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out[3 * i + j] = ry[3 * i] * t[j] + ry[3 * i + 1] * t[3 + j] + ry[3 * i + 2] * t[6 + j];
+}
+
+void normalize_texture_weights(const float* in, uint32_t n, uint32_t reference, float* out) {
+  double sum = 0;
+  for (uint32_t i = 0; i < n; ++i) {
+    out[i] = in[i] > 0.0f ? in[i] : 0.0f;
+    sum += out[i];
+  }
+  if (!(sum > 0)) {
+    for (uint32_t i = 0; i < n; ++i) out[i] = i == reference ? 1.0f : 0.0f;
+    return;
+  }
+  const float inv = static_cast<float>(1.0 / sum);
+  for (uint32_t i = 0; i < n; ++i) out[i] *= inv;
+}
+
+Status validate_frame_inputs(const Avatar* avatar, Span<const float> shape, Span<const float> texture,
+                             const Pose& pose, const Camera& camera, Span<std::byte> workspace,
+                             const char** error) {
+  auto fail = [error](Status s, const char* msg) {
+    *error = msg;
+    return s;
+  };
+  if (!avatar || !avatar->loaded()) return fail(Status::kInvalidArgument, "avatar is null or not loaded");
+  const Avatar::Data& d = *avatar->data();
+  if (shape.size != d.mode_count) return fail(Status::kBufferSize, "shape: size != avatar shape_mode_count()");
+  if (texture.size != d.prototype_count) return fail(Status::kBufferSize, "texture: size != avatar prototype_count()");
+  if (d.mode_count && !shape.data) return fail(Status::kInvalidArgument, "shape: null data");
+  if (!texture.data) return fail(Status::kInvalidArgument, "texture: null data");
+  if (!all_finite(shape)) return fail(Status::kNonFinite, "shape: NaN or infinity");
+  if (!all_finite(texture)) return fail(Status::kNonFinite, "texture: NaN or infinity");
+  if (!std::isfinite(pose.yaw_rad) || !std::isfinite(pose.pitch_rad) || !std::isfinite(pose.roll_rad))
+    return fail(Status::kNonFinite, "pose: NaN or infinity");
+  if (!camera_finite(camera)) return fail(Status::kNonFinite, "camera: NaN or infinity");
+  if (!(camera.fx_px > 0) || !(camera.fy_px > 0)) return fail(Status::kInvalidArgument, "camera: fx_px, fy_px must be > 0");
+  if (camera.width_px == 0 || camera.height_px == 0 || camera.width_px > 16384 || camera.height_px > 16384)
+    return fail(Status::kInvalidArgument, "camera: width_px/height_px must be in 1..16384");
+  if (workspace.size < d.workspace_bytes || !workspace.data)
+    return fail(Status::kWorkspaceTooSmall, "workspace: smaller than avatar workspace_bytes()");
+  if (reinterpret_cast<uintptr_t>(workspace.data) % 64 != 0)
+    return fail(Status::kInvalidArgument, "workspace: not 64-byte aligned");
+  *error = "";
+  return Status::kOk;
+}
+
+ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const Pose& pose) {
+  if (!avatar.loaded()) return ViewBlend();
+  double P[9], c[3];
+  pose_rotation(pose, P);
+  head_frame_camera_centre(camera, P, c);
+  return blend_from_centre(*avatar.data(), c);
+}
+
+FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, const float* texture,
+                                     const Pose& pose, const Camera& camera, Span<std::byte> workspace,
+                                     bool with_rigid) {
+  const WorkspaceLayout wl = workspace_layout(d);
+  float* model = carve<float>(workspace, wl.model_vertices);
+  float* cam = carve<float>(workspace, wl.camera_vertices);
+  float* scr = carve<float>(workspace, wl.screen_vertices);
+  uint8_t* front = carve<uint8_t>(workspace, wl.triangle_front);
+  float* depth = carve<float>(workspace, wl.triangle_depth);
+  float* tw = carve<float>(workspace, wl.texture_weights);
+  const size_t L = d.vertex_count, K = d.mode_count;
+
+  // Eq. 8 with modes pre-scaled by sqrt(eigenvalue): V = mean + sum_k s_k (sqrt(l_k) u_k).
+  std::copy(d.mean, d.mean + 3 * L, model);
+  for (size_t k = 0; k < K; ++k) {
+    const float s = shape[k];
+    if (s == 0.0f) continue;
+    const float* u = d.scaled_modes + k * 3 * L;
+    for (size_t j = 0; j < 3 * L; ++j) model[j] += s * u[j];
+  }
+
+  // Eq. 12: Xc = Rc * (P * V) + tc = (Rc P) V + tc; eq. 13: pinhole projection.
+  double P[9], A[9];
+  pose_rotation(pose, P);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      A[3 * i + j] = camera.R[3 * i] * P[j] + camera.R[3 * i + 1] * P[3 + j] + camera.R[3 * i + 2] * P[6 + j];
+  float Af[9], tf[3];
+  for (int i = 0; i < 9; ++i) Af[i] = static_cast<float>(A[i]);
+  for (int i = 0; i < 3; ++i) tf[i] = static_cast<float>(camera.t[i]);
+  const float fx = static_cast<float>(camera.fx_px), fy = static_cast<float>(camera.fy_px);
+  const float cx = static_cast<float>(camera.cx_px), cy = static_cast<float>(camera.cy_px);
+  auto transform = [&](const float* in, size_t n, float* out_cam, float* out_scr) {
+    for (size_t i = 0; i < n; ++i) {
+      const float x = in[3 * i], y = in[3 * i + 1], z = in[3 * i + 2];
+      const float X = Af[0] * x + Af[1] * y + Af[2] * z + tf[0];
+      const float Y = Af[3] * x + Af[4] * y + Af[5] * z + tf[1];
+      const float Z = Af[6] * x + Af[7] * y + Af[8] * z + tf[2];
+      out_cam[3 * i] = X;
+      out_cam[3 * i + 1] = Y;
+      out_cam[3 * i + 2] = Z;
+      const float iz = Z > kNearPlaneM ? 1.0f / Z : 1.0f / kNearPlaneM;
+      out_scr[2 * i] = fx * X * iz + cx;
+      out_scr[2 * i + 1] = fy * Y * iz + cy;
+    }
+  };
+  transform(model, L, cam, scr);
+
+  // Front-facing: the glTF counter-clockwise normal points towards the camera centre (origin).
+  for (size_t t = 0; t < d.triangle_count; ++t) {
+    const uint32_t* tri = d.triangles + 3 * t;
+    const float* a = cam + 3 * tri[0];
+    const float* b = cam + 3 * tri[1];
+    const float* c = cam + 3 * tri[2];
+    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const float facing = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+    const bool in_front = a[2] > kNearPlaneM && b[2] > kNearPlaneM && c[2] > kNearPlaneM;
+    front[t] = (facing < 0.0f && in_front) ? 1 : 0;
+    depth[t] = (a[2] + b[2] + c[2]) * (1.0f / 3.0f);
+  }
+
+  normalize_texture_weights(texture, d.prototype_count, d.reference_prototype, tw);
+
+  FrameGeometry g;
+  g.model = model;
+  g.camera = cam;
+  g.screen = scr;
+  g.front = front;
+  g.triangle_depth = depth;
+  g.texture_weights = tw;
+  if (with_rigid) {
+    float* rc = carve<float>(workspace, wl.rigid_camera);
+    float* rs = carve<float>(workspace, wl.rigid_screen);
+    transform(d.rigid_positions, d.rigid_vertex_count, rc, rs);
+    g.rigid_camera = rc;
+    g.rigid_screen = rs;
+  }
+  // Eq. 14: the view blend from the viewing direction in the head frame.
+  double c[3];
+  head_frame_camera_centre(camera, P, c);
+  g.blend = blend_from_centre(d, c);
+  return g;
+}
+
+}  // namespace facet

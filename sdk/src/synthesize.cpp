@@ -1,0 +1,474 @@
+// SynthesizeJob: CPU synthesis of one frame (paper eq. 14-17 and section 5).
+//
+// Order of work, all inside the caller's workspace:
+//  1. frame geometry (eq. 8, 12, 13) and the view blend rho (eq. 14);
+//  2. per view in use, the layout texels that the front-facing target triangles will sample are
+//     found (row spans of each layout triangle, dilated for the bilinear footprint), and only those
+//     are blended over the prototypes with non-zero weight (eq. 3 / 15-16 in the shared layout;
+//     sRGB-encoded values, weights quantized to 1/256 with an exact sum of 256);
+//  3. background (reference frame of the dominant view) and the rigid part (its triangles warped
+//     from the reference frames through their UVs, far to near);
+//  4. the non-rigid triangles warped piecewise-affinely from the blended layouts, far to near
+//     (painter's algorithm handles the occlusion of eq. 12-13), views mixed by rho, composited with
+//     the feathered mask as alpha.
+#include "facet/synthesize.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstring>
+
+#include "avatar_data.h"
+#include "frame_geometry.h"
+
+namespace facet {
+namespace {
+
+struct ActiveWeight {
+  uint32_t index;
+  uint32_t q;  // weight * 256
+};
+
+// Largest-remainder quantization of weights (sum 1) to integers summing to exactly 256; returns
+// the number of non-zero ones written to out (index order).
+uint32_t quantize_weights(const float* w, uint32_t n, ActiveWeight* out) {
+  uint32_t total = 0, count = 0;
+  for (uint32_t i = 0; i < n; ++i) {
+    const uint32_t q = static_cast<uint32_t>(w[i] * 256.0f);
+    out[i] = {i, q};
+    total += q;
+  }
+  while (total < 256) {  // at most n rounds; give the unit to the largest remainder
+    uint32_t best = 0;
+    float best_r = -1.0f;
+    for (uint32_t i = 0; i < n; ++i) {
+      const float r = w[i] * 256.0f - static_cast<float>(out[i].q);
+      if (r > best_r) best_r = r, best = i;
+    }
+    ++out[best].q;
+    ++total;
+  }
+  while (total > 256) {  // float rounding can overshoot by a unit
+    uint32_t best = 0;
+    for (uint32_t i = 1; i < n; ++i)
+      if (out[i].q > out[best].q) best = i;
+    --out[best].q;
+    --total;
+  }
+  for (uint32_t i = 0; i < n; ++i)
+    if (out[i].q > 0) out[count++] = out[i];
+  return count;
+}
+
+// Calls fn(y, x_begin, x_end_inclusive) for each row of pixels whose centres lie in the triangle,
+// clipped to [0, W) x [0, H). Left edges inclusive, right edges exclusive, so triangles sharing
+// an edge do not both draw its pixels.
+template <class Fn>
+void scan_triangle(const float* p0, const float* p1, const float* p2, int W, int H, Fn&& fn) {
+  const float area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p1[1] - p0[1]) * (p2[0] - p0[0]);
+  if (!(std::fabs(area) > 1e-8f)) return;
+  const float sgn = area > 0 ? 1.0f : -1.0f;
+  const float ymin = std::min({p0[1], p1[1], p2[1]}), ymax = std::max({p0[1], p1[1], p2[1]});
+  const int ya = std::max(0, static_cast<int>(std::ceil(std::max(ymin, -1.0f) - 0.5f)));
+  const int yb = std::min(H - 1, static_cast<int>(std::floor(std::min(ymax, static_cast<float>(H) + 1.0f) - 0.5f)));
+  const float* e[3][2] = {{p0, p1}, {p1, p2}, {p2, p0}};
+  for (int y = ya; y <= yb; ++y) {
+    const float yc = static_cast<float>(y) + 0.5f;
+    float xl = -1.0f, xr = static_cast<float>(W) + 1.0f;
+    bool empty = false;
+    for (auto& edge : e) {
+      const float* a = edge[0];
+      const float* b = edge[1];
+      // Interior: sgn * ((bx - ax) (yc - ay) - (by - ay) (x - ax)) >= 0.
+      const float A = sgn * (b[0] - a[0]) * (yc - a[1]);
+      const float B = sgn * (b[1] - a[1]);
+      if (B > 0) xr = std::min(xr, a[0] + A / B);
+      else if (B < 0) xl = std::max(xl, a[0] + A / B);
+      else if (A < 0) empty = true;
+    }
+    if (empty || !(xl < xr)) continue;
+    const int xa = std::max(0, static_cast<int>(std::ceil(xl - 0.5f)));
+    const int xb = std::min(W - 1, static_cast<int>(std::ceil(xr - 0.5f)) - 1);
+    if (xa <= xb) fn(y, xa, xb);
+  }
+}
+
+// Affine map screen (x, y) -> source (u, v) of a triangle: u = a[0] x + a[1] y + a[2],
+// v = a[3] x + a[4] y + a[5]. False for a degenerate target triangle.
+bool affine_from(const float* s0, const float* s1, const float* s2, const float* t0, const float* t1,
+                 const float* t2, float a[6]) {
+  const float x10 = s1[0] - s0[0], y10 = s1[1] - s0[1], x20 = s2[0] - s0[0], y20 = s2[1] - s0[1];
+  const float det = x10 * y20 - x20 * y10;
+  if (!(std::fabs(det) > 1e-10f)) return false;
+  const float inv = 1.0f / det;
+  for (int c = 0; c < 2; ++c) {
+    const float d1 = t1[c] - t0[c], d2 = t2[c] - t0[c];
+    const float ax = (d1 * y20 - d2 * y10) * inv;
+    const float ay = (d2 * x10 - d1 * x20) * inv;
+    a[3 * c] = ax;
+    a[3 * c + 1] = ay;
+    a[3 * c + 2] = t0[c] - ax * s0[0] - ay * s0[1];
+  }
+  return true;
+}
+
+// Bilinear sampler over an 8-bit image with `C` channels, coordinates in 16.16 fixed point of
+// texel space (pixel coordinate - 0.5), clamped to the image.
+struct Sampler {
+  const uint8_t* pixels;
+  int width, height, stride;
+  int32_t max_x, max_y;  // (W - 1) << 16 - 1
+  Sampler(const uint8_t* p, int w, int h, int channels)
+      : pixels(p), width(w), height(h), stride(w * channels), max_x(((w - 1) << 16) - 1), max_y(((h - 1) << 16) - 1) {}
+};
+
+inline int32_t to_fixed(float v) {
+  // Texel space (v - 0.5), clamped far outside so the int conversion is defined.
+  const float f = std::min(std::max(v - 0.5f, -4.0f), 20000.0f);
+  return static_cast<int32_t>(f * 65536.0f);
+}
+
+template <int C>
+inline void bilinear(const Sampler& s, int32_t fu, int32_t fv, uint32_t out[C]) {
+  fu = std::min(std::max(fu, 0), s.max_x);
+  fv = std::min(std::max(fv, 0), s.max_y);
+  const int x0 = fu >> 16, y0 = fv >> 16;
+  const uint32_t fx = static_cast<uint32_t>(fu >> 8) & 255u, fy = static_cast<uint32_t>(fv >> 8) & 255u;
+  const uint8_t* r0 = s.pixels + static_cast<size_t>(y0) * s.stride + x0 * C;
+  const uint8_t* r1 = r0 + s.stride;
+  for (int c = 0; c < C; ++c) {
+    const uint32_t top = r0[c] * (256u - fx) + r0[c + C] * fx;
+    const uint32_t bot = r1[c] * (256u - fx) + r1[c + C] * fx;
+    out[c] = (top * (256u - fy) + bot * fy + 32768u) >> 16;  // 0..255
+  }
+}
+
+// Marks the layout texels a layout triangle's samples can touch: per texel row j, the x-range of
+// the triangle within the band [j - 1, j + 2], dilated by 2 texels.
+void mark_spans(const float* a, const float* b, const float* c, int W, int H, int32_t* spans) {
+  const float ymin = std::min({a[1], b[1], c[1]}), ymax = std::max({a[1], b[1], c[1]});
+  const int j0 = std::max(0, static_cast<int>(std::floor(std::max(ymin, -4.0f))) - 2);
+  const int j1 = std::min(H - 1, static_cast<int>(std::ceil(std::min(ymax, static_cast<float>(H) + 4.0f))) + 2);
+  const float* e[3][2] = {{a, b}, {b, c}, {c, a}};
+  for (int j = j0; j <= j1; ++j) {
+    const float lo = static_cast<float>(j) - 1.0f, hi = static_cast<float>(j) + 2.0f;
+    float xmin = 1e30f, xmax = -1e30f;
+    for (auto& edge : e) {
+      const float* p = edge[0];
+      const float* q = edge[1];
+      const float dy = q[1] - p[1];
+      float t0 = 0.0f, t1 = 1.0f;
+      if (std::fabs(dy) < 1e-12f) {
+        if (p[1] < lo || p[1] > hi) continue;
+      } else {
+        float ta = (lo - p[1]) / dy, tb = (hi - p[1]) / dy;
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+        if (t0 > t1) continue;
+      }
+      const float xa = p[0] + t0 * (q[0] - p[0]), xb = p[0] + t1 * (q[0] - p[0]);
+      xmin = std::min({xmin, xa, xb});
+      xmax = std::max({xmax, xa, xb});
+    }
+    if (xmin > xmax) continue;
+    const int x0 = std::max(0, static_cast<int>(std::floor(std::max(xmin, -4.0f) - 0.5f)) - 2);
+    const int x1 = std::min(W - 1, static_cast<int>(std::floor(std::min(xmax, static_cast<float>(W) + 4.0f) - 0.5f)) + 3);
+    if (x0 > x1) continue;
+    spans[2 * j] = std::min(spans[2 * j], x0);
+    spans[2 * j + 1] = std::max(spans[2 * j + 1], x1);
+  }
+}
+
+// Blends the prototypes of a view over the marked spans into `blended` (layout-sized RGB).
+void blend_spans(const ViewData& v, const int32_t* spans, const ActiveWeight* w, uint32_t active,
+                 uint16_t* acc, uint8_t* blended) {
+  const int W = static_cast<int>(v.layout.width_px), H = static_cast<int>(v.layout.height_px);
+  for (int j = 0; j < H; ++j) {
+    const int x0 = spans[2 * j], x1 = spans[2 * j + 1];
+    if (x0 > x1) continue;
+    const size_t off = (static_cast<size_t>(j) * W + x0) * 3;
+    const size_t n = static_cast<size_t>(x1 - x0 + 1) * 3;
+    uint8_t* dst = blended + off;
+    if (active == 1) {  // one prototype with weight 256: a copy
+      std::memcpy(dst, v.prototypes + w[0].index * v.prototype_stride + off, n);
+      continue;
+    }
+    {
+      const uint16_t q = static_cast<uint16_t>(w[0].q);
+      const uint8_t* src = v.prototypes + w[0].index * v.prototype_stride + off;
+      for (size_t k = 0; k < n; ++k) acc[k] = static_cast<uint16_t>(q * src[k] + 128u);
+    }
+    for (uint32_t i = 1; i < active; ++i) {
+      const uint16_t q = static_cast<uint16_t>(w[i].q);
+      const uint8_t* src = v.prototypes + w[i].index * v.prototype_stride + off;
+      for (size_t k = 0; k < n; ++k) acc[k] = static_cast<uint16_t>(acc[k] + q * src[k]);
+    }
+    for (size_t k = 0; k < n; ++k) dst[k] = static_cast<uint8_t>(acc[k] >> 8);
+  }
+}
+
+// Weight (of 256) of view 1 for non-rigid triangle t: rho restricted to the views that texture
+// the triangle; if none of the views in use does, any view that textures it; else the dominant.
+uint32_t triangle_view1_weight(const Avatar::Data& d, uint32_t t, const float rho[2]) {
+  float r[2];
+  for (int v = 0; v < 2; ++v) r[v] = d.views[v].triangle_in_view[t] ? rho[v] : 0.0f;
+  if (r[0] + r[1] <= 0.0f)
+    for (int v = 0; v < 2; ++v) r[v] = d.views[v].triangle_in_view[t] ? 1.0f : 0.0f;
+  if (r[0] + r[1] <= 0.0f) r[0] = rho[0] >= rho[1] ? 1.0f : 0.0f, r[1] = 1.0f - r[0];
+  return static_cast<uint32_t>(std::lround(r[1] / (r[0] + r[1]) * 256.0f));
+}
+
+struct Output {
+  uint8_t* pixels;
+  size_t stride;
+  int width, height;
+};
+
+template <int C>
+void fill_background(const ViewData& v, const Output& o) {
+  const int rw = static_cast<int>(v.reference_width_px), rh = static_cast<int>(v.reference_height_px);
+  for (int y = 0; y < o.height; ++y) {
+    uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride;
+    const int sy = static_cast<int>((static_cast<int64_t>(2 * y + 1) * rh) / (2 * o.height));
+    const uint8_t* src_row = v.reference + static_cast<size_t>(sy) * rw * 3;
+    if (rw == o.width && C == 3) {
+      std::memcpy(dst, src_row, static_cast<size_t>(rw) * 3);
+      continue;
+    }
+    for (int x = 0; x < o.width; ++x) {
+      const int sx = rw == o.width ? x : static_cast<int>((static_cast<int64_t>(2 * x + 1) * rw) / (2 * o.width));
+      const uint8_t* s = src_row + sx * 3;
+      dst[C * x] = s[0];
+      dst[C * x + 1] = s[1];
+      dst[C * x + 2] = s[2];
+      if (C == 4) dst[C * x + 3] = 255;
+    }
+  }
+}
+
+// Rigid part: triangles from the reference frames (through the UVs), far to near, views by rho.
+template <int C>
+void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2], uint32_t* order, float* depth,
+                const Output& o) {
+  uint32_t count = 0;
+  for (uint32_t t = 0; t < d.rigid_triangle_count; ++t) {
+    const uint32_t* tri = d.rigid_triangles + 3 * t;
+    const float* a = g.rigid_camera + 3 * tri[0];
+    const float* b = g.rigid_camera + 3 * tri[1];
+    const float* c = g.rigid_camera + 3 * tri[2];
+    if (a[2] <= kNearPlaneM || b[2] <= kNearPlaneM || c[2] <= kNearPlaneM) continue;
+    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    if (n[0] * a[0] + n[1] * a[1] + n[2] * a[2] >= 0.0f) continue;
+    depth[t] = a[2] + b[2] + c[2];
+    order[count++] = t;
+  }
+  std::sort(order, order + count, [depth](uint32_t x, uint32_t y) { return depth[x] > depth[y]; });
+  int views[2], nv = 0;
+  uint32_t q[2] = {0, 0};
+  for (int v = 0; v < 2; ++v)
+    if (rho[v] > 0.0f) views[nv++] = v;
+  if (nv == 2) {
+    q[1] = static_cast<uint32_t>(std::lround(rho[1] * 256.0f));
+    q[0] = 256u - q[1];
+    if (q[1] == 0 || q[0] == 0) nv = 1, views[0] = q[1] ? 1 : 0;
+  }
+  Sampler samplers[2] = {
+      Sampler(d.views[0].reference, static_cast<int>(d.views[0].reference_width_px),
+              static_cast<int>(d.views[0].reference_height_px), 3),
+      Sampler(d.views[1].reference, static_cast<int>(d.views[1].reference_width_px),
+              static_cast<int>(d.views[1].reference_height_px), 3)};
+  for (uint32_t k = 0; k < count; ++k) {
+    const uint32_t* tri = d.rigid_triangles + 3 * order[k];
+    const float* s0 = g.rigid_screen + 2 * tri[0];
+    const float* s1 = g.rigid_screen + 2 * tri[1];
+    const float* s2 = g.rigid_screen + 2 * tri[2];
+    float aff[2][6];
+    bool ok = true;
+    for (int i = 0; i < nv; ++i) {
+      const int v = views[i];
+      const float sw = static_cast<float>(d.views[v].reference_width_px);
+      const float sh = static_cast<float>(d.views[v].reference_height_px);
+      const float* uv = d.rigid_uv[v];
+      const float t0[2] = {uv[2 * tri[0]] * sw, uv[2 * tri[0] + 1] * sh};
+      const float t1[2] = {uv[2 * tri[1]] * sw, uv[2 * tri[1] + 1] * sh};
+      const float t2[2] = {uv[2 * tri[2]] * sw, uv[2 * tri[2] + 1] * sh};
+      ok = ok && affine_from(s0, s1, s2, t0, t1, t2, aff[i]);
+    }
+    if (!ok) continue;
+    scan_triangle(s0, s1, s2, o.width, o.height, [&](int y, int xa, int xb) {
+      uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(xa) * C;
+      const float yc = static_cast<float>(y) + 0.5f, xc = static_cast<float>(xa) + 0.5f;
+      int32_t fu[2], fv[2], du[2], dv[2];
+      for (int i = 0; i < nv; ++i) {
+        fu[i] = to_fixed(aff[i][0] * xc + aff[i][1] * yc + aff[i][2]);
+        fv[i] = to_fixed(aff[i][3] * xc + aff[i][4] * yc + aff[i][5]);
+        du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f);
+        dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
+      }
+      for (int x = xa; x <= xb; ++x, dst += C) {
+        uint32_t c0[3];
+        bilinear<3>(samplers[views[0]], fu[0], fv[0], c0);
+        if (nv == 2) {
+          uint32_t c1[3];
+          bilinear<3>(samplers[views[1]], fu[1], fv[1], c1);
+          for (int ch = 0; ch < 3; ++ch) c0[ch] = (c0[ch] * q[0] + c1[ch] * q[1] + 128u) >> 8;
+        }
+        dst[0] = static_cast<uint8_t>(c0[0]);
+        dst[1] = static_cast<uint8_t>(c0[1]);
+        dst[2] = static_cast<uint8_t>(c0[2]);
+        if (C == 4) dst[3] = 255;
+        for (int i = 0; i < nv; ++i) fu[i] += du[i], fv[i] += dv[i];
+      }
+    });
+  }
+}
+
+// Non-rigid part: per front-facing triangle (far to near) the views it is textured in, mixed by
+// rho; colour from the blended layout, alpha from the mask.
+template <int C>
+void draw_face(const Avatar::Data& d, const FrameGeometry& g, const float rho[2], const uint32_t* order,
+               uint32_t count, uint8_t* const blended[2], const Output& o) {
+  Sampler colour[2] = {
+      Sampler(blended[0], static_cast<int>(d.views[0].layout.width_px), static_cast<int>(d.views[0].layout.height_px), 3),
+      Sampler(blended[1], static_cast<int>(d.views[1].layout.width_px), static_cast<int>(d.views[1].layout.height_px), 3)};
+  Sampler mask[2] = {
+      Sampler(d.views[0].mask, static_cast<int>(d.views[0].layout.width_px), static_cast<int>(d.views[0].layout.height_px), 1),
+      Sampler(d.views[1].mask, static_cast<int>(d.views[1].layout.width_px), static_cast<int>(d.views[1].layout.height_px), 1)};
+  for (uint32_t k = 0; k < count; ++k) {
+    const uint32_t t = order[k];
+    const uint32_t* tri = d.triangles + 3 * t;
+    uint32_t q[2];
+    int views[2], nv = 0;
+    const uint32_t q1 = triangle_view1_weight(d, t, rho);
+    if (q1 < 256) views[nv] = 0, q[nv++] = 256u - q1;
+    if (q1 > 0) views[nv] = 1, q[nv++] = q1;
+    const float* s0 = g.screen + 2 * tri[0];
+    const float* s1 = g.screen + 2 * tri[1];
+    const float* s2 = g.screen + 2 * tri[2];
+    float aff[2][6];
+    bool ok = true;
+    for (int i = 0; i < nv; ++i) {
+      const float* lv = d.views[views[i]].layout_vertices;
+      ok = ok && affine_from(s0, s1, s2, lv + 2 * tri[0], lv + 2 * tri[1], lv + 2 * tri[2], aff[i]);
+    }
+    if (!ok) continue;
+    scan_triangle(s0, s1, s2, o.width, o.height, [&](int y, int xa, int xb) {
+      uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(xa) * C;
+      const float yc = static_cast<float>(y) + 0.5f, xc = static_cast<float>(xa) + 0.5f;
+      int32_t fu[2], fv[2], du[2], dv[2];
+      for (int i = 0; i < nv; ++i) {
+        fu[i] = to_fixed(aff[i][0] * xc + aff[i][1] * yc + aff[i][2]);
+        fv[i] = to_fixed(aff[i][3] * xc + aff[i][4] * yc + aff[i][5]);
+        du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f);
+        dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
+      }
+      for (int x = xa; x <= xb; ++x, dst += C) {
+        uint32_t col[3], alpha;
+        bilinear<3>(colour[views[0]], fu[0], fv[0], col);
+        bilinear<1>(mask[views[0]], fu[0], fv[0], &alpha);
+        if (nv == 2) {
+          uint32_t c1[3], a1;
+          bilinear<3>(colour[views[1]], fu[1], fv[1], c1);
+          bilinear<1>(mask[views[1]], fu[1], fv[1], &a1);
+          for (int ch = 0; ch < 3; ++ch) col[ch] = (col[ch] * q[0] + c1[ch] * q[1] + 128u) >> 8;
+          alpha = (alpha * q[0] + a1 * q[1] + 128u) >> 8;
+        }
+        for (int i = 0; i < nv; ++i) fu[i] += du[i], fv[i] += dv[i];
+        if (alpha == 0) continue;
+        if (alpha >= 255) {
+          dst[0] = static_cast<uint8_t>(col[0]);
+          dst[1] = static_cast<uint8_t>(col[1]);
+          dst[2] = static_cast<uint8_t>(col[2]);
+        } else {
+          const uint32_t ia = 255u - alpha;
+          for (int ch = 0; ch < 3; ++ch) dst[ch] = static_cast<uint8_t>((col[ch] * alpha + dst[ch] * ia + 127u) / 255u);
+        }
+        if (C == 4) dst[3] = 255;
+      }
+    });
+  }
+}
+
+template <int C>
+void render(const Avatar::Data& d, const SynthesizeJob& job, const FrameGeometry& g, Span<std::byte> ws,
+            const WorkspaceLayout& wl, size_t stride) {
+  const Output o{job.pixels.data, stride, static_cast<int>(job.camera.width_px), static_cast<int>(job.camera.height_px)};
+  const float* rho = g.blend.rho;
+  const int dominant = rho[1] > rho[0] ? 1 : 0;
+  if (job.draw_background) fill_background<C>(d.views[dominant], o);
+  if (job.draw_rigid && d.rigid_triangle_count)
+    draw_rigid<C>(d, g, rho, carve<uint32_t>(ws, wl.rigid_order), carve<float>(ws, wl.rigid_depth), o);
+
+  // Front-facing non-rigid triangles, far to near.
+  uint32_t* order = carve<uint32_t>(ws, wl.triangle_order);
+  uint32_t count = 0;
+  for (uint32_t t = 0; t < d.triangle_count; ++t)
+    if (g.front[t]) order[count++] = t;
+  const float* depth = g.triangle_depth;
+  std::sort(order, order + count, [depth](uint32_t a, uint32_t b) { return depth[a] > depth[b]; });
+
+  // Mark the layout texels each view's triangles sample; blend only those.
+  int32_t* spans[2] = {carve<int32_t>(ws, wl.row_spans[0]), carve<int32_t>(ws, wl.row_spans[1])};
+  for (int v = 0; v < 2; ++v)
+    for (uint32_t j = 0; j < d.views[v].layout.height_px; ++j) spans[v][2 * j] = INT_MAX, spans[v][2 * j + 1] = -1;
+  bool used[2] = {false, false};
+  for (uint32_t k = 0; k < count; ++k) {
+    const uint32_t t = order[k];
+    const uint32_t* tri = d.triangles + 3 * t;
+    const uint32_t q1 = triangle_view1_weight(d, t, rho);
+    for (int v = 0; v < 2; ++v) {
+      if ((v == 0 && q1 >= 256) || (v == 1 && q1 == 0)) continue;
+      const float* lv = d.views[v].layout_vertices;
+      mark_spans(lv + 2 * tri[0], lv + 2 * tri[1], lv + 2 * tri[2], static_cast<int>(d.views[v].layout.width_px),
+                 static_cast<int>(d.views[v].layout.height_px), spans[v]);
+      used[v] = true;
+    }
+  }
+  auto* weights = carve<ActiveWeight>(ws, wl.active_weights);
+  const uint32_t active = quantize_weights(g.texture_weights, d.prototype_count, weights);
+  uint8_t* blended[2] = {carve<uint8_t>(ws, wl.blended[0]), carve<uint8_t>(ws, wl.blended[1])};
+  for (int v = 0; v < 2; ++v)
+    if (used[v]) blend_spans(d.views[v], spans[v], weights, active, carve<uint16_t>(ws, wl.accumulator), blended[v]);
+  draw_face<C>(d, g, rho, order, count, blended, o);
+}
+
+}  // namespace
+
+Status SynthesizeJob::Validate() {
+  Status s = validate_frame_inputs(avatar, shape, texture, pose, camera, workspace, &error);
+  if (s != Status::kOk) return s;
+  if (channels != 3 && channels != 4) {
+    error = "channels must be 3 or 4";
+    return Status::kInvalidArgument;
+  }
+  const size_t row = size_t{camera.width_px} * channels;
+  const size_t stride = row_stride_bytes ? row_stride_bytes : row;
+  if (stride < row) {
+    error = "row_stride_bytes < width_px * channels";
+    return Status::kInvalidArgument;
+  }
+  if (!pixels.data || pixels.size != (size_t{camera.height_px} - 1) * stride + row) {
+    error = "pixels: size != (height_px - 1) * stride + width_px * channels";
+    return Status::kBufferSize;
+  }
+  return Status::kOk;
+}
+
+Status SynthesizeJob::Run() {
+  const Status s = Validate();
+  if (s != Status::kOk) return s;
+  const Avatar::Data& d = *avatar->data();
+  const FrameGeometry g = compute_frame_geometry(d, shape.data, texture.data, pose, camera, workspace, draw_rigid);
+  const WorkspaceLayout wl = workspace_layout(d);
+  const size_t stride = row_stride_bytes ? row_stride_bytes : size_t{camera.width_px} * channels;
+  if (channels == 3) render<3>(d, *this, g, workspace, wl, stride);
+  else render<4>(d, *this, g, workspace, wl, stride);
+  if (view_blend) *view_blend = g.blend;
+  error = "";
+  return Status::kOk;
+}
+
+}  // namespace facet

@@ -1,0 +1,258 @@
+// Speech trajectory planning after Ezzat, Geiger & Poggio 2002 (paper section 4): per parameter
+// dimension a banded SPD solve of (D^T Sigma^-1 D + lambda W^T W) y = D^T Sigma^-1 D mu. See plan.hpp
+// for the cost and the duration weighting D.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "avatar_data.h"
+#include "facet/avatar.hpp"
+#include "facet/plan.hpp"
+#include "frame_geometry.h"
+
+namespace facet {
+
+// (W^T W)[t][t + k] for the difference operator of `order` on F frames (rows r = 0 .. F-1-order,
+// row r has the binomial coefficients with alternating signs at columns r .. r+order).
+static double wtw_entry(uint32_t order, size_t F, size_t t, size_t k) {
+  static const double kCoeff[3][3] = {{1, 0, 0}, {-1, 1, 0}, {1, -2, 1}};
+  if (F <= order) return 0.0;
+  const size_t last_row = F - 1 - order;
+  double sum = 0;
+  // Rows r with r <= t and t + k <= r + order.
+  const size_t r_lo = t + k >= order ? t + k - order : 0;
+  const size_t r_hi = std::min(t, last_row);
+  for (size_t r = r_lo; r <= r_hi && r_hi != static_cast<size_t>(-1); ++r) {
+    if (r > t) break;
+    sum += kCoeff[order][t - r] * kCoeff[order][t + k - r];
+  }
+  return sum;
+}
+
+Status solve_trajectory_dimension(Span<const double> target, Span<const double> weight, double lambda,
+                                  uint32_t order, Span<double> scratch, Span<double> y) {
+  const size_t F = target.size;
+  if (F == 0 || weight.size != F || y.size != F || scratch.size < trajectory_scratch_doubles(F))
+    return Status::kBufferSize;
+  if (order != 1 && order != 2) return Status::kInvalidArgument;
+  if (!(lambda >= 0) || !std::isfinite(lambda)) return Status::kInvalidArgument;
+  for (size_t t = 0; t < F; ++t)
+    if (!(weight[t] > 0) || !std::isfinite(weight[t]) || !std::isfinite(target[t])) return Status::kInvalidArgument;
+  double* Dg = scratch.data;          // pivots of L D L^T
+  double* l1 = scratch.data + F;      // l1[i] = L[i][i-1]
+  double* l2 = scratch.data + 2 * F;  // l2[i] = L[i][i-2]
+  std::fill(l1, l1 + 2 * F, 0.0);
+  // Band of A = diag(weight) + lambda W^T W, entries generated as the factorization needs them.
+  // For order 1 the second off-diagonal is zero and the same recurrences give the tridiagonal LDL^T.
+  for (size_t i = 0; i < F; ++i) {
+    const double a0 = weight[i] + lambda * wtw_entry(order, F, i, 0);
+    double di = a0;
+    if (i >= 1) di -= l1[i] * l1[i] * Dg[i - 1];
+    if (i >= 2) di -= l2[i] * l2[i] * Dg[i - 2];
+    if (!(di > 0)) return Status::kInternal;  // cannot happen for an SPD matrix
+    Dg[i] = di;
+    if (i + 1 < F) {
+      const double a1 = lambda * wtw_entry(order, F, i, 1);
+      double v = a1;
+      if (i >= 1) v -= l2[i + 1] * l1[i] * Dg[i - 1];
+      l1[i + 1] = v / di;
+    }
+    if (i + 2 < F) l2[i + 2] = lambda * wtw_entry(order, F, i, 2) / di;
+  }
+  // Forward: L z = b, then z /= D; backward: L^T y = z.
+  for (size_t i = 0; i < F; ++i) {
+    double z = weight[i] * target[i];
+    if (i >= 1) z -= l1[i] * y[i - 1];
+    if (i >= 2) z -= l2[i] * y[i - 2];
+    y[i] = z;
+  }
+  for (size_t i = 0; i < F; ++i) y[i] /= Dg[i];
+  for (size_t i = F; i-- > 0;) {
+    double v = y[i];
+    if (i + 1 < F) v -= l1[i + 1] * y[i + 1];
+    if (i + 2 < F) v -= l2[i + 2] * y[i + 2];
+    y[i] = v;
+  }
+  return Status::kOk;
+}
+
+double Trajectory::duration_s() const {
+  return frame_count_ > 1 ? (frame_count_ - 1) / frame_rate_hz_ : 0.0;
+}
+
+Span<const float> Trajectory::frame(uint32_t i) const {
+  if (i >= frame_count_) return {};
+  const size_t D = parameter_count();
+  return Span<const float>(frames_.data() + i * D, D);
+}
+
+int32_t Trajectory::frame_class(uint32_t i) const { return i < frame_count_ ? classes_[i] : -1; }
+
+Status Trajectory::sample(double time_s, Span<float> parameters) const {
+  if (empty()) return Status::kInvalidArgument;
+  const size_t D = parameter_count();
+  if (parameters.size != D || !parameters.data) return Status::kBufferSize;
+  if (!std::isfinite(time_s)) return Status::kNonFinite;
+  const double x = std::clamp(time_s * frame_rate_hz_, 0.0, static_cast<double>(frame_count_ - 1));
+  const uint32_t i0 = static_cast<uint32_t>(x);
+  const uint32_t i1 = std::min(i0 + 1, frame_count_ - 1);
+  const float f = static_cast<float>(x - i0);
+  const float* a = frames_.data() + i0 * D;
+  const float* b = frames_.data() + i1 * D;
+  for (size_t j = 0; j < D; ++j) parameters[j] = a[j] + f * (b[j] - a[j]);
+  float* t = parameters.data + shape_mode_count_;
+  normalize_texture_weights(t, prototype_count_, reference_prototype_, t);
+  return Status::kOk;
+}
+
+struct TrajectoryBuilder {
+  static Error plan(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, const PlanOptions& options,
+                    Trajectory* out) {
+    if (!out) return Error::make(Status::kInvalidArgument, "out is null");
+    *out = Trajectory();
+    if (!avatar.loaded()) return Error::make(Status::kInvalidArgument, "avatar is not loaded");
+    if (phonemes.empty()) return Error::make(Status::kInvalidArgument, "no phonemes");
+    if (options.unknown_phonemes != UnknownPhonemePolicy::kSilenceWithWarning &&
+        options.unknown_phonemes != UnknownPhonemePolicy::kFail)
+      return Error::make(Status::kInvalidArgument, "PlanOptions::unknown_phonemes is invalid");
+    if (!(options.tail_s >= 0) || !std::isfinite(options.tail_s))
+      return Error::make(Status::kInvalidArgument, "PlanOptions::tail_s must be finite and >= 0");
+    if (!(options.smoothness_scale > 0) || !std::isfinite(options.smoothness_scale))
+      return Error::make(Status::kInvalidArgument, "PlanOptions::smoothness_scale must be > 0");
+    const Avatar::Data& d = *avatar.data();
+    char buf[256];
+    std::vector<std::string> warnings;
+    std::vector<int32_t> cls(phonemes.size());
+    for (size_t i = 0; i < phonemes.size(); ++i) {
+      const TimedPhoneme& p = phonemes[i];
+      if (!std::isfinite(p.start_s) || !std::isfinite(p.end_s)) {
+        std::snprintf(buf, sizeof buf, "phoneme #%zu: non-finite time", i);
+        return Error::make(Status::kNonFinite, buf);
+      }
+      if (p.start_s < 0 || p.end_s < p.start_s) {
+        std::snprintf(buf, sizeof buf, "phoneme #%zu ('%s'): needs 0 <= start_s <= end_s", i, p.symbol.c_str());
+        return Error::make(Status::kInvalidArgument, buf);
+      }
+      if (i > 0 && (p.start_s < phonemes[i - 1].start_s || p.start_s < phonemes[i - 1].end_s - kAlignmentTolerance_s)) {
+        std::snprintf(buf, sizeof buf, "phoneme #%zu ('%s' at %.3f s): not sorted or overlaps its predecessor", i,
+                      p.symbol.c_str(), p.start_s);
+        return Error::make(Status::kInvalidArgument, buf);
+      }
+      int32_t c = avatar.phoneme_class(p.symbol.c_str());
+      if (c < 0 && (p.symbol == kSilenceSymbol || normalize_phoneme_label(p.symbol) == kSilenceSymbol))
+        c = static_cast<int32_t>(d.silence_class);
+      if (c < 0) {
+        std::snprintf(buf, sizeof buf, "unknown phoneme '%.64s' (#%zu at %.3f s) mapped to silence", p.symbol.c_str(),
+                      i, p.start_s);
+        if (options.unknown_phonemes == UnknownPhonemePolicy::kFail) {
+          std::snprintf(buf, sizeof buf, "unknown phoneme '%.64s' (#%zu at %.3f s) is not in the inventory",
+                        p.symbol.c_str(), i, p.start_s);
+          return Error::make(Status::kUnknownPhoneme, buf);
+        }
+        warnings.emplace_back(buf);
+        c = static_cast<int32_t>(d.silence_class);
+      }
+      cls[i] = c;
+    }
+
+    const double rate = d.frame_rate_hz;
+    const double end_s = phonemes.back().end_s + options.tail_s;
+    const double frames_d = std::floor(end_s * rate) + 1.0;
+    if (frames_d > 1e7) return Error::make(Status::kInvalidArgument, "utterance too long (more than 1e7 frames)");
+    const size_t F = static_cast<size_t>(frames_d);
+
+    // Segment of each frame: the phoneme containing its time, or a silence run (gap, lead, tail).
+    // seg[f] >= 0 is a phoneme index; -1 - g is gap run g.
+    std::vector<int64_t> seg(F);
+    size_t p = 0;
+    int64_t gap_id = -1;
+    bool in_gap = false;
+    for (size_t f = 0; f < F; ++f) {
+      const double t = f / rate;
+      while (p < phonemes.size() && phonemes[p].end_s <= t) ++p;
+      if (p < phonemes.size() && phonemes[p].start_s <= t + 1e-9) {
+        seg[f] = static_cast<int64_t>(p);
+        in_gap = false;
+      } else {
+        if (!in_gap) --gap_id, in_gap = true;
+        seg[f] = gap_id;
+      }
+    }
+    // A phoneme shorter than a frame interval gets the frame nearest its midpoint, unless that
+    // would empty the frame's segment (keeps short closures such as /p/ visible).
+    std::vector<uint32_t> count_ph(phonemes.size(), 0);
+    for (size_t f = 0; f < F; ++f)
+      if (seg[f] >= 0) ++count_ph[static_cast<size_t>(seg[f])];
+    for (size_t i = 0; i < phonemes.size(); ++i) {
+      if (count_ph[i] > 0) continue;
+      const double mid = 0.5 * (phonemes[i].start_s + phonemes[i].end_s);
+      const size_t f = std::min(F - 1, static_cast<size_t>(std::lround(mid * rate)));
+      if (seg[f] >= 0 && count_ph[static_cast<size_t>(seg[f])] <= 1) continue;
+      if (seg[f] >= 0) --count_ph[static_cast<size_t>(seg[f])];
+      seg[f] = static_cast<int64_t>(i);
+      count_ph[i] = 1;
+    }
+    // Frames per segment (run of equal seg values; gaps counted per run).
+    std::vector<double> duration_weight(F);
+    for (size_t f = 0; f < F;) {
+      size_t g = f;
+      while (g < F && seg[g] == seg[f]) ++g;
+      size_t n = g - f;
+      if (seg[f] >= 0) n = count_ph[static_cast<size_t>(seg[f])];
+      for (size_t k = f; k < g; ++k) duration_weight[k] = 1.0 / static_cast<double>(std::max<size_t>(n, 1));
+      f = g;
+    }
+
+    Trajectory tr;
+    tr.frame_count_ = static_cast<uint32_t>(F);
+    tr.shape_mode_count_ = d.mode_count;
+    tr.prototype_count_ = d.prototype_count;
+    tr.reference_prototype_ = d.reference_prototype;
+    tr.frame_rate_hz_ = rate;
+    const size_t D = size_t{d.mode_count} + d.prototype_count;
+    tr.frames_.resize(F * D);
+    tr.classes_.resize(F);
+    for (size_t f = 0; f < F; ++f)
+      tr.classes_[f] = seg[f] >= 0 ? cls[static_cast<size_t>(seg[f])] : static_cast<int32_t>(d.silence_class);
+
+    const double lambda = static_cast<double>(d.smoothness) * options.smoothness_scale;
+    std::vector<double> target(F), weight(F), y(F), scratch(trajectory_scratch_doubles(F));
+    for (size_t j = 0; j < D; ++j) {
+      for (size_t f = 0; f < F; ++f) {
+        const size_t c = static_cast<size_t>(tr.classes_[f]);
+        target[f] = d.class_means[c * D + j];
+        weight[f] = duration_weight[f] / d.class_variances[c * D + j];
+      }
+      const Status s = solve_trajectory_dimension(target, weight, lambda, d.smoothness_order, scratch, y);
+      if (s != Status::kOk) return Error::make(s, "trajectory solve failed");
+      for (size_t f = 0; f < F; ++f) tr.frames_[f * D + j] = static_cast<float>(y[f]);
+    }
+    tr.warnings_ = std::move(warnings);
+    *out = std::move(tr);
+    return {};
+  }
+};
+
+Error plan_trajectory(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, const PlanOptions& options,
+                      Trajectory* out) {
+  return TrajectoryBuilder::plan(avatar, phonemes, options, out);
+}
+
+Error plan_trajectory_from_file(const Avatar& avatar, const std::string& path, const PlanOptions& options,
+                                Trajectory* out) {
+  if (out) *out = Trajectory();
+  std::vector<TimedPhoneme> phones;
+  const format::Error e = parse_alignment_file(path, &phones);
+  if (!e.ok()) {
+    const Status s = e.code == format::ErrorCode::kIoError ? Status::kIoError
+                     : e.code == format::ErrorCode::kInvalidArgument ? Status::kInvalidArgument
+                                                                     : Status::kParseError;
+    return Error::make(s, e.to_string());
+  }
+  return plan_trajectory(avatar, phones, options, out);
+}
+
+}  // namespace facet

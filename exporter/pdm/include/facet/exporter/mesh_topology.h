@@ -1,0 +1,56 @@
+// facet/exporter/mesh_topology.h — step 4c: the vertices and triangles of the non-rigid 3-D mesh
+// (paper section 2: "triangular mesh is added to 3-D PDM to create a topology structure fixed 3-D
+// PDM geometry model"; the 2-D meshes of each view come from it, section 2 and 4).
+//
+// Vertices are the non-rigid landmarks plus a few added vertices, each a fixed convex combination
+// of landmarks (e.g. halfway between the nose base and the upper lip), so they are known wherever
+// their landmarks are. Triangles stitch the landmark contours: jaw to lower lip, lower lip band,
+// upper lip band, the mouth cavity between the inner lips (so teeth and tongue are warped with
+// the mouth), and the skin band above the upper lip up to the added vertices. Winding is
+// counter-clockwise on screen in the frontal view of the reference shape.
+//
+//   MeshTopology mesh = mouth_mesh_topology(reference_frontal_landmarks);
+//   std::vector<cv::Point2d> v2d = mesh.evaluate_2d(frame_landmarks);
+//
+// Thread safety: pure functions; a MeshTopology is immutable plain data.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "facet/exporter/landmarks.h"
+
+namespace facet::exporter {
+
+struct MeshVertex {
+  int landmark = -1;                                // iBUG id, or -1 for an added vertex
+  std::vector<std::pair<int, double>> combination;  // (iBUG id, weight), weights sum to 1
+};
+
+struct MeshTopology {
+  std::vector<MeshVertex> vertices;
+  std::vector<std::array<uint32_t, 3>> triangles;
+
+  // Vertex positions from 68 landmark positions (2-D or 3-D).
+  std::vector<cv::Point2d> evaluate_2d(const std::array<cv::Point2d, kLandmarkCount>& lm) const;
+  std::vector<cv::Vec3d> evaluate_3d(const std::array<cv::Vec3d, kLandmarkCount>& lm) const;
+  // Whether every landmark a vertex needs is visible.
+  bool vertex_visible(size_t vertex, const ViewLandmarks& lm) const;
+};
+
+// The default mesh over jaw 4-12 and mouth 48-67 (29 landmarks) plus 6 added vertices above the
+// upper lip and in the cheeks; the triangle fan order follows arc length along the contours of
+// `reference` (frontal 2-D landmarks of the reference frame), so the result is deterministic.
+MeshTopology mouth_mesh_topology(const ViewLandmarks& reference);
+
+// Stitches two polylines (vertex indices into `positions`) into a triangle strip, advancing along
+// whichever has the smaller normalized arc length; triangles with a repeated vertex are skipped.
+void stitch_polylines(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b,
+                      const std::vector<cv::Point2d>& positions,
+                      std::vector<std::array<uint32_t, 3>>* triangles);
+
+}  // namespace facet::exporter

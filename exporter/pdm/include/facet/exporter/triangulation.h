@@ -1,0 +1,55 @@
+// facet/exporter/triangulation.h — step 4a: 3-D landmarks of a frame pair by binocular vision
+// (paper section 2.2.2, Fig. 2), with the symmetry fill for landmarks seen in one view only.
+//
+//   Shape3D shape;
+//   Status st = triangulate_landmarks(rig, frontal_lm, profile_lm, &shape);
+//   cv::Vec3d nose_tip = shape.points[30];      // view-1 camera space, metres
+//
+// "The 3-D positions of some landmarks that could only be seen with frontal view needed to be
+// estimated ... the landmark depth can be replaced by the depth of its symmetrical landmark about
+// the symmetry axis ... The vertical perpendicular to the line between the two pupils was chosen to
+// serve as the symmetry axis." We mirror the partner's 3-D point about the plane through the
+// pupils' midpoint perpendicular to the inter-pupil line and take the point of the observed ray
+// closest to that mirror image; a midline point seen once is the intersection of its ray with the
+// plane. Thread safety: pure functions.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include <opencv2/core.hpp>
+
+#include "facet/exporter/calibration.h"
+#include "facet/exporter/landmarks.h"
+#include "facet/exporter/status.h"
+
+namespace facet::exporter {
+
+enum class PointSource : uint8_t {
+  kMissing = 0,       // not recovered
+  kTriangulated = 1,  // seen in both views
+  kSymmetry = 2,      // seen in one view, depth from the mirror partner / symmetry plane
+};
+
+// 68 landmarks in view-1 camera space (OpenCV axes, metres).
+struct Shape3D {
+  std::array<cv::Vec3d, kLandmarkCount> points{};
+  std::array<PointSource, kLandmarkCount> source{};
+  int count(PointSource s) const;
+};
+
+// Linear (DLT) triangulation of one correspondence from undistorted rays of both views.
+cv::Vec3d triangulate_point(const StereoRig& rig, const cv::Point2d& px_view1,
+                            const cv::Point2d& px_view2);
+
+// Triangulates every landmark visible in both views, then fills those visible in one view by
+// symmetry. Errors: a view without landmarks, or fewer than 8 landmarks seen in both views, or
+// the pupils not recoverable (needed for the symmetry plane when a fill is needed).
+Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& view1,
+                             const ViewLandmarks& view2, Shape3D* out);
+
+// Reprojection error (pixels, both views, visible points only) of a shape: RMS over points.
+double reprojection_rms(const StereoRig& rig, const Shape3D& shape, const ViewLandmarks& view1,
+                        const ViewLandmarks& view2);
+
+}  // namespace facet::exporter

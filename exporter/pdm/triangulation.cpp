@@ -1,0 +1,153 @@
+// Step 4a — triangulation and symmetry fill (paper section 2.2.2).
+#include "facet/exporter/triangulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+
+namespace facet::exporter {
+namespace {
+
+constexpr const char* kStep = "pdm";
+
+struct Ray {
+  cv::Vec3d origin, dir;   // view-1 camera space, dir unit
+};
+
+Ray view_ray(const StereoRig& rig, int view, const cv::Point2d& px) {
+  const cv::Point2d n = undistort_to_normalized(rig.views[static_cast<size_t>(view)], px);
+  cv::Vec3d d(n.x, n.y, 1.0);
+  if (view == 0) return {cv::Vec3d(0, 0, 0), d / cv::norm(d)};
+  const cv::Matx33d Rt = rig.R.t();
+  const cv::Vec3d o = -(Rt * rig.T);
+  d = Rt * d;
+  return {o, d / cv::norm(d)};
+}
+
+cv::Vec3d closest_on_ray(const Ray& r, const cv::Vec3d& p) {
+  const double s = std::max(0.0, (p - r.origin).dot(r.dir));
+  return r.origin + s * r.dir;
+}
+
+bool usable(const ViewLandmarks& lm, int id) {
+  return lm.present && lm.visible[static_cast<size_t>(id)];
+}
+
+}  // namespace
+
+int Shape3D::count(PointSource s) const {
+  return static_cast<int>(std::count(source.begin(), source.end(), s));
+}
+
+cv::Vec3d triangulate_point(const StereoRig& rig, const cv::Point2d& px1, const cv::Point2d& px2) {
+  const cv::Point2d a = undistort_to_normalized(rig.views[0], px1);
+  const cv::Point2d b = undistort_to_normalized(rig.views[1], px2);
+  // DLT on normalized coordinates with P1 = [I | 0], P2 = [R | T].
+  const cv::Matx34d P1(1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0);
+  const cv::Matx34d P2(rig.R(0, 0), rig.R(0, 1), rig.R(0, 2), rig.T[0], rig.R(1, 0), rig.R(1, 1),
+                       rig.R(1, 2), rig.T[1], rig.R(2, 0), rig.R(2, 1), rig.R(2, 2), rig.T[2]);
+  cv::Matx44d A;
+  for (int c = 0; c < 4; ++c) {
+    A(0, c) = a.x * P1(2, c) - P1(0, c);
+    A(1, c) = a.y * P1(2, c) - P1(1, c);
+    A(2, c) = b.x * P2(2, c) - P2(0, c);
+    A(3, c) = b.y * P2(2, c) - P2(1, c);
+  }
+  cv::Mat w, u, vt;
+  cv::SVD::compute(cv::Mat(A), w, u, vt, cv::SVD::FULL_UV);
+  const double h = vt.at<double>(3, 3);
+  return {vt.at<double>(3, 0) / h, vt.at<double>(3, 1) / h, vt.at<double>(3, 2) / h};
+}
+
+Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
+                             const ViewLandmarks& v2, Shape3D* out) {
+  if (!v1.present || !v2.present)
+    return Status::error(kStep, std::string("no landmarks in view ") + (v1.present ? "2" : "1"));
+  Shape3D s;
+  s.source.fill(PointSource::kMissing);
+  for (int i = 0; i < kLandmarkCount; ++i) {
+    if (!usable(v1, i) || !usable(v2, i)) continue;
+    s.points[static_cast<size_t>(i)] = triangulate_point(rig, v1.points[static_cast<size_t>(i)],
+                                                         v2.points[static_cast<size_t>(i)]);
+    s.source[static_cast<size_t>(i)] = PointSource::kTriangulated;
+  }
+  if (s.count(PointSource::kTriangulated) < 8)
+    return Status::error(kStep, "only " + std::to_string(s.count(PointSource::kTriangulated)) +
+                                    " landmarks are visible in both views (need >= 8)");
+  bool need_fill = false;
+  for (int i = 0; i < kLandmarkCount; ++i)
+    need_fill |= s.source[static_cast<size_t>(i)] == PointSource::kMissing && (usable(v1, i) || usable(v2, i));
+  if (need_fill) {
+    // Symmetry plane: through the pupils' midpoint, normal along the inter-pupil line.
+    auto eye_centre = [&](int begin, int end, cv::Vec3d* c) {
+      cv::Vec3d sum(0, 0, 0);
+      int n = 0;
+      for (int i = begin; i < end; ++i)
+        if (s.source[static_cast<size_t>(i)] == PointSource::kTriangulated) {
+          sum += s.points[static_cast<size_t>(i)];
+          ++n;
+        }
+      if (n < 2) return false;
+      *c = sum / n;
+      return true;
+    };
+    cv::Vec3d right, left;
+    if (!eye_centre(kRightEyeBegin, kRightEyeEnd, &right) || !eye_centre(kLeftEyeBegin, kLeftEyeEnd, &left))
+      return Status::error(kStep, "the pupils are not seen in both views; cannot build the symmetry plane");
+    const cv::Vec3d mid = 0.5 * (right + left);
+    const cv::Vec3d normal = (left - right) / cv::norm(left - right);
+    std::array<cv::Vec3d, kLandmarkCount> filled = s.points;
+    std::array<PointSource, kLandmarkCount> filled_src = s.source;
+    for (int i = 0; i < kLandmarkCount; ++i) {
+      const size_t ii = static_cast<size_t>(i);
+      if (s.source[ii] != PointSource::kMissing) continue;
+      const int view = usable(v1, i) ? 0 : (usable(v2, i) ? 1 : -1);
+      if (view < 0) continue;
+      const Ray ray = view_ray(rig, view, (view == 0 ? v1 : v2).points[ii]);
+      const int partner = mirror_partner(i);
+      if (partner == i) {
+        const double denom = ray.dir.dot(normal);
+        if (std::abs(denom) < 1e-9) continue;
+        const double lambda = (mid - ray.origin).dot(normal) / denom;
+        if (lambda <= 0) continue;
+        filled[ii] = ray.origin + lambda * ray.dir;
+      } else {
+        const size_t pp = static_cast<size_t>(partner);
+        if (s.source[pp] != PointSource::kTriangulated) continue;
+        const cv::Vec3d p = s.points[pp];
+        const cv::Vec3d mirrored = p - 2.0 * (p - mid).dot(normal) * normal;
+        filled[ii] = closest_on_ray(ray, mirrored);
+      }
+      filled_src[ii] = PointSource::kSymmetry;
+    }
+    s.points = filled;
+    s.source = filled_src;
+  }
+  *out = s;
+  return Status::success();
+}
+
+double reprojection_rms(const StereoRig& rig, const Shape3D& shape, const ViewLandmarks& v1,
+                        const ViewLandmarks& v2) {
+  double sum = 0;
+  int n = 0;
+  for (int view = 0; view < 2; ++view) {
+    const ViewLandmarks& lm = view == 0 ? v1 : v2;
+    for (int i = 0; i < kLandmarkCount; ++i) {
+      const size_t ii = static_cast<size_t>(i);
+      if (shape.source[ii] == PointSource::kMissing || !usable(lm, i)) continue;
+      cv::Vec3d Xc = shape.points[ii];
+      if (view == 1) Xc = rig.R * Xc + rig.T;
+      double uv[2];
+      project_camera_point(rig.views[static_cast<size_t>(view)], Xc.val, uv);
+      const double dx = uv[0] - lm.points[ii].x, dy = uv[1] - lm.points[ii].y;
+      sum += dx * dx + dy * dy;
+      ++n;
+    }
+  }
+  return n ? std::sqrt(sum / n) : 0.0;
+}
+
+}  // namespace facet::exporter

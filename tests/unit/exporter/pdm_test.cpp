@@ -1,0 +1,131 @@
+// Step 4 (3-D PDM): triangulation and symmetry fill against known 3-D points, Procrustes, PCA of
+// shapes with two known degrees of freedom, and the mesh topology.
+#include "facet/exporter/pdm.h"
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "facet/exporter/mesh_topology.h"
+#include "facet/exporter/procrustes.h"
+#include "facet/exporter/triangulation.h"
+#include "synthetic_face.h"
+
+namespace fe = facet::exporter;
+namespace ft = facet::exporter::testing;
+
+namespace {
+
+// Model space -> view-1 camera space of the test rig.
+cv::Vec3d to_cam1(const ft::TestRig& t, const cv::Vec3d& X) { return fe::to_camera(t.cameras[0], X); }
+
+}  // namespace
+
+TEST(Triangulation, RecoversKnownPointsAndFillsBySymmetry) {
+  const ft::TestRig t = ft::test_rig();
+  const auto X = ft::face_landmarks(0.4, 0.2);
+  fe::ViewLandmarks v1 = ft::observe(t.cameras[0], X, 0.0);
+  fe::ViewLandmarks v2 = ft::observe(t.cameras[1], X, 0.0);
+  // The far side of the jaw and the far brow end are hidden from the half-profile camera.
+  for (int id : {0, 1, 2, 17}) v2.visible[static_cast<size_t>(id)] = 0;
+  fe::Shape3D s;
+  ASSERT_TRUE(fe::triangulate_landmarks(t.rig, v1, v2, &s).ok());
+  EXPECT_EQ(s.count(fe::PointSource::kTriangulated), 64);
+  EXPECT_EQ(s.count(fe::PointSource::kSymmetry), 4);
+  for (int i = 0; i < fe::kLandmarkCount; ++i) {
+    const double err = cv::norm(s.points[static_cast<size_t>(i)] - to_cam1(t, X[static_cast<size_t>(i)]));
+    // Exact correspondences: triangulation to 1e-6 m; symmetry fill exact for a symmetric face.
+    EXPECT_LT(err, 1e-5) << "landmark " << i;
+  }
+  EXPECT_LT(fe::reprojection_rms(t.rig, s, v1, v2), 1e-3);
+
+  // With 0.3 px landmark noise the median 3-D error stays well under a millimetre.
+  v1 = ft::observe(t.cameras[0], X, 0.3, 5);
+  v2 = ft::observe(t.cameras[1], X, 0.3, 6);
+  ASSERT_TRUE(fe::triangulate_landmarks(t.rig, v1, v2, &s).ok());
+  std::vector<double> errs;
+  for (int i = 0; i < fe::kLandmarkCount; ++i)
+    errs.push_back(cv::norm(s.points[static_cast<size_t>(i)] - to_cam1(t, X[static_cast<size_t>(i)])));
+  std::nth_element(errs.begin(), errs.begin() + 34, errs.end());
+  EXPECT_LT(errs[34], 0.5e-3);
+
+  v2.present = false;
+  EXPECT_FALSE(fe::triangulate_landmarks(t.rig, v1, v2, &s).ok());
+}
+
+TEST(Procrustes, RecoversRigidMotion) {
+  const auto X = ft::face_landmarks(0, 0);
+  cv::Matx33d R;
+  cv::Rodrigues(cv::Vec3d(0.05, -0.1, 0.02), R);
+  const cv::Vec3d tr(0.01, -0.004, 0.02);
+  std::vector<cv::Vec3d> a, b;
+  for (const auto& p : X) {
+    a.push_back(p);
+    b.push_back(R * p + tr);
+  }
+  fe::RigidTransform T;
+  ASSERT_TRUE(fe::procrustes(a, b, false, &T).ok());
+  EXPECT_LT(cv::norm(cv::Mat(T.R - R)), 1e-9);
+  EXPECT_LT(cv::norm(T.t - tr), 1e-9);
+  for (auto& p : b) p *= 1.1;
+  ASSERT_TRUE(fe::procrustes(a, b, true, &T).ok());
+  EXPECT_NEAR(T.scale, 1.1, 1e-9);
+}
+
+TEST(Pdm, FindsTheTwoDegreesOfFreedomOfTheShapes) {
+  const ft::TestRig t = ft::test_rig();
+  fe::ViewLandmarks ref = ft::observe(t.cameras[0], ft::face_landmarks(0, 0));
+  const fe::MeshTopology mesh = fe::mouth_mesh_topology(ref);
+  std::vector<Eigen::VectorXd> shapes;
+  for (int i = 0; i < 32; ++i) {
+    const double jaw = (i % 8) / 7.0, smile = (i / 8) / 3.0 - 0.5;
+    const auto v = mesh.evaluate_3d(ft::face_landmarks(jaw, smile));
+    Eigen::VectorXd V(3 * static_cast<Eigen::Index>(v.size()));
+    for (size_t k = 0; k < v.size(); ++k)
+      for (int c = 0; c < 3; ++c) V[3 * static_cast<Eigen::Index>(k) + c] = v[k][c];
+    shapes.push_back(V);
+  }
+  fe::PointDistributionModel pdm;
+  ASSERT_TRUE(fe::build_pdm(shapes, 0.95, 0, &pdm).ok());
+  EXPECT_GE(pdm.mode_count(), 1);
+  EXPECT_LE(pdm.mode_count(), 3);
+  ASSERT_TRUE(fe::build_pdm(shapes, 0.999999, 0, &pdm).ok());
+  // Orthonormal modes, eigenvalues sorted, exact reconstruction of a training shape.
+  const Eigen::MatrixXd I = pdm.modes.transpose() * pdm.modes;
+  EXPECT_LT((I - Eigen::MatrixXd::Identity(I.rows(), I.cols())).norm(), 1e-9);
+  for (int k = 1; k < pdm.mode_count(); ++k) EXPECT_LE(pdm.eigenvalues[k], pdm.eigenvalues[k - 1]);
+  const Eigen::VectorXd back = pdm.reconstruct(pdm.coefficients.row(5).transpose());
+  EXPECT_LT((back - shapes[5]).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_FALSE(fe::build_pdm(shapes, 0.95, 40, &pdm).ok());
+}
+
+TEST(MeshTopology, CoversTheMouthIncludingTheCavity) {
+  const ft::TestRig t = ft::test_rig();
+  const fe::ViewLandmarks ref = ft::observe(t.cameras[0], ft::face_landmarks(0.5, 0));
+  const fe::MeshTopology mesh = fe::mouth_mesh_topology(ref);
+  EXPECT_EQ(mesh.vertices.size(), 35u);
+  std::set<uint32_t> used;
+  std::map<std::pair<uint32_t, uint32_t>, int> edges;
+  int cavity = 0;
+  const std::vector<cv::Point2d> pos = mesh.evaluate_2d(ref.points);
+  for (const auto& tri : mesh.triangles) {
+    bool inner = true;
+    for (int k = 0; k < 3; ++k) {
+      used.insert(tri[static_cast<size_t>(k)]);
+      const uint32_t a = tri[static_cast<size_t>(k)], b = tri[static_cast<size_t>((k + 1) % 3)];
+      edges[{std::min(a, b), std::max(a, b)}]++;
+      inner &= mesh.vertices[tri[static_cast<size_t>(k)]].landmark >= 60;
+    }
+    cavity += inner;
+    // Counter-clockwise on screen: negative cross product with y down.
+    EXPECT_LT((pos[tri[1]] - pos[tri[0]]).cross(pos[tri[2]] - pos[tri[0]]), 0.0);
+  }
+  EXPECT_EQ(used.size(), mesh.vertices.size());
+  EXPECT_GE(cavity, 6);   // the inner-lip polygon (8 points) needs 6 triangles
+  // A manifold disk: every edge in one or two triangles, and V - E + F = 1.
+  for (const auto& [e, n] : edges) EXPECT_LE(n, 2) << e.first << "-" << e.second;
+  EXPECT_EQ(static_cast<long>(mesh.vertices.size()) - static_cast<long>(edges.size()) +
+                static_cast<long>(mesh.triangles.size()), 1);
+}

@@ -23,7 +23,8 @@ add_library(facet_format
   src/glb_file.cpp
   src/tinygltf_draco.cpp
   src/validate.cpp
-  src/synthetic_asset.cpp)
+  src/synthetic_asset.cpp
+  src/animation.cpp)
 add_library(facet::format ALIAS facet_format)
 set_target_properties(facet_format PROPERTIES EXPORT_NAME format OUTPUT_NAME facet_format)
 target_compile_features(facet_format PUBLIC cxx_std_17)

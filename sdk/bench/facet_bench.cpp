@@ -1,0 +1,252 @@
+// facet-bench: speed of the Facet runtime on a synthetic 32-prototype subject with 256 x 192
+// texture layouts and 512 x 512 frames (issue 5 targets), one thread. After the Google Benchmark
+// table it prints the medians again with the target ratios: literal eq. 15 / ours (>= 20x) and
+// ours / streaming read of the prototype bytes one frame touches (<= 4x).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "facet/facet.hpp"
+#include "facet/format/gltf_io.h"
+#include "facet/format/synthetic_asset.h"
+#include "literal_eq15.h"
+
+namespace {
+
+struct Fixture {
+  facet::format::Asset asset;
+  std::vector<uint8_t> glb;
+  facet::Avatar avatar;
+  facet::Trajectory trajectory;
+  std::vector<float> params;   // a mid-utterance frame: all 32 texture weights non-zero
+  facet::Camera camera;        // the frontal capture camera, 512 x 512
+  facet::Pose pose{-0.30f, 0.06f, 0.02f};  // novel pose between the two capture views
+  std::vector<facet::TimedPhoneme> ten_seconds;
+
+  Fixture() {
+    facet::format::SyntheticAssetOptions o;
+    o.prototype_count = 32;
+    o.mode_count = 11;
+    o.layout_width_px = 256;
+    o.layout_height_px = 192;
+    o.frame_width_px = 512;
+    o.frame_height_px = 512;
+    o.grid_columns = 13;
+    o.grid_rows = 9;
+    asset = facet::format::make_synthetic_asset(o);
+    facet::format::write_glb(asset, &glb);
+    const facet::Error e = facet::Avatar::create(asset, &avatar);
+    if (!e.ok()) std::fprintf(stderr, "avatar: %s\n", e.message.c_str());
+    const char* symbols[] = {"m", "a", "i:", "f", "u:", "b", "E", "sil", "O:", "p"};
+    double t = 0;
+    for (int i = 0; t < 10.0; ++i) {
+      const double d = 0.06 + 0.03 * (i % 5);
+      ten_seconds.push_back({symbols[i % 10], t, std::min(10.0, t + d)});
+      t += d;
+    }
+    facet::plan_trajectory(avatar, ten_seconds, {}, &trajectory);
+    params.resize(avatar.parameter_count());
+    trajectory.sample(1.37, params);
+    camera = avatar.capture_camera(0);
+  }
+  facet::Span<const float> shape() const { return {params.data(), avatar.shape_mode_count()}; }
+  facet::Span<const float> texture() const { return {params.data() + avatar.shape_mode_count(), avatar.prototype_count()}; }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+void synthesize(benchmark::State& state, bool full) {
+  Fixture& f = fixture();
+  facet::Workspace ws(f.avatar);
+  std::vector<uint8_t> rgb(size_t{f.camera.width_px} * f.camera.height_px * 3);
+  facet::SynthesizeJob job;
+  job.avatar = &f.avatar;
+  job.shape = f.shape();
+  job.texture = f.texture();
+  job.pose = f.pose;
+  job.camera = f.camera;
+  job.workspace = ws.bytes();
+  job.pixels = rgb;
+  job.draw_background = full;
+  job.draw_rigid = full;
+  for (auto _ : state) {
+    if (job.Run() != facet::Status::kOk) state.SkipWithError(job.error);
+    benchmark::DoNotOptimize(rgb.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void BM_Synthesize512(benchmark::State& state) { synthesize(state, true); }
+void BM_SynthesizeFace512(benchmark::State& state) { synthesize(state, false); }
+
+void BM_LiteralEq15Face512(benchmark::State& state) {
+  Fixture& f = fixture();
+  facet_bench::LiteralEq15 literal(f.avatar, f.camera);
+  std::vector<uint8_t> rgb(size_t{f.camera.width_px} * f.camera.height_px * 3);
+  for (auto _ : state) {
+    literal.run(f.shape().data, f.texture().data, f.pose, rgb.data());
+    benchmark::DoNotOptimize(rgb.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+// The prototype bytes one frame touches: for each view in use, the covered layout texels (mask > 0)
+// of every prototype with a non-zero weight, 3 bytes each. Read once, streaming, summed.
+std::vector<uint8_t> touched_bytes() {
+  Fixture& f = fixture();
+  const facet::ViewBlend blend = facet::compute_view_blend(f.avatar, f.camera, f.pose);
+  size_t covered = 0;
+  for (uint32_t v = 0; v < 2; ++v) {
+    if (blend.rho[v] <= 0.0f) continue;
+    const facet::ImageView m = f.avatar.mask_image(v);
+    for (size_t i = 0; i < size_t{m.width_px} * m.height_px; ++i) covered += m.pixels[i] > 0;
+  }
+  size_t active = 0;
+  for (size_t i = 0; i < f.texture().size; ++i) active += f.texture()[i] > 0.0f;
+  std::vector<uint8_t> bytes(covered * 3 * active);
+  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<uint8_t>(i * 2654435761u >> 24);
+  return bytes;
+}
+
+void BM_StreamingReadFloor(benchmark::State& state) {
+  const std::vector<uint8_t> bytes = touched_bytes();
+  for (auto _ : state) {
+    uint64_t sum = 0;
+    const uint8_t* p = bytes.data();
+    const size_t n = bytes.size() / 8;
+    for (size_t i = 0; i < n; ++i) {
+      uint64_t w;
+      std::memcpy(&w, p + 8 * i, 8);
+      sum += (w & 0x00FF00FF00FF00FFull) + ((w >> 8) & 0x00FF00FF00FF00FFull);
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes.size()));
+  state.counters["MB"] = static_cast<double>(bytes.size()) / 1e6;
+}
+
+void BM_Evaluate(benchmark::State& state) {
+  Fixture& f = fixture();
+  facet::Workspace ws(f.avatar);
+  std::vector<float> model(3 * f.avatar.vertex_count()), cam(3 * f.avatar.vertex_count()), screen(2 * f.avatar.vertex_count());
+  std::vector<float> morph(f.avatar.shape_mode_count()), tex(f.avatar.prototype_count());
+  std::vector<uint8_t> visible(f.avatar.triangle_count());
+  facet::ViewBlend blend;
+  facet::EvaluateJob job;
+  job.avatar = &f.avatar;
+  job.shape = f.shape();
+  job.texture = f.texture();
+  job.pose = f.pose;
+  job.camera = f.camera;
+  job.workspace = ws.bytes();
+  job.model_vertices = model;
+  job.camera_vertices = cam;
+  job.screen_vertices = screen;
+  job.morph_weights = morph;
+  job.texture_weights = tex;
+  job.triangle_visible = visible;
+  job.view_blend = &blend;
+  for (auto _ : state) {
+    if (job.Run() != facet::Status::kOk) state.SkipWithError(job.error);
+    benchmark::DoNotOptimize(visible.data());
+  }
+}
+
+void BM_Plan10s(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) {
+    facet::Trajectory t;
+    facet::plan_trajectory(f.avatar, f.ten_seconds, {}, &t);
+    benchmark::DoNotOptimize(t.frame_count());
+  }
+  state.counters["phonemes"] = static_cast<double>(f.ten_seconds.size());
+}
+
+void BM_SampleTrajectory(benchmark::State& state) {
+  Fixture& f = fixture();
+  std::vector<float> p(f.avatar.parameter_count());
+  double t = 0;
+  for (auto _ : state) {
+    f.trajectory.sample(t, p);
+    t = t > 9.9 ? 0 : t + 0.013;
+    benchmark::DoNotOptimize(p.data());
+  }
+}
+
+void BM_LoadFromBytes(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) {
+    facet::Avatar a;
+    const facet::Error e = facet::Avatar::load_bytes(f.glb.data(), f.glb.size(), &a);
+    if (!e.ok()) state.SkipWithError(e.message.c_str());
+    benchmark::DoNotOptimize(a.memory_bytes());
+  }
+  state.counters["glb_MB"] = static_cast<double>(f.glb.size()) / 1e6;
+}
+
+constexpr int kRepetitions = 9;
+BENCHMARK(BM_Synthesize512)->Unit(benchmark::kMillisecond)->Repetitions(kRepetitions);
+BENCHMARK(BM_SynthesizeFace512)->Unit(benchmark::kMillisecond)->Repetitions(kRepetitions);
+BENCHMARK(BM_LiteralEq15Face512)->Unit(benchmark::kMillisecond)->Repetitions(kRepetitions);
+BENCHMARK(BM_StreamingReadFloor)->Unit(benchmark::kMillisecond)->Repetitions(kRepetitions);
+BENCHMARK(BM_Evaluate)->Unit(benchmark::kMicrosecond)->Repetitions(kRepetitions);
+BENCHMARK(BM_Plan10s)->Unit(benchmark::kMillisecond)->Repetitions(kRepetitions);
+BENCHMARK(BM_SampleTrajectory)->Unit(benchmark::kMicrosecond)->Repetitions(kRepetitions);
+BENCHMARK(BM_LoadFromBytes)->Unit(benchmark::kMillisecond)->Repetitions(3)->Iterations(3);
+
+// Console output as usual, and the medians kept (in milliseconds) for the summary.
+class MedianReporter : public benchmark::ConsoleReporter {
+ public:
+  std::map<std::string, double> median_ms;
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      if (r.run_type != Run::RT_Aggregate || r.aggregate_name != "median") continue;
+      const double t = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e3;
+      median_ms[r.run_name.function_name] = t;
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+};
+
+void summary(const std::map<std::string, double>& m) {
+  auto get = [&m](const char* name) {
+    const auto it = m.find(name);
+    return it == m.end() ? -1.0 : it->second;
+  };
+  const double full = get("BM_Synthesize512"), face = get("BM_SynthesizeFace512");
+  const double literal = get("BM_LiteralEq15Face512"), floor_ms = get("BM_StreamingReadFloor");
+  const double eval = get("BM_Evaluate"), plan = get("BM_Plan10s"), load = get("BM_LoadFromBytes");
+  auto mark = [](bool ok) { return ok ? "ok" : "MISSED"; };
+  std::printf("\nfacet-bench summary (medians, one thread, 32 prototypes, 256x192 layouts, 512x512 output)\n");
+  std::printf("  synthesize full frame (bg + rigid + face) %9.3f ms   target <= 1 ms         %s\n", full, mark(full >= 0 && full <= 1.0));
+  std::printf("  synthesize face only                      %9.3f ms\n", face);
+  std::printf("  literal eq. 15 (warp each, then blend)    %9.3f ms   literal / ours(face) = %6.1fx  target >= 20x  %s\n",
+              literal, literal / face, mark(literal / face >= 20.0));
+  std::printf("  streaming read of the touched bytes       %9.3f ms   ours(face) / floor   = %6.2fx  target <= 4x   %s\n",
+              floor_ms, face / floor_ms, mark(face / floor_ms <= 4.0));
+  std::printf("                                                          ours(full) / floor   = %6.2fx\n", full / floor_ms);
+  std::printf("  evaluate                                  %9.4f ms   target <= 0.010 ms     %s\n", eval, mark(eval >= 0 && eval <= 0.010));
+  std::printf("  plan 10 s of speech                       %9.4f ms   target <= 1 ms         %s\n", plan, mark(plan >= 0 && plan <= 1.0));
+  std::printf("  load asset from .glb bytes                %9.2f ms   target <= 50 ms        %s\n", load, mark(load >= 0 && load <= 50.0));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  fixture();  // build the asset before timing anything
+  MedianReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  summary(reporter.median_ms);
+  return 0;
+}

@@ -1,0 +1,225 @@
+// SynthesizeJob: the reference view reproduces the reference prototype, occlusion by depth order,
+// RGB / RGBA / stride agreement, view mixing, bad inputs.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "sdk_test_support.h"
+
+namespace {
+
+using facet_test::reference_parameters;
+using facet_test::small_avatar;
+
+// Float bilinear sample (texel centres at i + 0.5, clamped), channel c.
+double sample(const facet::ImageView& img, double u, double v, int c) {
+  const double x = std::clamp(u - 0.5, 0.0, img.width_px - 1.0), y = std::clamp(v - 0.5, 0.0, img.height_px - 1.0);
+  const int x0 = std::min(static_cast<int>(x), static_cast<int>(img.width_px) - 2);
+  const int y0 = std::min(static_cast<int>(y), static_cast<int>(img.height_px) - 2);
+  const double fx = x - x0, fy = y - y0;
+  auto px = [&](int xx, int yy) { return static_cast<double>(img.pixels[(size_t(yy) * img.width_px + xx) * img.channels + c]); };
+  return (1 - fy) * ((1 - fx) * px(x0, y0) + fx * px(x0 + 1, y0)) + fy * ((1 - fx) * px(x0, y0 + 1) + fx * px(x0 + 1, y0 + 1));
+}
+
+std::vector<uint8_t> synthesize(const facet::Avatar& a, const std::vector<float>& p, facet::Pose pose,
+                                const facet::Camera& cam, uint32_t channels, bool background, bool rigid,
+                                size_t stride = 0, uint8_t fill = 0) {
+  facet::Workspace ws(a);
+  const size_t row = size_t{cam.width_px} * channels;
+  const size_t st = stride ? stride : row;
+  std::vector<uint8_t> px((cam.height_px - 1) * st + row, fill);
+  facet::SynthesizeJob job;
+  job.avatar = &a;
+  job.shape = facet::Span<const float>(p.data(), a.shape_mode_count());
+  job.texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
+  job.pose = pose;
+  job.camera = cam;
+  job.workspace = ws.bytes();
+  job.pixels = px;
+  job.channels = channels;
+  job.row_stride_bytes = stride;
+  job.draw_background = background;
+  job.draw_rigid = rigid;
+  EXPECT_EQ(job.Run(), facet::Status::kOk) << job.error;
+  return px;
+}
+
+TEST(Synthesize, ReferenceViewReproducesTheReferencePrototype) {
+  const facet::Avatar& a = small_avatar();
+  const facet::Camera cam = a.capture_camera(0);
+  const std::vector<float> p = reference_parameters(a);
+  const std::vector<uint8_t> out = synthesize(a, p, {}, cam, 3, false, false);
+  const facet::ImageView proto = a.prototype_image(0, a.reference_prototype());
+  const facet::ImageView mask = a.mask_image(0);
+  const facet::LayoutInfo l = a.layout(0);
+  double se = 0;
+  size_t n = 0;
+  for (uint32_t y = 0; y < cam.height_px; ++y) {
+    for (uint32_t x = 0; x < cam.width_px; ++x) {
+      // Capture pixel -> layout pixel: (p - origin) / scale (the reference shape is the mean here).
+      const double u = (x + 0.5 - l.origin_px[0]) / l.scale, v = (y + 0.5 - l.origin_px[1]) / l.scale;
+      if (u < 1 || v < 1 || u > l.width_px - 1 || v > l.height_px - 1) continue;
+      if (sample(mask, u, v, 0) < 254.5) continue;  // the covered (fully opaque) region
+      for (int c = 0; c < 3; ++c) {
+        const double d = out[(size_t(y) * cam.width_px + x) * 3 + c] - sample(proto, u, v, c);
+        se += d * d;
+      }
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 1000u);
+  const double mse = se / (3.0 * n);
+  const double psnr = 10.0 * std::log10(255.0 * 255.0 / std::max(mse, 1e-12));
+  EXPECT_GE(psnr, 40.0) << "mse " << mse << " over " << n << " pixels";
+}
+
+TEST(Synthesize, RgbRgbaAndStrideAgree) {
+  const facet::Avatar& a = small_avatar();
+  const facet::Camera cam = a.capture_camera(0);
+  std::vector<float> p = reference_parameters(a);
+  p[a.shape_mode_count() + 1] = 0.5f;  // a blend of two prototypes
+  p[0] = 0.8f;
+  const facet::Pose pose{-0.2f, 0.05f, 0.0f};
+  const std::vector<uint8_t> rgb = synthesize(a, p, pose, cam, 3, true, true);
+  const std::vector<uint8_t> rgba = synthesize(a, p, pose, cam, 4, true, true);
+  const size_t stride = cam.width_px * 3 + 13;
+  const std::vector<uint8_t> padded = synthesize(a, p, pose, cam, 3, true, true, stride, 77);
+  for (uint32_t y = 0; y < cam.height_px; ++y) {
+    for (uint32_t x = 0; x < cam.width_px; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_EQ(rgb[(y * cam.width_px + x) * 3 + c], rgba[(y * cam.width_px + x) * 4 + c]);
+        ASSERT_EQ(rgb[(y * cam.width_px + x) * 3 + c], padded[y * stride + x * 3 + c]);
+      }
+      ASSERT_EQ(rgba[(y * cam.width_px + x) * 4 + 3], 255);
+    }
+    if (y + 1 < cam.height_px) {
+      for (size_t k = cam.width_px * 3; k < stride; ++k) ASSERT_EQ(padded[y * stride + k], 77);  // padding untouched
+    }
+  }
+}
+
+TEST(Synthesize, BackgroundIsTheReferenceFrameAndTheFaceIsDrawnOverIt) {
+  const facet::Avatar& a = small_avatar();
+  const facet::Camera cam = a.capture_camera(0);
+  const std::vector<float> p = reference_parameters(a);
+  const std::vector<uint8_t> bg_only = synthesize(a, p, {}, cam, 3, true, false, 0, 0);
+  const facet::ImageView ref = a.reference_frame(0);
+  // Same size as the camera: the background is the reference frame itself. The face is drawn on
+  // top, so compare a corner far from it.
+  for (uint32_t x = 0; x < 10; ++x)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(bg_only[x * 3 + c], ref.pixels[x * 3 + c]);
+  // Without background and rigid part, pixels away from the face keep the caller's values.
+  const std::vector<uint8_t> face_only = synthesize(a, p, {}, cam, 3, false, false, 0, 9);
+  EXPECT_EQ(face_only[0], 9);
+  size_t changed = 0;
+  for (uint8_t v : face_only) changed += v != 9;
+  EXPECT_GT(changed, 3000u);
+}
+
+TEST(Synthesize, NovelPosesBetweenTheViewsUseBoth) {
+  const facet::Avatar& a = small_avatar();
+  const facet::Camera cam = a.capture_camera(0);
+  const std::vector<float> p = reference_parameters(a);
+  facet::Workspace ws(a);
+  std::vector<uint8_t> px(size_t{cam.width_px} * cam.height_px * 3);
+  facet::SynthesizeJob job;
+  job.avatar = &a;
+  job.shape = facet::Span<const float>(p.data(), a.shape_mode_count());
+  job.texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
+  job.pose = {-0.39f, 0.0f, 0.0f};
+  job.camera = cam;
+  job.workspace = ws.bytes();
+  job.pixels = px;
+  facet::ViewBlend blend;
+  job.view_blend = &blend;
+  ASSERT_EQ(job.Run(), facet::Status::kOk) << job.error;
+  EXPECT_GT(blend.rho[0], 0.3f);
+  EXPECT_GT(blend.rho[1], 0.3f);
+  // Rendering is deterministic (same job, same pixels).
+  const std::vector<uint8_t> a0 = synthesize(a, p, {-0.39f, 0.0f, 0.0f}, cam, 3, true, true);
+  EXPECT_EQ(px, a0);  // deterministic
+}
+
+TEST(Synthesize, OccludedTriangleIsHiddenInTheImage) {
+  // Z-folded strip (see test_evaluate.cpp): cell 2 lies behind cell 0; with painter's order the
+  // pixels where both project show cell 0's texture. Render with prototype 1 only and compare to
+  // a render where cell 2 is moved away (so only cell 0 covers those pixels).
+  facet::format::SyntheticAssetOptions o;
+  o.grid_columns = 4;
+  o.grid_rows = 2;
+  o.mode_count = 2;
+  o.prototype_count = 2;
+  auto build = [&](float cell2_dx) {
+    facet::format::Asset asset = facet::format::make_synthetic_asset(o);
+    const float xs[4] = {-0.02f, 0.02f, -0.018f + cell2_dx, 0.022f + cell2_dx};
+    const float zs[4] = {0.10f, 0.10f, 0.09f, 0.08f};
+    for (int r = 0; r < 2; ++r)
+      for (int c = 0; c < 4; ++c) {
+        float* v = &asset.shape.mean[3 * (r * 4 + c)];
+        v[0] = xs[c], v[1] = r == 0 ? 0.02f : -0.02f, v[2] = zs[c];
+      }
+    facet::Avatar a;
+    EXPECT_TRUE(facet::Avatar::create(asset, &a).ok());
+    return a;
+  };
+  const facet::Avatar folded = build(0.0f), apart = build(0.5f);  // 50 cm away: off screen
+  const std::vector<float> p = {0.0f, 0.0f, 0.0f, 1.0f};
+  const facet::Camera cam = folded.capture_camera(0);
+  const std::vector<uint8_t> img_folded = synthesize(folded, p, {}, cam, 3, false, false);
+  const std::vector<uint8_t> img_apart = synthesize(apart, p, {}, cam, 3, false, false);
+  // Centre of the image: inside cell 0, and inside cell 2's projection in the folded asset.
+  const size_t centre = (size_t(cam.height_px / 2) * cam.width_px + cam.width_px / 2) * 3;
+  size_t same = 0, total = 0;
+  for (int dy = -3; dy <= 3; ++dy)
+    for (int dx = -3; dx <= 3; ++dx) {
+      const size_t i = centre + (size_t(dy) * cam.width_px + size_t(dx)) * 3;
+      for (int c = 0; c < 3; ++c) same += img_folded[i + c] == img_apart[i + c], ++total;
+    }
+  EXPECT_EQ(same, total);
+}
+
+TEST(Synthesize, BadInputsReturnTheRightStatus) {
+  const facet::Avatar& a = small_avatar();
+  const facet::Camera cam = a.capture_camera(0);
+  const std::vector<float> p = reference_parameters(a);
+  facet::Workspace ws(a);
+  std::vector<uint8_t> px(size_t{cam.width_px} * cam.height_px * 3);
+  auto make = [&] {
+    facet::SynthesizeJob job;
+    job.avatar = &a;
+    job.shape = facet::Span<const float>(p.data(), a.shape_mode_count());
+    job.texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
+    job.camera = cam;
+    job.workspace = ws.bytes();
+    job.pixels = px;
+    return job;
+  };
+  facet::SynthesizeJob job = make();
+  EXPECT_EQ(job.Validate(), facet::Status::kOk);
+  job.pixels = facet::Span<uint8_t>(px.data(), px.size() - 1);
+  EXPECT_EQ(job.Run(), facet::Status::kBufferSize);
+  job = make();
+  job.channels = 4;  // buffer is RGB-sized
+  EXPECT_EQ(job.Run(), facet::Status::kBufferSize);
+  job = make();
+  job.channels = 2;
+  EXPECT_EQ(job.Run(), facet::Status::kInvalidArgument);
+  job = make();
+  job.row_stride_bytes = 5;
+  EXPECT_EQ(job.Run(), facet::Status::kInvalidArgument);
+  job = make();
+  std::vector<float> nan_t(p.begin() + a.shape_mode_count(), p.end());
+  nan_t[0] = NAN;
+  job.texture = nan_t;
+  EXPECT_EQ(job.Run(), facet::Status::kNonFinite);
+  job = make();
+  job.camera.width_px = 0;
+  EXPECT_EQ(job.Run(), facet::Status::kInvalidArgument);
+  job = make();
+  job.workspace = {};
+  EXPECT_EQ(job.Run(), facet::Status::kWorkspaceTooSmall);
+}
+
+}  // namespace

@@ -1,0 +1,148 @@
+// write_glb -> read_glb gives back the same Asset (floats bit-exact), with and without Draco,
+// and the written glTF has the layout the FACET_talking_head spec prescribes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "facet/format/gltf_io.h"
+#include "facet/format/synthetic_asset.h"
+#include "facet/format/validate.h"
+#include "format_test_support.h"
+
+namespace facet::format {
+namespace {
+
+using testing::GlbParts;
+
+Asset round_trip(const Asset& a, std::vector<uint8_t>* glb_out = nullptr) {
+  std::vector<uint8_t> glb;
+  Error e = write_glb(a, &glb);
+  EXPECT_TRUE(e.ok()) << e.to_string();
+  Asset b;
+  e = read_glb(glb.data(), glb.size(), &b);
+  EXPECT_TRUE(e.ok()) << e.to_string();
+  if (glb_out) *glb_out = glb;
+  return b;
+}
+
+TEST(GltfIoRoundTrip, DefaultSyntheticAssetIsExact) {
+  const Asset a = make_synthetic_asset({});
+  const Asset b = round_trip(a);
+  testing::expect_same_asset(a, b);
+  EXPECT_EQ(validate(b).num_errors(), 0);
+}
+
+TEST(GltfIoRoundTrip, DracoRigidPartIsLossless) {
+  SyntheticAssetOptions o;
+  o.draco_rigid = true;
+  const Asset a = make_synthetic_asset(o);
+  std::vector<uint8_t> glb;
+  const Asset b = round_trip(a, &glb);
+  testing::expect_same_asset(a, b);
+  const GlbParts p = GlbParts::split(glb);
+  const auto& prim = p.json["meshes"][1]["primitives"][0];
+  ASSERT_TRUE(prim.contains("extensions"));
+  EXPECT_TRUE(prim["extensions"].contains("KHR_draco_mesh_compression"));
+  EXPECT_FALSE(prim["attributes"].empty());
+  // Draco only on the rigid primitive: the face primitive has morph targets and no Draco.
+  EXPECT_FALSE(p.json["meshes"][0]["primitives"][0].contains("extensions"));
+  EXPECT_EQ(p.json["extensionsRequired"], nlohmann::json::array({"KHR_draco_mesh_compression"}));
+}
+
+TEST(GltfIoRoundTrip, LargerAssetAndOtherExtensionsAreKept) {
+  SyntheticAssetOptions o;
+  o.prototype_count = 7;
+  o.mode_count = 9;
+  o.grid_columns = 13;
+  o.grid_rows = 11;
+  o.seed = 42;
+  Asset a = make_synthetic_asset(o);
+  a.other_extensions_json = R"({"EXT_vendor_thing":{"answer":42}})";
+  std::vector<uint8_t> glb;
+  const Asset b = round_trip(a, &glb);
+  testing::expect_same_asset(a, b);
+  const GlbParts p = GlbParts::split(glb);
+  const auto used = p.json["extensionsUsed"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(used.begin(), used.end(), "EXT_vendor_thing"), used.end());
+}
+
+TEST(GltfIoRoundTrip, WrittenLayoutFollowsTheSpec) {
+  const Asset a = make_synthetic_asset({});
+  std::vector<uint8_t> glb;
+  ASSERT_TRUE(write_glb(a, &glb).ok());
+  GlbParts p = GlbParts::split(glb);
+  const auto& j = p.json;
+  // Extension in extensionsUsed only.
+  const auto used = j["extensionsUsed"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(used.begin(), used.end(), "FACET_talking_head"), used.end());
+  EXPECT_FALSE(j.contains("extensionsRequired"));
+  // Face mesh: one POSITION target per mode with min/max, names in extras.
+  const auto& face = j["meshes"][0];
+  const auto& prim = face["primitives"][0];
+  ASSERT_EQ(prim["targets"].size(), a.shape.mode_count);
+  EXPECT_EQ(face["extras"]["targetNames"].size(), a.shape.mode_count);
+  EXPECT_TRUE(prim["attributes"].contains("TEXCOORD_0"));
+  EXPECT_TRUE(prim["attributes"].contains("TEXCOORD_1"));
+  for (size_t k = 0; k < a.shape.mode_count; ++k) {
+    const size_t acc = prim["targets"][k]["POSITION"].get<size_t>();
+    ASSERT_TRUE(j["accessors"][acc].contains("min"));
+    ASSERT_TRUE(j["accessors"][acc].contains("max"));
+    // Target k = u_k * sqrt(lambda_k): check the first vertex's displacement.
+    float d[3];
+    std::memcpy(d, p.bin.data() + p.accessor_offset(acc), sizeof(d));
+    const float sd = std::sqrt(a.shape.eigenvalues[k]);
+    for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(d[c], a.shape.modes[k * 3 * a.shape.vertex_count + static_cast<size_t>(c)] * sd);
+  }
+  const size_t pos = prim["attributes"]["POSITION"].get<size_t>();
+  EXPECT_TRUE(j["accessors"][pos].contains("min"));
+  // Unlit material whose base colour is the reference frontal prototype.
+  const auto& mat = j["materials"][prim["material"].get<size_t>()];
+  EXPECT_TRUE(mat["extensions"].contains("KHR_materials_unlit"));
+  const size_t tex = mat["pbrMetallicRoughness"]["baseColorTexture"]["index"].get<size_t>();
+  EXPECT_EQ(j["textures"][tex]["source"].get<uint32_t>(),
+            p.ext()["views"][0]["prototypes"][a.reference_prototype]["image"].get<uint32_t>());
+  // Images: 2 N prototypes + 2 masks + 2 reference frames, all in buffer views.
+  EXPECT_EQ(j["images"].size(), 2 * a.prototype_count + 4);
+  for (const auto& im : j["images"]) EXPECT_TRUE(im.contains("bufferView"));
+  // Two perspective cameras on nodes; yfov from fy.
+  ASSERT_EQ(j["cameras"].size(), 2u);
+  const double yfov = j["cameras"][0]["perspective"]["yfov"].get<double>();
+  EXPECT_NEAR(yfov, 2 * std::atan(0.5 * a.cameras[0].image_height_px / a.cameras[0].fy_px), 1e-12);
+  // The frontal camera node sits at the camera centre (0, 0, 0.6) looking down -Z: identity rotation.
+  const auto& node = j["nodes"][p.ext()["cameras"][0]["node"].get<size_t>()];
+  EXPECT_NEAR(node["translation"][2].get<double>(), 0.6, 1e-9);
+  EXPECT_NEAR(std::fabs(node["rotation"][3].get<double>()), 1.0, 1e-9);
+  // Bulk arrays live in accessors, not JSON arrays.
+  EXPECT_TRUE(p.ext()["shape"]["eigenvalues"].is_number_unsigned());
+  EXPECT_TRUE(p.ext()["phonemes"]["means"].is_number_unsigned());
+  EXPECT_TRUE(p.ext()["views"][1]["vertices"].is_number_unsigned());
+}
+
+TEST(GltfIoRoundTrip, WriteIsDeterministic) {
+  const Asset a = make_synthetic_asset({});
+  std::vector<uint8_t> x, y;
+  ASSERT_TRUE(write_glb(a, &x).ok());
+  ASSERT_TRUE(write_glb(a, &y).ok());
+  EXPECT_EQ(x, y);
+}
+
+TEST(GltfIoWrite, RejectsInconsistentAssets) {
+  std::vector<uint8_t> glb;
+  Asset a = make_synthetic_asset({});
+  a.shape.eigenvalues.pop_back();
+  EXPECT_EQ(write_glb(a, &glb).code, ErrorCode::kCountMismatch);
+  EXPECT_TRUE(glb.empty());
+  a = make_synthetic_asset({});
+  a.shape.mean[4] = std::nanf("");
+  EXPECT_EQ(write_glb(a, &glb).code, ErrorCode::kNonFinite);
+  a = make_synthetic_asset({});
+  a.shape.triangles[0] = a.shape.vertex_count;
+  EXPECT_EQ(write_glb(a, &glb).code, ErrorCode::kIndexOutOfRange);
+  a = make_synthetic_asset({});
+  a.other_extensions_json = "[1,2]";
+  EXPECT_EQ(write_glb(a, &glb).code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(write_glb(a, nullptr).code, ErrorCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace facet::format

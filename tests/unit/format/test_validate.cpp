@@ -1,0 +1,194 @@
+// validate(): each issue code is raised by the damage it names, with its pointer; the report's
+// JSON has the glTF-Validator shape.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "facet/format/synthetic_asset.h"
+#include "facet/format/validate.h"
+
+namespace facet::format {
+namespace {
+
+const std::string kExt = "/extensions/FACET_talking_head";
+
+const ValidationMessage* find(const ValidationReport& r, const std::string& code) {
+  for (const auto& m : r.messages)
+    if (m.code == code) return &m;
+  return nullptr;
+}
+
+void expect_issue(const Asset& a, const std::string& code, const std::string& pointer, Severity sev = Severity::kError) {
+  const ValidationReport r = validate(a);
+  const ValidationMessage* m = find(r, code);
+  ASSERT_NE(m, nullptr) << "expected " << code << ", got:\n" << r.to_text();
+  EXPECT_EQ(m->pointer, pointer);
+  EXPECT_EQ(m->severity, sev);
+  EXPECT_FALSE(m->message.empty());
+}
+
+Asset good() { return make_synthetic_asset({}); }
+
+TEST(Validate, SyntheticAssetHasNoIssues) {
+  const ValidationReport r = validate(good());
+  EXPECT_TRUE(r.valid());
+  EXPECT_TRUE(r.messages.empty()) << r.to_text();
+}
+
+TEST(Validate, Version) {
+  Asset a = good();
+  a.version_major = 2;
+  expect_issue(a, "FACET_VERSION_UNSUPPORTED", kExt + "/version");
+}
+
+TEST(Validate, CountsConsistent) {
+  Asset a = good();
+  a.shape.eigenvalues.pop_back();
+  expect_issue(a, "FACET_COUNT_MISMATCH", kExt + "/shape/eigenvalues");
+  a = good();
+  a.phonemes.parameter_count += 1;
+  expect_issue(a, "FACET_COUNT_MISMATCH", kExt + "/phonemes/parameterCount");
+  a = good();
+  a.prototype_frame_ids.push_back(3);
+  expect_issue(a, "FACET_COUNT_MISMATCH", kExt + "/prototypes/frameIds");
+}
+
+TEST(Validate, IndicesInRange) {
+  Asset a = good();
+  a.shape.triangles[5] = a.shape.vertex_count + 3;
+  expect_issue(a, "FACET_INDEX_OUT_OF_RANGE", "/meshes/0/primitives/0/indices");
+  a = good();
+  a.views[1].triangles[0] = 9999;
+  expect_issue(a, "FACET_INDEX_OUT_OF_RANGE", kExt + "/views/1/triangles");
+  a = good();
+  a.reference_prototype = a.prototype_count;
+  expect_issue(a, "FACET_INDEX_OUT_OF_RANGE", kExt + "/prototypes/reference");
+  a = good();
+  a.phonemes.inventory[2].second = 99;
+  expect_issue(a, "FACET_INDEX_OUT_OF_RANGE", kExt + "/phonemes/inventory/2/class");
+}
+
+TEST(Validate, ModesOrthonormal) {
+  Asset a = good();
+  for (size_t j = 0; j < 3 * a.shape.vertex_count; ++j) a.shape.modes[3 * a.shape.vertex_count + j] += 0.01f * a.shape.modes[j];
+  expect_issue(a, "FACET_MODES_NOT_ORTHONORMAL", kExt + "/shape/modes");
+  a = good();
+  for (size_t j = 0; j < 3 * a.shape.vertex_count; ++j) a.shape.modes[j] *= 1.01f;  // no longer unit length
+  expect_issue(a, "FACET_MODES_NOT_ORTHONORMAL", kExt + "/shape/modes");
+}
+
+TEST(Validate, EigenvaluesPositiveAndSorted) {
+  Asset a = good();
+  a.shape.eigenvalues[2] = -1e-6f;
+  expect_issue(a, "FACET_EIGENVALUE_NOT_POSITIVE", kExt + "/shape/eigenvalues");
+  a = good();
+  std::swap(a.shape.eigenvalues[0], a.shape.eigenvalues[1]);
+  expect_issue(a, "FACET_EIGENVALUES_NOT_SORTED", kExt + "/shape/eigenvalues");
+}
+
+TEST(Validate, LayoutComplete) {
+  Asset a = good();
+  a.views[1].prototypes.pop_back();
+  expect_issue(a, "FACET_LAYOUT_INCOMPLETE", kExt + "/views/1/prototypes");
+  a = good();
+  a.views[0].triangles.clear();
+  expect_issue(a, "FACET_LAYOUT_INCOMPLETE", kExt + "/views/0/triangles");
+  a = good();
+  a.views[0].vertices_px[0] = -50;
+  expect_issue(a, "FACET_LAYOUT_OUT_OF_BOUNDS", kExt + "/views/0/vertices", Severity::kWarning);
+}
+
+TEST(Validate, VariancesPositive) {
+  Asset a = good();
+  a.phonemes.variances[7] = 0;
+  expect_issue(a, "FACET_VARIANCE_NOT_POSITIVE", kExt + "/phonemes/variances");
+}
+
+TEST(Validate, PhonemeTableComplete) {
+  Asset a = good();
+  // Remove every symbol of class 3 ("uw").
+  auto& inv = a.phonemes.inventory;
+  inv.erase(std::remove_if(inv.begin(), inv.end(), [](const auto& e) { return e.second == 3; }), inv.end());
+  expect_issue(a, "FACET_PHONEME_TABLE_INCOMPLETE", kExt + "/phonemes/classes/3");
+  a = good();
+  a.phonemes.inventory.push_back(a.phonemes.inventory[0]);
+  expect_issue(a, "FACET_PHONEME_TABLE_INCOMPLETE", kExt + "/phonemes/inventory/" + std::to_string(a.phonemes.inventory.size() - 1) + "/symbol");
+}
+
+TEST(Validate, ImagesDecodableAndOfDeclaredSize) {
+  Asset a = good();
+  a.views[0].prototypes[2].encoded.resize(60);
+  expect_issue(a, "FACET_IMAGE_UNDECODABLE", kExt + "/views/0/prototypes/2");
+  a = good();
+  a.views[1].mask = a.views[1].reference_frame;  // 160x120 where 64x48 is needed
+  expect_issue(a, "FACET_IMAGE_SIZE_MISMATCH", kExt + "/views/1/mask");
+  a = good();
+  a.views[1].reference_frame.height_px = 121;
+  expect_issue(a, "FACET_IMAGE_SIZE_MISMATCH", kExt + "/views/1/referenceFrame");
+}
+
+TEST(Validate, FiniteNumbers) {
+  Asset a = good();
+  a.phonemes.means[3] = std::numeric_limits<float>::infinity();
+  expect_issue(a, "FACET_NON_FINITE", kExt + "/phonemes/means");
+  a = good();
+  a.cameras[1].t[0] = std::nan("");
+  expect_issue(a, "FACET_NON_FINITE", kExt + "/cameras/1");
+}
+
+TEST(Validate, CameraIsARotation) {
+  Asset a = good();
+  a.cameras[0].R[0] = 2.0;
+  expect_issue(a, "FACET_CAMERA_INVALID", kExt + "/cameras/0/rotation");
+}
+
+TEST(Validate, OtherValues) {
+  Asset a = good();
+  a.phonemes.smoothness_order = 3;
+  expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/smoothnessOrder");
+  a = good();
+  a.frame_rate_hz = 0;
+  expect_issue(a, "FACET_VALUE_INVALID", kExt + "/frameRate");
+  a = good();
+  a.phonemes.means[a.shape.mode_count] += 0.5f;
+  expect_issue(a, "FACET_TEXTURE_WEIGHTS_NOT_NORMALIZED", kExt + "/phonemes/means", Severity::kWarning);
+  a = good();
+  a.shape.landmark_ids[0] = 200;
+  expect_issue(a, "FACET_LANDMARK_ID_INVALID", kExt + "/shape/landmarkIds");
+  a = good();
+  a.shape.triangles[1] = a.shape.triangles[0];
+  expect_issue(a, "FACET_TRIANGLE_DEGENERATE", "/meshes/0/primitives/0/indices", Severity::kWarning);
+}
+
+TEST(Validate, JsonReportHasTheGltfValidatorShape) {
+  Asset a = good();
+  a.shape.eigenvalues[2] = -1;
+  a.views[0].vertices_px[0] = -50;
+  const ValidationReport r = validate(a);
+  const auto j = nlohmann::json::parse(r.to_json("x.glb"));
+  EXPECT_EQ(j["uri"], "x.glb");
+  EXPECT_EQ(j["issues"]["numErrors"].get<int>(), r.num_errors());
+  EXPECT_EQ(j["issues"]["numWarnings"].get<int>(), 1);
+  EXPECT_EQ(j["issues"]["numInfos"].get<int>(), 0);
+  EXPECT_EQ(j["issues"]["numHints"].get<int>(), 0);
+  ASSERT_EQ(j["issues"]["messages"].size(), r.messages.size());
+  const auto& m = j["issues"]["messages"][0];
+  EXPECT_TRUE(m["code"].is_string());
+  EXPECT_TRUE(m["severity"].is_number_integer());
+  EXPECT_TRUE(m["pointer"].is_string());
+  EXPECT_TRUE(m["message"].is_string());
+  EXPECT_NE(r.to_text().find("FACET_EIGENVALUE_NOT_POSITIVE"), std::string::npos);
+}
+
+TEST(Validate, ReadErrorsBecomeOneErrorMessage) {
+  const ValidationReport r = report_from_read_error(Error::make(ErrorCode::kTruncated, "ends early", "glb:8"));
+  ASSERT_EQ(r.messages.size(), 1u);
+  EXPECT_EQ(r.messages[0].code, "TRUNCATED");
+  EXPECT_EQ(r.messages[0].pointer, "glb:8");
+  EXPECT_FALSE(r.valid());
+}
+
+}  // namespace
+}  // namespace facet::format

@@ -1,0 +1,61 @@
+# Sample tests (label: samples): the engine loop's output, facet-talk end to end (mp4 durations,
+# Mandarin, errors), the portable animation in three.js and the Khronos validator, and facet-view's
+# headless screenshot against the CPU synthesizer.
+set(samples_bin ${CMAKE_CURRENT_BINARY_DIR})
+set(samples_subject ${samples_bin}/samples_subject.glb)
+
+# A 32-prototype, 8-mode synthetic subject written at test time (format::make_synthetic_asset).
+add_test(NAME samples.subject
+         COMMAND facet-golden --out ${samples_subject} --prototypes 32 --modes 8 --layout 256x192
+                 --frame 320x240 --grid 17x13)
+set_tests_properties(samples.subject PROPERTIES LABELS samples FIXTURES_SETUP samples_subject)
+
+if(TARGET facet-engine-loop)
+  add_executable(check_engine_loop check_engine_loop.cpp)
+  facet_set_warnings(check_engine_loop)
+  add_test(NAME samples.engine_loop
+           COMMAND check_engine_loop $<TARGET_FILE:facet-engine-loop> ${samples_subject}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/mama_papa.lab)
+  add_test(NAME samples.engine_loop_bad_lab
+           COMMAND facet-engine-loop ${samples_subject} ${CMAKE_CURRENT_SOURCE_DIR}/missing.lab)
+  set_tests_properties(samples.engine_loop PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject)
+  set_tests_properties(samples.engine_loop_bad_lab PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                       WILL_FAIL TRUE)
+endif()
+
+if(TARGET facet-talk)
+  add_test(NAME samples.talk
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/talk_test.sh $<TARGET_FILE:facet-talk> ${samples_subject}
+                   ${samples_bin}/talk ${CMAKE_CURRENT_SOURCE_DIR}/check_mp4.sh)
+  set_tests_properties(samples.talk PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject TIMEOUT 300)
+  # Clear errors: empty text, not a Facet asset, ffmpeg missing (PATH without it).
+  add_test(NAME samples.talk_empty_text
+           COMMAND facet-talk ${samples_subject} --text " " -o ${samples_bin}/empty.mp4)
+  set_tests_properties(samples.talk_empty_text PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                       PASS_REGULAR_EXPRESSION "the text is empty")
+  add_test(NAME samples.talk_not_facet_asset
+           COMMAND facet-talk ${CMAKE_CURRENT_SOURCE_DIR}/mama_papa.lab --text "Hi" -o ${samples_bin}/x)
+  set_tests_properties(samples.talk_not_facet_asset PROPERTIES LABELS samples
+                       PASS_REGULAR_EXPRESSION "is not a Facet asset")
+  add_test(NAME samples.talk_no_ffmpeg
+           COMMAND ${CMAKE_COMMAND} -E env PATH=${samples_bin}/no-such-dir
+                   $<TARGET_FILE:facet-talk> ${samples_subject} --text "Hi" -o ${samples_bin}/noff.mp4)
+  set_tests_properties(samples.talk_no_ffmpeg PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                       PASS_REGULAR_EXPRESSION "ffmpeg program is not on PATH")
+
+  # Portable animation: facet-talk --gltf, then three.js (AnimationMixer) and glTF-Validator.
+  add_test(NAME samples.animation_write
+           COMMAND facet-talk ${samples_subject} --text "Mama made a big pie." --size 64x48 -q
+                   -o ${samples_bin}/animation_frames --gltf ${samples_bin}/animation.glb)
+  set_tests_properties(samples.animation_write PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                       FIXTURES_SETUP samples_animation)
+  find_program(FACET_NODE node)
+  if(FACET_NODE)
+    add_test(NAME samples.animation_three
+             COMMAND ${FACET_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/animation_three.mjs ${samples_bin}/animation.glb)
+    add_test(NAME samples.animation_validator
+             COMMAND ${FACET_NODE} ${FACET_TEST_DATA_DIR}/consumers/gltf_validator.mjs ${samples_bin}/animation.glb)
+    set_tests_properties(samples.animation_three samples.animation_validator PROPERTIES LABELS samples
+                         FIXTURES_REQUIRED samples_animation SKIP_RETURN_CODE 77)
+  endif()
+endif()

@@ -18,6 +18,7 @@
 // exporter's inventory.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -46,21 +47,25 @@ constexpr double kAlignmentTolerance_s = 1e-4;
 // "." or "///" (HTK multi-level separators) ends the first level, the rest is ignored.
 // `source_name` is used in error pointers ("name:line"). On error *out is left empty.
 // Thread safety: reentrant.
+// `lines` (may be null) receives the 1-based line of each returned interval.
 format::Error parse_htk_lab(std::string_view text, std::string_view source_name,
-                            std::vector<TimedPhoneme>* out);
+                            std::vector<TimedPhoneme>* out, std::vector<uint32_t>* lines = nullptr);
 
 // Parses a Praat TextGrid (long "ooTextFile" form or the short form, UTF-8, optional BOM) and
 // returns the intervals of the IntervalTier named `tier_name` (MFA writes "phones"; when the named
 // tier is absent and tier_name is "phones", a tier whose name ends in " - phones" (MFA's
 // multi-speaker form) is taken). Times are in seconds. Errors name the line. On error *out is empty.
 // Thread safety: reentrant.
+// `lines` (may be null) receives the line of each interval's xmin.
 format::Error parse_textgrid(std::string_view text, std::string_view source_name,
-                             std::vector<TimedPhoneme>* out, std::string_view tier_name = "phones");
+                             std::vector<TimedPhoneme>* out, std::string_view tier_name = "phones",
+                             std::vector<uint32_t>* lines = nullptr);
 
 // Reads a file and dispatches on its extension: ".lab" -> parse_htk_lab, ".TextGrid"/".textgrid"
 // -> parse_textgrid (tier "phones"). Error kIoError if the file cannot be read, kInvalidArgument for
 // another extension. Thread safety: reentrant.
-format::Error parse_alignment_file(const std::string& path, std::vector<TimedPhoneme>* out);
+format::Error parse_alignment_file(const std::string& path, std::vector<TimedPhoneme>* out,
+                                   std::vector<uint32_t>* lines = nullptr);
 
 // Writers of the same formats (used by the synthetic subject and tests). The .lab writer uses
 // integer 100-ns units; the TextGrid writer the long text form with one IntervalTier "phones"

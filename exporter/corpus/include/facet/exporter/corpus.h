@@ -95,6 +95,7 @@ struct CorpusManifest {
   std::string calibration_file; // relative, usually "calibration.yml"; empty: chessboard only
   ChessboardSpec chessboard;
   std::string utterances_file;  // relative, usually "utterances.tsv"
+  std::string alignments_dir;   // relative, usually "alignments": <id>.lab and/or <id>.TextGrid
   std::string truth_dir;        // relative, usually "truth"; empty: no ground truth
 };
 
@@ -194,6 +195,9 @@ class Corpus {
   // kMissingProperty/kInvalidValue (manifest), kUnsupportedVersion (format_version != 1),
   // kInvalidValue (utterances file), each with "file:line" in Error::pointer.
   static format::Error open(const std::string& dir, Corpus* out);
+  // A corpus from an already parsed manifest and utterance list (used by the checker to go on past
+  // a bad utterance line); the alignment paths of the utterances are discovered on disk.
+  static Corpus from_parts(const std::string& dir, CorpusManifest manifest, std::vector<Utterance> utterances);
 
   const std::string& root() const { return root_; }
   const CorpusManifest& manifest() const { return manifest_; }

@@ -145,14 +145,19 @@ Status read_calibration_yml(const std::string& path, StereoRig* out) {
       return Status::error(kStep, path + ": K1, K2, R must be 3x3 and T 3x1");
     if (D1.empty()) D1 = cv::Mat::zeros(1, 5, CV_64F);
     if (D2.empty()) D2 = cv::Mat::zeros(1, 5, CV_64F);
-    int w = 0, h = 0;
-    fs["image_width"] >> w;
-    fs["image_height"] >> h;
+    auto read_size = [&fs](const char* key, cv::Size* size) {
+      const cv::FileNode n = fs[key];
+      if (n.isSeq() && n.size() == 2) *size = cv::Size(static_cast<int>(n[0]), static_cast<int>(n[1]));
+    };
+    cv::Size size1, size2;
+    read_size("image_size1", &size1);
+    read_size("image_size2", &size2);
+    if (size2.area() == 0) size2 = size1;
     StereoRig c;
     K1.convertTo(K1, CV_64F);
     K2.convertTo(K2, CV_64F);
-    c.views[0] = intrinsics_from(K1, D1, cv::Size(w, h), kOpenCvPixelShift);
-    c.views[1] = intrinsics_from(K2, D2, cv::Size(w, h), kOpenCvPixelShift);
+    c.views[0] = intrinsics_from(K1, D1, size1, kOpenCvPixelShift);
+    c.views[1] = intrinsics_from(K2, D2, size2, kOpenCvPixelShift);
     R.convertTo(R, CV_64F);
     T.convertTo(T, CV_64F);
     R = R.reshape(1, 3).clone();
@@ -185,8 +190,8 @@ Status write_calibration_yml(const std::string& path, const StereoRig& calib) {
     }
     fs << "R" << cv::Mat(calib.R);
     fs << "T" << cv::Mat(calib.T);
-    fs << "image_width" << calib.views[0].width_px;
-    fs << "image_height" << calib.views[0].height_px;
+    fs << "image_size1" << "[" << calib.views[0].width_px << calib.views[0].height_px << "]";
+    fs << "image_size2" << "[" << calib.views[1].width_px << calib.views[1].height_px << "]";
     fs << "rms_px" << calib.rms_px;
     fs << "pair_count" << calib.pair_count;
     fs << "units" << "m";

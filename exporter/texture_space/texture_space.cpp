@@ -223,20 +223,26 @@ KMeansResult mahalanobis_kmeans(const Eigen::MatrixXd& points, const Eigen::Vect
 
 Status select_prototypes(const Eigen::MatrixXd& points, const Eigen::VectorXd& eigenvalues,
                          int reference_row, int prototype_count, uint32_t seed,
-                         std::vector<int>* rows, KMeansResult* clustering) {
+                         std::vector<int>* rows, KMeansResult* clustering,
+                         const std::vector<uint8_t>* eligible) {
   const long n = static_cast<long>(points.rows());
+  auto ok_row = [eligible](long i) { return !eligible || (*eligible)[static_cast<size_t>(i)] != 0; };
+  long n_eligible = 0;
+  for (long i = 0; i < n; ++i) n_eligible += ok_row(i);
   if (prototype_count < 1)
     return Status::error(kStep, "--prototypes must be at least 1");
-  if (prototype_count > n)
-    return Status::error(kStep, "too few frames: " + std::to_string(n) + " training frames for " +
+  if (prototype_count > n_eligible)
+    return Status::error(kStep, "too few frames: " + std::to_string(n_eligible) +
+                                    " usable training frames (with landmarks in both views) for " +
                                     std::to_string(prototype_count) + " prototypes");
-  if (reference_row < 0 || reference_row >= n)
-    return Status::error(kStep, "reference frame row out of range");
+  if (reference_row < 0 || reference_row >= n || !ok_row(reference_row))
+    return Status::error(kStep, "reference frame row out of range or not usable");
   rows->clear();
   rows->push_back(reference_row);
   if (prototype_count == 1) return Status::success();
   KMeansResult km = mahalanobis_kmeans(points, eigenvalues, prototype_count - 1, 100, seed);
   std::vector<uint8_t> taken(static_cast<size_t>(n), 0);
+  for (long i = 0; i < n; ++i) taken[static_cast<size_t>(i)] = ok_row(i) ? 0 : 1;
   taken[static_cast<size_t>(reference_row)] = 1;
   for (int j = 0; j < prototype_count - 1; ++j) {
     double best = std::numeric_limits<double>::infinity();

@@ -3,7 +3,8 @@
 //
 // Either stereo-calibrates from chessboard image pairs with OpenCV (intrinsics and distortion per
 // camera, then R, T of view 2 relative to view 1 with the intrinsics fixed) or reads/writes
-// calibration.yml (cv::FileStorage keys K1 D1 K2 D2 R T, image_width, image_height, rms_px).
+// calibration.yml (cv::FileStorage keys K1 D1 K2 D2 R T, image_size1, image_size2, rms_px; the
+// layout docs/corpus-format.md describes and the corpus reader parses).
 //
 //   facet::exporter::ChessboardPattern pattern{9, 6, 0.025};
 //   facet::exporter::StereoRig calib;

@@ -106,10 +106,13 @@ KMeansResult mahalanobis_kmeans(const Eigen::MatrixXd& points, const Eigen::Vect
 
 // Section 2.1: the reference frame first, then for each of the prototype_count - 1 k-means centres
 // the nearest (Mahalanobis) frame not chosen yet ("when an image's clustering center did not
-// overlap any image, the nearest image was chosen"). Returns row indices into `points`.
-// Errors: prototype_count > n or < 1, reference out of range.
+// overlap any image, the nearest image was chosen"). Returns row indices into `points`. Only rows
+// with eligible[row] != 0 can become prototypes (all rows if `eligible` is null; e.g. frames that
+// have landmarks in both views). Errors: prototype_count < 1 or more than the eligible rows,
+// reference out of range or not eligible.
 Status select_prototypes(const Eigen::MatrixXd& points, const Eigen::VectorXd& eigenvalues,
                          int reference_row, int prototype_count, uint32_t seed,
-                         std::vector<int>* rows, KMeansResult* clustering = nullptr);
+                         std::vector<int>* rows, KMeansResult* clustering = nullptr,
+                         const std::vector<uint8_t>* eligible = nullptr);
 
 }  // namespace facet::exporter

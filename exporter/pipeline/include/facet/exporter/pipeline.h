@@ -1,0 +1,51 @@
+// facet/exporter/pipeline.h — the whole export: corpus in, FACET_talking_head asset out (paper
+// sections 1-5, one step per module, see docs/exporter.md).
+//
+//   ExportOptions opt;
+//   opt.corpus_dir = "corpus";
+//   opt.output_path = "subject.glb";
+//   opt.report_dir = "report";                // optional
+//   ExportReport report;
+//   Status st = run_export(opt, &report);
+//   if (!st.ok()) std::fprintf(stderr, "%s\n", st.to_string().c_str());
+//
+// Steps: corpus check -> calibration -> landmarks and reference frame -> head-motion normalization
+// and texture space (PCA + Mahalanobis k-means) -> 3-D PDM -> layouts and shape-normalized
+// prototypes -> fitting of every frame (parallel) -> trajectory model -> rigid part -> packing.
+// Output is deterministic for a given corpus and options (independent of the thread count).
+// Thread safety: run_export uses `threads` worker threads internally; one export at a time per
+// output path.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "facet/exporter/report.h"
+#include "facet/exporter/status.h"
+
+namespace facet::exporter {
+
+struct ExportOptions {
+  std::string corpus_dir;
+  std::string output_path;
+  std::string report_dir;             // empty: no report written (the struct is still filled)
+  int prototypes = 32;                // N (--prototypes)
+  int modes = 0;                      // K; 0 = auto (95 % variance) (--modes N|auto)
+  int hold_out = 0;                   // last N utterances left out of training (--hold-out)
+  bool draco = false;                 // Draco-compress the rigid primitive (--draco)
+  int threads = 2;
+  double variance_kept = 0.95;        // texture space and PDM
+  int max_texture_components = 64;
+  cv::Size layout_size{256, 192};
+  cv::Size texture_grid{40, 28};      // PCA sample grid over the mouth box
+  int texture_fit_step = 2;           // texture fit on every 2nd layout pixel
+  uint32_t seed = 1;                  // k-means seeding
+  bool check_corpus = true;           // run the corpus checker first and refuse on problems
+  std::function<void(const std::string&)> progress;   // one line per event; may be empty
+};
+
+Status run_export(const ExportOptions& options, ExportReport* report);
+
+}  // namespace facet::exporter

@@ -1,0 +1,948 @@
+// The export pipeline: the paper's sections 1-5 in order, each step a module of its own.
+#include "facet/exporter/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numeric>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "facet/exporter/calibration.h"
+#include "facet/exporter/corpus.h"
+#include "facet/exporter/layout.h"
+#include "facet/exporter/mesh_topology.h"
+#include "facet/exporter/normalization.h"
+#include "facet/exporter/packing.h"
+#include "facet/exporter/pdm.h"
+#include "facet/exporter/phoneme_classes.h"
+#include "facet/exporter/procrustes.h"
+#include "facet/exporter/rigid_part.h"
+#include "facet/exporter/shape_fit.h"
+#include "facet/exporter/texture_fit.h"
+#include "facet/exporter/texture_space.h"
+#include "facet/exporter/trajectory_training.h"
+#include "facet/exporter/triangulation.h"
+#include "parallel_for.h"
+
+namespace facet::exporter {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// OpenCV's FileStorage calibrations index pixel centres at integers; Facet's pixels have their
+// centres at +0.5 (asset.h). calibration.yml follows OpenCV (docs/corpus-format.md).
+constexpr double kCalibrationYmlPixelShift = kOpenCvPixelShift;
+
+const cv::Matx33d kGltfFromCv(1, 0, 0, 0, -1, 0, 0, 0, -1);
+
+ViewLandmarks to_view_landmarks(const FrameLandmarks& f) {
+  ViewLandmarks lm;
+  if (f.points.size() != static_cast<size_t>(kLandmarkCount)) return lm;
+  lm.present = true;
+  for (size_t i = 0; i < f.points.size(); ++i) {
+    lm.points[i] = {f.points[i].x_px, f.points[i].y_px};
+    lm.visible[i] = f.points[i].visible ? 1 : 0;
+  }
+  return lm;
+}
+
+StereoRig rig_from_corpus(const StereoCalibration& c, double shift) {
+  StereoRig r;
+  auto intr = [shift](const cv::Mat& K, const cv::Mat& D, cv::Size size) {
+    Intrinsics in;
+    in.width_px = size.width;
+    in.height_px = size.height;
+    in.fx_px = K.at<double>(0, 0);
+    in.fy_px = K.at<double>(1, 1);
+    in.cx_px = K.at<double>(0, 2) + shift;
+    in.cy_px = K.at<double>(1, 2) + shift;
+    cv::Mat d = D.reshape(1, 1);
+    for (int i = 0; i < 5 && i < d.cols; ++i) in.distortion[static_cast<size_t>(i)] = d.at<double>(0, i);
+    return in;
+  };
+  r.views[0] = intr(c.K1, c.D1, c.image_size1);
+  r.views[1] = intr(c.K2, c.D2, c.image_size2);
+  r.R = cv::Matx33d(c.R.ptr<double>());
+  r.T = cv::Vec3d(c.T.ptr<double>());
+  r.rms_px = c.rms_px;
+  return r;
+}
+
+cv::Mat subsample(const cv::Mat& img, int step) {
+  if (step <= 1) return img;
+  cv::Mat out((img.rows + step - 1) / step, (img.cols + step - 1) / step, img.type());
+  const size_t px = img.elemSize();
+  for (int y = 0; y < out.rows; ++y)
+    for (int x = 0; x < out.cols; ++x)
+      std::memcpy(out.ptr(y, x), img.ptr(y * step, x * step), px);
+  return out;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+}
+
+// Per-frame fitting result.
+struct FrameParams {
+  bool fitted = false;
+  bool texture_only = false;
+  ShapeFit shape;
+  Eigen::VectorXd t;
+  double texture_rms = 0;
+};
+
+cv::Matx33d euler_yxz(double yaw, double pitch, double roll) {
+  cv::Matx33d Ry, Rx, Rz;
+  cv::Rodrigues(cv::Vec3d(0, yaw, 0), Ry);
+  cv::Rodrigues(cv::Vec3d(pitch, 0, 0), Rx);
+  cv::Rodrigues(cv::Vec3d(0, 0, roll), Rz);
+  return Ry * Rx * Rz;
+}
+
+class Exporter {
+ public:
+  Exporter(const ExportOptions& o, ExportReport* r) : opt_(o), rep_(r) {}
+  Status run();
+
+ private:
+  void say(const std::string& line) const {
+    if (opt_.progress) opt_.progress(line);
+  }
+  Status timed(const std::string& step, const std::function<Status()>& fn);
+  Status step_open();
+  Status step_calibration();
+  Status step_landmarks();
+  Status step_texture_space();
+  Status step_pdm();
+  Status step_layouts();
+  Status step_fitting();
+  Status step_trajectory();
+  Status step_rigid_and_pack();
+  Status step_truth();
+  void make_figures();
+
+  Status load_image(uint32_t frame, int view, cv::Mat* img) const {
+    const format::Error e = corpus_.load_image(frame, static_cast<uint32_t>(view), img);
+    if (!e.ok()) return Status::error("corpus", e.to_string(), frame);
+    return Status::success();
+  }
+  std::vector<cv::Point2d> shape_in_view(const Shape3D& s, int view) const;
+
+  const ExportOptions& opt_;
+  ExportReport* rep_;
+  Corpus corpus_;
+  StereoRig rig_;
+  std::array<ModelCamera, 2> cams_;
+  cv::Vec3d head_centre_{0, 0, 0};
+  std::vector<std::array<ViewLandmarks, 2>> lm_;   // per corpus frame
+  std::vector<uint32_t> train_frames_, fit_frames_;
+  std::vector<uint8_t> held_out_;                  // per corpus frame
+  std::vector<size_t> train_utts_, held_utts_;
+  uint32_t reference_frame_ = 0;
+  FaceMasks masks_;
+  std::vector<uint32_t> proto_frames_;
+  std::vector<Shape3D> proto_shapes_;              // view-1 camera space
+  MeshTopology topo_;
+  PointDistributionModel pdm_;
+  std::array<cv::Vec3d, kLandmarkCount> rigid_model_{};
+  std::array<cv::Vec3d, kLandmarkCount> reference_model_{};
+  TrainedSubject subject_;
+  std::unique_ptr<ShapeFitter> fitter_;
+  TextureBasis basis_;
+  std::map<uint32_t, FrameParams> params_;         // per fitted frame
+  std::vector<TrajectoryUtterance> traj_utts_;     // per utterance (corpus order)
+};
+
+Status Exporter::timed(const std::string& step, const std::function<Status()>& fn) {
+  const auto t0 = Clock::now();
+  say("[" + step + "] ...");
+  Status st;
+  try {
+    st = fn();
+  } catch (const cv::Exception& e) {
+    st = Status::error(step, std::string("OpenCV: ") + e.what());
+  } catch (const std::exception& e) {
+    st = Status::error(step, e.what());
+  }
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  rep_->times.push_back({step, s});
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "[%s] %.2f s, peak memory %.0f MB", step.c_str(), s, peak_rss_kb() / 1024.0);
+  say(buf);
+  if (!st.ok() && st.step.empty()) st.step = step;
+  return st;
+}
+
+Status Exporter::run() {
+  const auto t0 = Clock::now();
+  rep_->corpus = opt_.corpus_dir;
+  rep_->output = opt_.output_path;
+  Status st;
+  if (!(st = timed("corpus", [&] { return step_open(); })).ok()) return st;
+  if (!(st = timed("calibration", [&] { return step_calibration(); })).ok()) return st;
+  if (!(st = timed("landmarks", [&] { return step_landmarks(); })).ok()) return st;
+  if (!(st = timed("texture_space", [&] { return step_texture_space(); })).ok()) return st;
+  if (!(st = timed("pdm", [&] { return step_pdm(); })).ok()) return st;
+  if (!(st = timed("layout", [&] { return step_layouts(); })).ok()) return st;
+  if (!(st = timed("fitting", [&] { return step_fitting(); })).ok()) return st;
+  if (!(st = timed("trajectory", [&] { return step_trajectory(); })).ok()) return st;
+  if (!(st = timed("packing", [&] { return step_rigid_and_pack(); })).ok()) return st;
+  if (corpus_.has_truth())
+    if (!(st = timed("truth", [&] { return step_truth(); })).ok()) return st;
+  rep_->total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  rep_->peak_rss_kb = peak_rss_kb();
+  if (!opt_.report_dir.empty()) {
+    make_figures();
+    st = write_report(opt_.report_dir, *rep_);
+    if (!st.ok()) return st;
+    say("report written to " + opt_.report_dir);
+  }
+  return Status::success();
+}
+
+// --- corpus ------------------------------------------------------------------------------------
+
+Status Exporter::step_open() {
+  if (opt_.check_corpus) {
+    std::vector<CorpusProblem> problems;
+    CheckOptions co;
+    co.decode_images = false;   // sizes from the headers; every frame is decoded later anyway
+    const int rc = check_corpus(opt_.corpus_dir, co, &problems);
+    if (rc != 0) {
+      std::string msg = "the corpus fails the corpus check (" + std::to_string(problems.size()) + " problems):";
+      for (size_t i = 0; i < problems.size() && i < 25; ++i) msg += "\n  " + problems[i].to_string();
+      if (problems.size() > 25) msg += "\n  ...";
+      return Status::error("corpus", msg);
+    }
+  }
+  const format::Error e = Corpus::open(opt_.corpus_dir, &corpus_);
+  if (!e.ok()) return Status::error("corpus", e.to_string());
+  if (corpus_.view_count() != 2) return Status::error("corpus", "the corpus must have exactly 2 views");
+  rep_->frame_count = corpus_.frame_count();
+  rep_->utterances = static_cast<uint32_t>(corpus_.utterances().size());
+  say("  " + std::to_string(corpus_.frame_count()) + " frame pairs, " +
+      std::to_string(corpus_.utterances().size()) + " utterances, language " + corpus_.manifest().language);
+  return Status::success();
+}
+
+// --- step 1: calibration (section 1.1) ----------------------------------------------------------
+
+Status Exporter::step_calibration() {
+  const CorpusManifest& m = corpus_.manifest();
+  const std::vector<ChessboardPair> pairs = corpus_.chessboard_pairs();
+  StereoRig from_boards;
+  bool have_boards = false;
+  if (!pairs.empty() && m.chessboard.inner_cols > 1) {
+    std::vector<cv::Mat> v1, v2;
+    for (const ChessboardPair& p : pairs) {
+      v1.push_back(cv::imread(corpus_.path(p.view0_path), cv::IMREAD_GRAYSCALE));
+      v2.push_back(cv::imread(corpus_.path(p.view1_path), cv::IMREAD_GRAYSCALE));
+      if (v1.back().empty() || v2.back().empty())
+        return Status::error("calibration", "cannot read chessboard pair " + p.view0_path + " / " + p.view1_path);
+    }
+    const ChessboardPattern pat{static_cast<int>(m.chessboard.inner_cols), static_cast<int>(m.chessboard.inner_rows),
+                                m.chessboard.square_m};
+    Status st = calibrate_stereo(v1, v2, pat, &from_boards);
+    if (!st.ok() && m.calibration_file.empty()) return st;
+    if (st.ok()) {
+      have_boards = true;
+      rep_->chessboard_rms_px = from_boards.rms_px;
+      rep_->chessboard_pairs = from_boards.pair_count;
+      say("  chessboards: " + std::to_string(from_boards.pair_count) + " pairs, stereo RMS " +
+          cv::format("%.3f px", from_boards.rms_px));
+    } else {
+      rep_->warnings.push_back("chessboard calibration failed (" + st.message + "); using " + m.calibration_file);
+    }
+  }
+  if (!m.calibration_file.empty()) {
+    StereoCalibration c;
+    const format::Error e = corpus_.load_calibration(&c);
+    if (!e.ok()) return Status::error("calibration", e.to_string());
+    rig_ = rig_from_corpus(c, kCalibrationYmlPixelShift);
+    rep_->calibration_source = m.calibration_file;
+    rep_->calibration_rms_px = c.rms_px >= 0 ? c.rms_px : (have_boards ? from_boards.rms_px : -1);
+  } else if (have_boards) {
+    rig_ = from_boards;
+    rep_->calibration_source = "chessboard";
+    rep_->calibration_rms_px = from_boards.rms_px;
+  } else {
+    return Status::error("calibration", "the corpus has neither calibration.yml nor chessboard pairs");
+  }
+  if (cv::norm(rig_.T) < 1e-6) return Status::error("calibration", "degenerate calibration: |T| = 0");
+  return Status::success();
+}
+
+// --- landmarks, frame sets and the reference frame (section 1.2, 2) -----------------------------
+
+Status Exporter::step_landmarks() {
+  const uint32_t F = corpus_.frame_count();
+  lm_.assign(F, {});
+  held_out_.assign(F, 0);
+  const auto& utts = corpus_.utterances();
+  if (opt_.hold_out < 0 || static_cast<size_t>(opt_.hold_out) >= utts.size())
+    return Status::error("landmarks", "--hold-out " + std::to_string(opt_.hold_out) + " leaves no training utterance (" +
+                                          std::to_string(utts.size()) + " utterances)");
+  const size_t n_train = utts.size() - static_cast<size_t>(opt_.hold_out);
+  for (size_t u = 0; u < utts.size(); ++u) {
+    (u < n_train ? train_utts_ : held_utts_).push_back(u);
+    for (uint32_t f = utts[u].first_frame; f <= utts[u].last_frame && f < F; ++f) {
+      fit_frames_.push_back(f);
+      if (u < n_train) train_frames_.push_back(f);
+      else held_out_[f] = 1;
+    }
+  }
+  Status st = parallel_for(static_cast<long>(fit_frames_.size()), opt_.threads, "landmarks", [&](long i) {
+    const uint32_t f = fit_frames_[static_cast<size_t>(i)];
+    for (uint32_t v = 0; v < 2; ++v) {
+      if (!corpus_.has_landmarks(f, v)) continue;
+      FrameLandmarks fl;
+      const format::Error e = corpus_.load_landmarks(f, v, &fl);
+      if (!e.ok()) return Status::error("landmarks", e.to_string(), f);
+      lm_[f][v] = to_view_landmarks(fl);
+    }
+    return Status::success();
+  });
+  if (!st.ok()) return st;
+  rep_->training_frames = static_cast<uint32_t>(train_frames_.size());
+  rep_->held_out_frames = static_cast<uint32_t>(fit_frames_.size() - train_frames_.size());
+  rep_->held_out_utterances = static_cast<uint32_t>(held_utts_.size());
+  for (int v = 0; v < 2; ++v) {
+    const bool any = std::any_of(train_frames_.begin(), train_frames_.end(),
+                                 [&](uint32_t f) { return lm_[f][static_cast<size_t>(v)].present; });
+    if (!any)
+      return Status::error("landmarks", std::string("landmarks are missing in every training frame of view ") +
+                                            (v == 0 ? "0 (frontal)" : "1 (half-profile)"));
+  }
+  // Reference frame I_1 (section 2: "a reference image which has no expressions or motion"):
+  // the closed, neutral mouth — smallest inner-lip gap plus distance of the mouth width from the
+  // median width, both relative to the eye-corner distance.
+  std::vector<double> widths;
+  for (uint32_t f : train_frames_) {
+    const ViewLandmarks& a = lm_[f][0];
+    if (a.present && lm_[f][1].present) widths.push_back(cv::norm(a.points[48] - a.points[54]) / std::max(1.0, cv::norm(a.points[36] - a.points[45])));
+  }
+  if (widths.empty()) return Status::error("landmarks", "no training frame has landmarks in both views");
+  const double med_w = median(widths);
+  double best = 1e30;
+  bool found = false;
+  for (uint32_t f : train_frames_) {
+    const ViewLandmarks& a = lm_[f][0];
+    if (!a.present || !lm_[f][1].present) continue;
+    bool ok = true;
+    for (int id : kNormalizationLandmarks) ok &= a.visible[static_cast<size_t>(id)] != 0;
+    for (int id = 48; id < 68; ++id) ok &= a.visible[static_cast<size_t>(id)] != 0;
+    if (!ok) continue;
+    const double iod = std::max(1.0, cv::norm(a.points[36] - a.points[45]));
+    const double gap = (cv::norm(a.points[61] - a.points[67]) + cv::norm(a.points[62] - a.points[66]) +
+                        cv::norm(a.points[63] - a.points[65])) / (3 * iod);
+    const double width = cv::norm(a.points[48] - a.points[54]) / iod;
+    const double score = gap + std::abs(width - med_w);
+    if (score < best - 1e-12) {
+      best = score;
+      reference_frame_ = f;
+      found = true;
+    }
+  }
+  if (!found) return Status::error("landmarks", "no training frame shows the mouth and eye corners in the frontal view");
+  rep_->reference_frame = reference_frame_;
+  topo_ = mouth_mesh_topology(lm_[reference_frame_][0]);
+  say("  reference frame " + std::to_string(reference_frame_) + ", " + std::to_string(train_frames_.size()) +
+      " training frames, " + std::to_string(rep_->held_out_frames) + " held out");
+  return Status::success();
+}
+
+// --- steps 2-3: normalization and texture space (sections 1.2, 2.1) ------------------------------
+
+Status Exporter::step_texture_space() {
+  const ViewLandmarks& ref = lm_[reference_frame_][0];
+  const cv::Size image_size(static_cast<int>(corpus_.manifest().views[0].width_px),
+                            static_cast<int>(corpus_.manifest().views[0].height_px));
+  masks_ = make_face_masks(ref, image_size, default_landmark_set());
+  const NormalizedSampler sampler(masks_.mouth_box, opt_.texture_grid);
+  const cv::Mat gmask = sampler.grid_mask(masks_.non_rigid);
+  std::vector<int> idx;   // masked channel values of the grid sample
+  for (int y = 0; y < gmask.rows; ++y)
+    for (int x = 0; x < gmask.cols; ++x)
+      if (gmask.at<uint8_t>(y, x))
+        for (int c = 0; c < 3; ++c) idx.push_back((y * gmask.cols + x) * 3 + c);
+  const int dim = static_cast<int>(idx.size());
+  if (dim < 30) return Status::error("texture_space", "the non-rigid mask is nearly empty (check the reference landmarks)");
+  rep_->texture_dimension = dim;
+  StreamingPca pca(dim);
+  const long n = static_cast<long>(train_frames_.size());
+  constexpr long kChunk = 64;
+  std::vector<std::vector<float>> slots(kChunk);
+  long no_homography = 0;
+  std::vector<uint8_t> slot_no_h(kChunk, 0);
+  for (long begin = 0; begin < n; begin += kChunk) {
+    const long count = std::min(kChunk, n - begin);
+    Status st = parallel_for(count, opt_.threads, "texture_space", [&](long k) {
+      const uint32_t f = train_frames_[static_cast<size_t>(begin + k)];
+      cv::Mat img;
+      Status s = load_image(f, 0, &img);
+      if (!s.ok()) return s;
+      cv::Matx33d H = cv::Matx33d::eye();
+      slot_no_h[static_cast<size_t>(k)] = 0;
+      if (f != reference_frame_ && !head_motion_homography(lm_[f][0], ref, &H).ok()) {
+        H = cv::Matx33d::eye();
+        slot_no_h[static_cast<size_t>(k)] = 1;
+      }
+      const cv::Mat sample = sampler.sample(img, H);
+      std::vector<float>& out = slots[static_cast<size_t>(k)];
+      out.resize(static_cast<size_t>(dim));
+      const uint8_t* p = sample.ptr<uint8_t>();
+      for (int i = 0; i < dim; ++i) out[static_cast<size_t>(i)] = p[idx[static_cast<size_t>(i)]];
+      return Status::success();
+    });
+    if (!st.ok()) return st;
+    for (long k = 0; k < count; ++k) {
+      st = pca.add(slots[static_cast<size_t>(k)].data());
+      if (!st.ok()) return st;
+      no_homography += slot_no_h[static_cast<size_t>(k)];
+    }
+  }
+  if (no_homography > 0)
+    rep_->warnings.push_back(std::to_string(no_homography) +
+                             " frames had no usable normalization landmarks; sampled without head-motion normalization");
+  PcaModel model;
+  Status st = pca.finish(opt_.variance_kept, opt_.max_texture_components, &model);
+  if (!st.ok()) return st;
+  Eigen::MatrixXd coords;
+  st = pca.project_all(model, &coords);
+  if (!st.ok()) return st;
+  rep_->texture_components = model.components();
+  rep_->texture_cumulative = model.cumulative;
+  const int ref_row = static_cast<int>(std::find(train_frames_.begin(), train_frames_.end(), reference_frame_) - train_frames_.begin());
+  std::vector<uint8_t> eligible(train_frames_.size());
+  for (size_t i = 0; i < train_frames_.size(); ++i) {
+    const auto& l = lm_[train_frames_[i]];
+    eligible[i] = l[0].present && l[1].present && l[0].visible_count() >= 40 && l[1].visible_count() >= 30;
+  }
+  std::vector<int> rows;
+  st = select_prototypes(coords, model.eigenvalues, ref_row, opt_.prototypes, opt_.seed, &rows, nullptr, &eligible);
+  if (!st.ok()) return st;
+  proto_frames_.clear();
+  for (int r : rows) proto_frames_.push_back(train_frames_[static_cast<size_t>(r)]);
+  rep_->prototype_frames = proto_frames_;
+  say(cv::format("  %d texture components keep %.1f %% of the variance (sample dimension %d); %d prototypes",
+                 model.components(), 100.0 * model.cumulative[static_cast<size_t>(model.components() - 1)], dim,
+                 static_cast<int>(proto_frames_.size())));
+  return Status::success();
+}
+
+// --- step 4: 3-D PDM (section 2.2) ----------------------------------------------------------------
+
+std::vector<cv::Point2d> Exporter::shape_in_view(const Shape3D& s, int view) const {
+  const std::vector<cv::Vec3d> v = topo_.evaluate_3d(s.points);
+  std::vector<cv::Point2d> px;
+  for (const cv::Vec3d& X : v) {
+    const cv::Vec3d Xc = view == 0 ? X : rig_.R * X + rig_.T;
+    double uv[2];
+    project_camera_point(rig_.views[static_cast<size_t>(view)], Xc.val, uv);
+    px.emplace_back(uv[0], uv[1]);
+  }
+  return px;
+}
+
+Status Exporter::step_pdm() {
+  const size_t N = proto_frames_.size();
+  proto_shapes_.assign(N, {});
+  Status st = parallel_for(static_cast<long>(N), opt_.threads, "pdm", [&](long i) {
+    const uint32_t f = proto_frames_[static_cast<size_t>(i)];
+    Status s = triangulate_landmarks(rig_, lm_[f][0], lm_[f][1], &proto_shapes_[static_cast<size_t>(i)]);
+    if (!s.ok()) s.frame = f;
+    return s;
+  });
+  if (!st.ok()) return st;
+  const LandmarkSet set = default_landmark_set();
+  const Shape3D& ref = proto_shapes_[0];
+  // Head centre: centroid of the reference's triangulated rigid landmarks (model-space origin).
+  cv::Vec3d c(0, 0, 0);
+  int nc = 0;
+  for (int id : set.rigid)
+    if (ref.source[static_cast<size_t>(id)] == PointSource::kTriangulated) {
+      c += ref.points[static_cast<size_t>(id)];
+      ++nc;
+    }
+  if (nc < 4) return Status::error("pdm", "fewer than 4 rigid landmarks triangulated in the reference frame", reference_frame_);
+  head_centre_ = c / nc;
+  cams_ = model_cameras(rig_, head_centre_);
+  // Procrustes on the rigid landmarks (rotation + translation: the shapes are metric already).
+  std::vector<Eigen::VectorXd> shapes;
+  std::array<cv::Vec3d, kLandmarkCount> rigid_sum{};
+  std::array<int, kLandmarkCount> rigid_n{};
+  double rms_sum = 0;
+  int filled = 0;
+  for (size_t p = 0; p < N; ++p) {
+    const Shape3D& s = proto_shapes_[p];
+    std::vector<cv::Vec3d> a, b;
+    for (int id : set.rigid) {
+      const size_t ii = static_cast<size_t>(id);
+      if (s.source[ii] == PointSource::kTriangulated && ref.source[ii] == PointSource::kTriangulated) {
+        a.push_back(s.points[ii]);
+        b.push_back(ref.points[ii]);
+      }
+    }
+    RigidTransform T;
+    st = procrustes(a, b, false, &T);
+    if (!st.ok()) return Status::error("pdm", "Procrustes on the rigid landmarks: " + st.message, proto_frames_[p]);
+    std::array<cv::Vec3d, kLandmarkCount> model{};
+    for (int i = 0; i < kLandmarkCount; ++i) {
+      const size_t ii = static_cast<size_t>(i);
+      model[ii] = kGltfFromCv * (T.apply(s.points[ii]) - head_centre_);
+    }
+    for (int id = 0; id < kLandmarkCount; ++id) {
+      const size_t ii = static_cast<size_t>(id);
+      if (s.source[ii] != PointSource::kMissing) {
+        rigid_sum[ii] += model[ii];
+        ++rigid_n[ii];
+      }
+    }
+    for (int id : set.non_rigid)
+      if (s.source[static_cast<size_t>(id)] == PointSource::kMissing)
+        return Status::error("pdm", "non-rigid landmark " + std::to_string(id) +
+                                        " is seen in neither view and has no mirror partner", proto_frames_[p]);
+    const std::vector<cv::Vec3d> v = topo_.evaluate_3d(model);
+    Eigen::VectorXd V(3 * static_cast<Eigen::Index>(v.size()));
+    for (size_t k = 0; k < v.size(); ++k)
+      for (int d = 0; d < 3; ++d) V[3 * static_cast<Eigen::Index>(k) + d] = v[k][d];
+    shapes.push_back(V);
+    if (p == 0) reference_model_ = model;
+    rms_sum += reprojection_rms(rig_, s, lm_[proto_frames_[p]][0], lm_[proto_frames_[p]][1]);
+    filled += s.count(PointSource::kSymmetry);
+  }
+  for (int id = 0; id < kLandmarkCount; ++id) {
+    const size_t ii = static_cast<size_t>(id);
+    rigid_model_[ii] = rigid_n[ii] > 0 ? rigid_sum[ii] / rigid_n[ii] : reference_model_[ii];
+  }
+  rep_->prototype_reprojection_rms_px = rms_sum / static_cast<double>(N);
+  rep_->symmetry_filled_points = filled;
+  st = build_pdm(shapes, opt_.variance_kept, opt_.modes, &pdm_);
+  if (!st.ok()) return st;
+  rep_->pdm_modes = pdm_.mode_count();
+  rep_->pdm_vertices = pdm_.vertex_count();
+  rep_->pdm_cumulative = pdm_.cumulative;
+  for (int k = 0; k < pdm_.mode_count(); ++k) rep_->pdm_eigenvalues.push_back(pdm_.eigenvalues[k]);
+  rep_->triangles_3d = static_cast<int>(topo_.triangles.size());
+  say(cv::format("  %d shape modes keep %.1f %% of the variance; %d vertices, %d triangles; prototype reprojection RMS %.3f px, %d symmetry-filled points",
+                 pdm_.mode_count(), 100.0 * pdm_.cumulative[static_cast<size_t>(pdm_.mode_count() - 1)],
+                 pdm_.vertex_count(), rep_->triangles_3d, rep_->prototype_reprojection_rms_px, filled));
+  return Status::success();
+}
+
+// --- step 5: layouts and shape-normalized prototypes ---------------------------------------------
+
+Status Exporter::step_layouts() {
+  std::vector<cv::Vec3d> mean_v;
+  for (int i = 0; i < pdm_.vertex_count(); ++i) mean_v.emplace_back(pdm_.mean[3 * i], pdm_.mean[3 * i + 1], pdm_.mean[3 * i + 2]);
+  const size_t N = proto_frames_.size();
+  for (int v = 0; v < 2; ++v) {
+    const auto vis = visible_triangles(cams_[static_cast<size_t>(v)], mean_v, topo_.triangles);
+    if (vis.empty()) return Status::error("layout", "no triangle of the mean shape is visible in view " + std::to_string(v));
+    std::vector<cv::Point2d> px;
+    for (const auto& X : mean_v) px.push_back(project(cams_[static_cast<size_t>(v)], X));
+    subject_.layouts[static_cast<size_t>(v)] = make_layout(px, vis, opt_.layout_size);
+    subject_.prototypes[static_cast<size_t>(v)].assign(N, cv::Mat());
+    rep_->triangles_visible[static_cast<size_t>(v)] = static_cast<int>(vis.size());
+  }
+  Status st = parallel_for(static_cast<long>(N) * 2, opt_.threads, "layout", [&](long k) {
+    const size_t p = static_cast<size_t>(k / 2);
+    const int v = static_cast<int>(k % 2);
+    cv::Mat img;
+    Status s = load_image(proto_frames_[p], v, &img);
+    if (!s.ok()) return s;
+    subject_.prototypes[static_cast<size_t>(v)][p] =
+        warp_to_layout(subject_.layouts[static_cast<size_t>(v)], img, shape_in_view(proto_shapes_[p], v));
+    if (p == 0) subject_.reference_frames[static_cast<size_t>(v)] = img;
+    return Status::success();
+  });
+  if (!st.ok()) return st;
+  // The texture basis of the fit, on every texture_fit_step-th layout pixel.
+  std::array<std::vector<cv::Mat>, 2> sub;
+  std::array<cv::Mat, 2> sub_mask;
+  for (size_t v = 0; v < 2; ++v) {
+    for (const cv::Mat& m : subject_.prototypes[v]) sub[v].push_back(subsample(m, opt_.texture_fit_step));
+    sub_mask[v] = subsample(subject_.layouts[v].mask, opt_.texture_fit_step);
+  }
+  basis_ = TextureBasis(sub, sub_mask);
+  say(cv::format("  layouts %dx%d; visible triangles %d (frontal) / %d (half-profile)", opt_.layout_size.width,
+                 opt_.layout_size.height, rep_->triangles_visible[0], rep_->triangles_visible[1]));
+  return Status::success();
+}
+
+// --- step 6: fitting (section 3, eq. 10-11) --------------------------------------------------------
+
+Status Exporter::step_fitting() {
+  ShapeFitModel fm;
+  fm.cameras = cams_;
+  fm.pdm = pdm_;
+  fm.topology = topo_;
+  fm.rigid_model = rigid_model_;
+  fm.rigid_ids = default_landmark_set().rigid;
+  fitter_ = std::make_unique<ShapeFitter>(fm);
+  const int N = static_cast<int>(proto_frames_.size());
+  const int step = opt_.texture_fit_step;
+  auto nearest_prototype = [&](const Eigen::VectorXd& s) {
+    Eigen::VectorXd t = Eigen::VectorXd::Zero(N);
+    int best = 0;
+    double bd = 1e300;
+    for (int i = 0; i < N; ++i) {
+      const double d = PointDistributionModel::mahalanobis(s, pdm_.coefficients.row(i).transpose());
+      if (d < bd) {
+        bd = d;
+        best = i;
+      }
+    }
+    t[best] = 1;
+    return t;
+  };
+  auto texture_solve = [&](uint32_t f, const ShapeFit& shape, const Eigen::VectorXd& start, FrameParams* out) {
+    std::array<cv::Mat, 2> frames;
+    for (int v = 0; v < 2; ++v) {
+      cv::Mat img;
+      Status s = load_image(f, v, &img);
+      if (!s.ok()) return s;
+      frames[static_cast<size_t>(v)] = warp_to_layout_subsampled(
+          subject_.layouts[static_cast<size_t>(v)], img, fitter_->project_vertices(v, shape.pose, shape.s), step);
+    }
+    out->texture_rms = basis_.solve(frames, start, &out->t);
+    return Status::success();
+  };
+  std::vector<FrameParams> results(fit_frames_.size());
+  Status st = parallel_for(static_cast<long>(fit_frames_.size()), opt_.threads, "fitting", [&](long i) {
+    const uint32_t f = fit_frames_[static_cast<size_t>(i)];
+    FrameParams& r = results[static_cast<size_t>(i)];
+    const auto& l = lm_[f];
+    if (l[0].visible_count() + l[1].visible_count() < 12) {
+      r.texture_only = true;
+      return Status::success();
+    }
+    Status s = fitter_->fit(l[0], l[1], nullptr, &r.shape);
+    if (!s.ok()) {
+      s.frame = f;
+      return s;
+    }
+    s = texture_solve(f, r.shape, nearest_prototype(r.shape.s), &r);
+    if (!s.ok()) return s;
+    r.fitted = true;
+    return Status::success();
+  });
+  if (!st.ok()) return st;
+  // Frames without landmarks: from texture alone, seeded by their neighbour in the utterance
+  // (sequential, in frame order, so it is deterministic).
+  long texture_only = 0;
+  std::map<uint32_t, size_t> slot;
+  for (size_t i = 0; i < fit_frames_.size(); ++i) slot[fit_frames_[i]] = i;
+  for (const Utterance& u : corpus_.utterances()) {
+    for (uint32_t f = u.first_frame; f <= u.last_frame; ++f) {
+      auto it = slot.find(f);
+      if (it == slot.end()) continue;
+      FrameParams& r = results[it->second];
+      if (!r.texture_only) continue;
+      ++texture_only;
+      // Seed: the previous fitted frame, else the next, else the reference prototype.
+      const FrameParams* seed = nullptr;
+      for (uint32_t g = f; g > u.first_frame && !seed; --g) {
+        const FrameParams& q = results[slot[g - 1]];
+        if (q.fitted) seed = &q;
+      }
+      for (uint32_t g = f + 1; g <= u.last_frame && !seed; ++g) {
+        const FrameParams& q = results[slot[g]];
+        if (q.fitted) seed = &q;
+      }
+      ShapeFit shape;
+      shape.s = seed ? seed->shape.s : Eigen::VectorXd(pdm_.coefficients.row(0).transpose());
+      if (seed) shape.pose = seed->shape.pose;
+      Eigen::VectorXd start = seed ? seed->t : nearest_prototype(shape.s);
+      for (int iter = 0; iter < 2; ++iter) {
+        st = texture_solve(f, shape, start, &r);
+        if (!st.ok()) return st;
+        shape.s = pdm_.coefficients.transpose() * r.t;   // S from the texture: sum_i t_i S_i
+        start = r.t;
+      }
+      shape.rms_px = -1;
+      r.shape = shape;
+      r.fitted = true;
+    }
+  }
+  if (texture_only > 0)
+    rep_->warnings.push_back(std::to_string(texture_only) + " frames have no landmarks and were fitted from texture alone");
+  std::vector<double> lm_rms, tex_rms;
+  for (size_t i = 0; i < fit_frames_.size(); ++i) {
+    const uint32_t f = fit_frames_[i];
+    params_[f] = results[i];
+    FrameFitRecord rec;
+    rec.frame = f;
+    rec.texture_only = results[i].texture_only;
+    rec.landmark_rms_px = results[i].texture_only ? -1 : results[i].shape.rms_px;
+    rec.texture_rms = results[i].texture_rms;
+    rec.held_out = held_out_[f] != 0;
+    rep_->fits.push_back(rec);
+    if (!rec.texture_only) lm_rms.push_back(rec.landmark_rms_px);
+    tex_rms.push_back(rec.texture_rms);
+  }
+  rep_->fit_landmark_rms_median_px = median(lm_rms);
+  rep_->fit_texture_rms_median = median(tex_rms);
+  say(cv::format("  %zu frames fitted: landmark RMS median %.3f px, texture RMS median %.2f (0-255)",
+                 fit_frames_.size(), rep_->fit_landmark_rms_median_px, rep_->fit_texture_rms_median));
+  return Status::success();
+}
+
+// --- step 7: trajectory model (section 4) -----------------------------------------------------------
+
+Status Exporter::step_trajectory() {
+  const auto& utts = corpus_.utterances();
+  const int K = pdm_.mode_count(), N = static_cast<int>(proto_frames_.size());
+  const double rate = corpus_.manifest().frame_rate_hz;
+  traj_utts_.assign(utts.size(), {});
+  for (size_t u = 0; u < utts.size(); ++u) {
+    TrajectoryUtterance& tu = traj_utts_[u];
+    tu.id = utts[u].id;
+    tu.frame_rate_hz = rate;
+    const format::Error e = corpus_.load_alignment(utts[u], &tu.phonemes);
+    if (!e.ok()) return Status::error("trajectory", "utterance " + utts[u].id + ": " + e.to_string());
+    tu.parameters.resize(utts[u].frame_count(), K + N);
+    for (uint32_t i = 0; i < utts[u].frame_count(); ++i) {
+      const FrameParams& p = params_.at(utts[u].first_frame + i);
+      tu.parameters.row(i).head(K) = p.shape.s.transpose();
+      tu.parameters.row(i).tail(N) = p.t.transpose();
+    }
+  }
+  const bool arpabet = corpus_.manifest().phoneme_set == PhonemeSet::kArpabet;
+  const PhonemeClassTable table = phoneme_classes_for_language(corpus_.manifest().language, arpabet);
+  std::vector<TrajectoryUtterance> train, val, all_train;
+  const size_t n_val = train_utts_.size() >= 3 ? std::max<size_t>(1, train_utts_.size() / 5) : 0;
+  for (size_t i = 0; i < train_utts_.size(); ++i) {
+    all_train.push_back(traj_utts_[train_utts_[i]]);
+    (i + n_val < train_utts_.size() ? train : val).push_back(traj_utts_[train_utts_[i]]);
+  }
+  TrajectoryOptions to;
+  TrajectoryModel tuned;
+  Status st = train_trajectory_model(table, train, val, to, &tuned);
+  if (!st.ok()) return st;
+  // Final Gaussians on every training utterance, with the lambda found on the validation split.
+  TrajectoryOptions final_opt;
+  final_opt.lambda_grid = {tuned.smoothness};
+  TrajectoryModel model;
+  st = train_trajectory_model(table, all_train, {}, final_opt, &model);
+  if (!st.ok()) return st;
+  model.lambda_curve = tuned.lambda_curve;
+  model.validation_rmse = tuned.validation_rmse;
+  for (const std::string& w : model.warnings) rep_->warnings.push_back(w);
+  rep_->smoothness = model.smoothness;
+  rep_->smoothness_order = model.order;
+  rep_->lambda_curve = model.lambda_curve;
+  rep_->validation_rmse = model.validation_rmse;
+  rep_->phoneme_classes = static_cast<int>(model.table.class_names.size());
+  // Scale for the normalized RMSE: the per-dimension standard deviation of the training frames.
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(K + N), sq = mean;
+  long n = 0;
+  for (const auto& u : all_train)
+    for (Eigen::Index i = 0; i < u.parameters.rows(); ++i) {
+      mean += u.parameters.row(i).transpose();
+      sq += u.parameters.row(i).transpose().array().square().matrix();
+      ++n;
+    }
+  mean /= std::max<long>(1, n);
+  const Eigen::VectorXd scale = (sq / std::max<long>(1, n) - mean.cwiseProduct(mean)).cwiseMax(1e-12).cwiseSqrt();
+  for (size_t u : held_utts_) {
+    const TrajectoryUtterance& tu = traj_utts_[u];
+    Eigen::MatrixXd y, step_y;
+    st = plan_with_model(model, tu.phonemes, rate, tu.parameters.rows(), model.smoothness, &y);
+    if (!st.ok()) return st;
+    std::vector<int> cls, runs;
+    frame_classes(model.table, tu.phonemes, rate, tu.parameters.rows(), &cls, &runs);
+    step_y.resize(tu.parameters.rows(), K + N);
+    for (Eigen::Index i = 0; i < step_y.rows(); ++i) step_y.row(i) = model.means.row(cls[static_cast<size_t>(i)]);
+    UtteranceError ue;
+    ue.id = tu.id;
+    ue.frames = static_cast<uint32_t>(tu.parameters.rows());
+    ue.planned_rmse = trajectory_rmse(y, tu.parameters, scale);
+    ue.step_baseline_rmse = trajectory_rmse(step_y, tu.parameters, scale);
+    rep_->held_out.push_back(ue);
+  }
+  subject_.trajectory = std::move(model);
+  say(cv::format("  %d phoneme classes, lambda %.4g (order %u), validation RMSE %.3f", rep_->phoneme_classes,
+                 rep_->smoothness, rep_->smoothness_order, rep_->validation_rmse));
+  return Status::success();
+}
+
+// --- steps 8-9: rigid part, packing (section 5) ------------------------------------------------------
+
+Status Exporter::step_rigid_and_pack() {
+  std::map<int, cv::Vec3d> mean_nr;
+  for (size_t v = 0; v < topo_.vertices.size(); ++v)
+    if (topo_.vertices[v].landmark >= 0)
+      mean_nr[topo_.vertices[v].landmark] = {pdm_.mean[3 * static_cast<Eigen::Index>(v)],
+                                             pdm_.mean[3 * static_cast<Eigen::Index>(v) + 1],
+                                             pdm_.mean[3 * static_cast<Eigen::Index>(v) + 2]};
+  Status st = build_rigid_part(rigid_model_, mean_nr, cams_, &subject_.rigid);
+  if (!st.ok()) return st;
+  subject_.name = corpus_.manifest().subject;
+  subject_.language = corpus_.manifest().language;
+  subject_.generator = "facet-export 0.1.0";
+  subject_.frame_rate_hz = static_cast<float>(corpus_.manifest().frame_rate_hz);
+  subject_.cameras = cams_;
+  subject_.pdm = pdm_;
+  subject_.topology = topo_;
+  subject_.prototype_frames = proto_frames_;
+  subject_.reference_prototype = 0;
+  subject_.draco_rigid = opt_.draco;
+  format::Asset asset;
+  st = pack_asset(subject_, &asset);
+  if (!st.ok()) return st;
+  std::string text;
+  st = write_validated_asset(asset, opt_.output_path, &text);
+  if (!st.ok()) return st;
+  say("  wrote " + opt_.output_path + " (validated)");
+  return Status::success();
+}
+
+// --- ground truth (synthetic subjects): 3-D landmark error -----------------------------------------
+
+Status Exporter::step_truth() {
+  std::vector<TruthFrame> truth;
+  std::array<TruthCamera, 2> tcams;
+  format::Error e = corpus_.load_truth_frames(&truth);
+  if (!e.ok()) return Status::error("truth", e.to_string());
+  e = corpus_.load_truth_cameras(&tcams);
+  if (!e.ok()) return Status::error("truth", e.to_string());
+  const format::Camera& c0 = tcams[0].camera;
+  const cv::Matx33d R0(c0.R.data());
+  const cv::Vec3d t0(c0.t.data());
+  std::vector<double> aligned, direct;
+  for (size_t p = 0; p < proto_frames_.size(); ++p) {
+    const uint32_t f = proto_frames_[p];
+    const TruthFrame* tf = nullptr;
+    if (f < truth.size() && truth[f].frame == f) tf = &truth[f];
+    for (size_t i = 0; !tf && i < truth.size(); ++i)
+      if (truth[i].frame == f) tf = &truth[i];
+    if (!tf || tf->landmarks_m.size() != static_cast<size_t>(kLandmarkCount)) continue;
+    const cv::Matx33d Rp = euler_yxz(tf->yaw_rad, tf->pitch_rad, tf->roll_rad);
+    const cv::Vec3d tp(tf->translation_m.data());
+    std::vector<cv::Vec3d> ours, theirs;
+    for (int i = 0; i < kLandmarkCount; ++i) {
+      const size_t ii = static_cast<size_t>(i);
+      if (proto_shapes_[p].source[ii] == PointSource::kMissing) continue;
+      const auto& L = tf->landmarks_m[ii];
+      const cv::Vec3d Xm(L[0], L[1], L[2]);
+      ours.push_back(proto_shapes_[p].points[ii]);
+      theirs.push_back(R0 * (Rp * Xm + tp) + t0);
+    }
+    RigidTransform T;
+    if (!procrustes(ours, theirs, false, &T).ok()) continue;
+    for (size_t i = 0; i < ours.size(); ++i) {
+      aligned.push_back(1000.0 * cv::norm(T.apply(ours[i]) - theirs[i]));
+      direct.push_back(1000.0 * cv::norm(ours[i] - theirs[i]));
+    }
+  }
+  rep_->landmark3d_points = static_cast<int>(aligned.size());
+  rep_->landmark3d_median_mm = median(aligned);
+  rep_->landmark3d_p90_mm = percentile(aligned, 0.9);
+  rep_->landmark3d_direct_median_mm = median(direct);
+  say(cv::format("  3-D landmarks vs truth over %d points: median %.3f mm (rigidly aligned), p90 %.3f mm, direct %.3f mm",
+                 rep_->landmark3d_points, rep_->landmark3d_median_mm, rep_->landmark3d_p90_mm,
+                 rep_->landmark3d_direct_median_mm));
+  return Status::success();
+}
+
+// --- figures ------------------------------------------------------------------------------------------
+
+void Exporter::make_figures() {
+  auto& figs = rep_->figures;
+  figs["variance_curves"] = plot_cumulative_variance(
+      {{"texture space (PCA)", rep_->texture_cumulative}, {"3-D PDM", rep_->pdm_cumulative}},
+      {rep_->texture_components, rep_->pdm_modes}, opt_.variance_kept);
+  for (int v = 0; v < 2; ++v) {
+    std::vector<cv::Mat> tiles;
+    std::vector<std::string> labels;
+    for (size_t p = 0; p < subject_.prototypes[static_cast<size_t>(v)].size(); ++p) {
+      cv::Mat t;
+      cv::resize(subject_.prototypes[static_cast<size_t>(v)][p], t, cv::Size(128, 96), 0, 0, cv::INTER_AREA);
+      tiles.push_back(t);
+      labels.push_back((p == 0 ? "ref " : "") + std::string("#") + std::to_string(proto_frames_[p]));
+    }
+    figs[v == 0 ? "prototypes_frontal" : "prototypes_half_profile"] = contact_sheet(tiles, 8, labels);
+  }
+  // Fig. 1: masks of the non-rigid (red) and rigid (green) parts over the reference frame.
+  if (!subject_.reference_frames[0].empty()) {
+    cv::Mat fig = subject_.reference_frames[0].clone();
+    cv::Mat red(fig.size(), CV_8UC3, cv::Scalar(40, 40, 230)), green(fig.size(), CV_8UC3, cv::Scalar(40, 200, 40));
+    cv::Mat blend;
+    cv::addWeighted(fig, 0.6, red, 0.4, 0, blend);
+    blend.copyTo(fig, masks_.non_rigid);
+    cv::addWeighted(subject_.reference_frames[0], 0.75, green, 0.25, 0, blend);
+    blend.copyTo(fig, masks_.rigid);
+    figs["masks"] = fig;
+  }
+  // PDM modes at -2, 0, +2 standard deviations, drawn in the frontal layout.
+  const LayoutGeometry& lay = subject_.layouts[0];
+  std::vector<cv::Mat> tiles;
+  std::vector<std::string> labels;
+  for (int k = 0; k < std::min(4, pdm_.mode_count()); ++k)
+    for (double sd : {-2.0, 0.0, 2.0}) {
+      cv::Mat tile(lay.size, CV_8UC3, cv::Scalar(255, 255, 255));
+      Eigen::VectorXd s = Eigen::VectorXd::Zero(pdm_.mode_count());
+      s[k] = sd;
+      std::vector<cv::Point2d> px = fitter_->project_vertices(0, {}, s);
+      for (auto& p : px) p = (p - lay.origin_px) / lay.scale;
+      for (const auto& t : topo_.triangles)
+        for (int e = 0; e < 3; ++e)
+          cv::line(tile, px[t[static_cast<size_t>(e)]] * 4, px[t[static_cast<size_t>((e + 1) % 3)]] * 4,
+                   sd == 0 ? cv::Scalar(90, 90, 90) : cv::Scalar(200, 80, 20), 1, cv::LINE_AA, 2);
+      tiles.push_back(tile);
+      labels.push_back(cv::format("mode %d: %+.0f sd", k + 1, sd));
+    }
+  figs["pdm_modes"] = contact_sheet(tiles, 3, labels);
+  // Fitted (texture blend in the layout) vs observed (the frame warped to the layout) for a few
+  // training frames spread over the corpus.
+  tiles.clear();
+  labels.clear();
+  const size_t n = train_frames_.size();
+  for (int q = 0; q < 4 && n > 0; ++q) {
+    const uint32_t f = train_frames_[std::min(n - 1, static_cast<size_t>((q + 0.5) * static_cast<double>(n) / 4))];
+    const FrameParams& p = params_.at(f);
+    cv::Mat img;
+    if (!load_image(f, 0, &img).ok()) continue;
+    const cv::Mat observed = warp_to_layout(lay, img, fitter_->project_vertices(0, p.shape.pose, p.shape.s));
+    cv::Mat fitted = cv::Mat::zeros(lay.size, CV_32FC3);
+    for (int i = 0; i < p.t.size(); ++i) {
+      cv::Mat f32;
+      subject_.prototypes[0][static_cast<size_t>(i)].convertTo(f32, CV_32FC3);
+      fitted += p.t[i] * f32;
+    }
+    fitted.convertTo(fitted, CV_8UC3);
+    tiles.push_back(observed);
+    labels.push_back("observed #" + std::to_string(f));
+    tiles.push_back(fitted);
+    labels.push_back(cv::format("fitted (tex RMS %.1f)", p.texture_rms));
+  }
+  figs["fitted_vs_observed"] = contact_sheet(tiles, 2, labels);
+}
+
+}  // namespace
+
+Status run_export(const ExportOptions& options, ExportReport* report) {
+  if (options.corpus_dir.empty()) return Status::error("options", "no corpus directory given");
+  if (options.output_path.empty()) return Status::error("options", "no output path given (-o)");
+  if (options.threads < 1) return Status::error("options", "threads must be >= 1");
+  ExportReport local;
+  ExportReport* r = report ? report : &local;
+  Exporter ex(options, r);
+  return ex.run();
+}
+
+}  // namespace facet::exporter

@@ -1,0 +1,107 @@
+// facet/exporter/report.h — the export report: every figure of a run (calibration RMS, components
+// and modes kept with their variance, prototype frames, per-frame fitting residuals, trajectory
+// error on held-out utterances, step times, peak memory) as report.json, plus PNG figures a person
+// looks at (variance curves, prototype contact sheets, PDM modes at +-2 sigma, fitted vs observed).
+//
+//   ExportReport report;                    // filled by run_export()
+//   Status st = write_report("out/report", report);
+//
+// Thread safety: ExportReport is plain data; write_report writes files in one directory.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "facet/exporter/status.h"
+
+namespace facet::exporter {
+
+struct StepTime {
+  std::string step;
+  double seconds = 0;
+};
+
+struct FrameFitRecord {
+  uint32_t frame = 0;
+  double landmark_rms_px = -1;     // -1: fitted from texture alone
+  double texture_rms = 0;          // RMS error of the texture fit (0-255 scale, masked)
+  bool texture_only = false;
+  bool held_out = false;
+};
+
+struct UtteranceError {
+  std::string id;
+  uint32_t frames = 0;
+  double planned_rmse = 0;         // normalized parameter RMSE, planned vs fitted
+  double step_baseline_rmse = 0;   // each phoneme's class mean held as a step
+};
+
+struct ExportReport {
+  std::string corpus, output;
+  // Calibration.
+  std::string calibration_source;       // "calibration.yml" or "chessboard"
+  double calibration_rms_px = -1;       // as declared by the file or measured
+  double chessboard_rms_px = -1;        // measured from the chessboard pairs, -1 if none
+  int chessboard_pairs = 0;
+  // Frames.
+  uint32_t frame_count = 0, training_frames = 0, held_out_frames = 0;
+  uint32_t utterances = 0, held_out_utterances = 0;
+  uint32_t reference_frame = 0;
+  // Texture space (section 2.1).
+  int texture_components = 0;
+  int texture_dimension = 0;
+  std::vector<double> texture_cumulative;
+  std::vector<uint32_t> prototype_frames;
+  // PDM (section 2.2).
+  int pdm_modes = 0;
+  int pdm_vertices = 0;
+  std::vector<double> pdm_cumulative;
+  std::vector<double> pdm_eigenvalues;
+  int triangles_3d = 0;
+  std::array<int, 2> triangles_visible{};
+  double prototype_reprojection_rms_px = 0;
+  int symmetry_filled_points = 0;
+  // Ground truth (synthetic subjects).
+  double landmark3d_median_mm = -1, landmark3d_p90_mm = -1, landmark3d_direct_median_mm = -1;
+  int landmark3d_points = 0;
+  // Fitting (section 3).
+  std::vector<FrameFitRecord> fits;
+  double fit_landmark_rms_median_px = 0;
+  double fit_texture_rms_median = 0;
+  // Trajectories (section 4).
+  double smoothness = 0;
+  uint32_t smoothness_order = 2;
+  std::vector<std::pair<double, double>> lambda_curve;
+  double validation_rmse = 0;
+  std::vector<UtteranceError> held_out;
+  int phoneme_classes = 0;
+  // Run.
+  std::vector<StepTime> times;
+  double total_seconds = 0;
+  long peak_rss_kb = 0;
+  std::vector<std::string> warnings;
+  std::map<std::string, cv::Mat> figures;   // name (without .png) -> BGR image
+};
+
+// Writes DIR/report.json and DIR/<figure>.png (creates DIR). Errors: the directory or a file
+// cannot be written.
+Status write_report(const std::string& dir, const ExportReport& report);
+
+// The report as JSON text (what report.json holds).
+std::string report_json(const ExportReport& report);
+
+// Peak resident memory of this process so far (getrusage), kilobytes.
+long peak_rss_kb();
+
+// Figure helpers (BGR images).
+cv::Mat plot_cumulative_variance(const std::vector<std::pair<std::string, std::vector<double>>>& curves,
+                                 const std::vector<int>& kept, double threshold);
+cv::Mat contact_sheet(const std::vector<cv::Mat>& tiles, int columns, const std::vector<std::string>& labels);
+
+}  // namespace facet::exporter

@@ -1,0 +1,95 @@
+// Step 8 — rigid part and background (paper section 5).
+#include "facet/exporter/rigid_part.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+namespace facet::exporter {
+
+Status build_rigid_part(const std::array<cv::Vec3d, kLandmarkCount>& landmarks,
+                        const std::map<int, cv::Vec3d>& mean_non_rigid,
+                        const std::array<ModelCamera, 2>& cameras, format::RigidPart* out) {
+  std::vector<cv::Vec3d> pos;
+  std::vector<int32_t> ids;
+  for (int i = 0; i < kLandmarkCount; ++i) {
+    auto it = mean_non_rigid.find(i);
+    pos.push_back(it != mean_non_rigid.end() ? it->second : landmarks[static_cast<size_t>(i)]);
+    ids.push_back(i);
+  }
+  // Forehead: the brows lifted by 0.7 of the eye-corner distance and set back by 0.15 of it.
+  const double iod = cv::norm(landmarks[36] - landmarks[45]);
+  if (!(iod > 1e-4)) return Status::error("rigid", "degenerate reference shape (eye corners coincide)");
+  for (int id = 17; id <= 26; ++id) {
+    const cv::Vec3d b = landmarks[static_cast<size_t>(id)];
+    pos.push_back(b + cv::Vec3d(0, 0.7 * iod, -0.15 * iod));
+    ids.push_back(-1);
+  }
+  // Beyond the jaw line on both sides (towards the ears), at the height of landmarks 0 and 16.
+  for (int id : {0, 16}) {
+    const cv::Vec3d p = landmarks[static_cast<size_t>(id)];
+    const double side = id == 0 ? -1.0 : 1.0;
+    pos.push_back(p + cv::Vec3d(side * 0.12 * iod, 0.25 * iod, -0.3 * iod));
+    ids.push_back(-1);
+  }
+  // Delaunay in the frontal projection.
+  std::vector<cv::Point2d> px;
+  for (const auto& X : pos) px.push_back(project(cameras[0], X));
+  double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+  for (const auto& p : px) {
+    x0 = std::min(x0, p.x);
+    y0 = std::min(y0, p.y);
+    x1 = std::max(x1, p.x);
+    y1 = std::max(y1, p.y);
+  }
+  const cv::Rect2f rect(static_cast<float>(x0 - 10), static_cast<float>(y0 - 10),
+                        static_cast<float>(x1 - x0 + 20), static_cast<float>(y1 - y0 + 20));
+  cv::Subdiv2D subdiv(cv::Rect(cvFloor(rect.x), cvFloor(rect.y), cvCeil(rect.width), cvCeil(rect.height)));
+  for (const auto& p : px) subdiv.insert(cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y)));
+  format::RigidPart r;
+  for (const auto& X : pos)
+    for (int c = 0; c < 3; ++c) r.positions.push_back(static_cast<float>(X[c]));
+  r.landmark_ids = ids;
+  // getTriangleList gives coordinates; map them back to our vertices (the outer virtual vertices
+  // of Subdiv2D match none and drop out).
+  std::vector<cv::Vec6f> tris;
+  subdiv.getTriangleList(tris);
+  auto nearest = [&px](float x, float y) {
+    int best = -1;
+    double bd = 1e-2;
+    for (size_t i = 0; i < px.size(); ++i) {
+      const double d = std::hypot(px[i].x - x, px[i].y - y);
+      if (d < bd) {
+        bd = d;
+        best = static_cast<int>(i);
+      }
+    }
+    return best;
+  };
+  for (const cv::Vec6f& t : tris) {
+    const int a = nearest(t[0], t[1]), b = nearest(t[2], t[3]), c = nearest(t[4], t[5]);
+    if (a < 0 || b < 0 || c < 0 || a == b || b == c || a == c) continue;
+    std::array<uint32_t, 3> tri{static_cast<uint32_t>(a), static_cast<uint32_t>(b), static_cast<uint32_t>(c)};
+    const double cr = (px[tri[1]] - px[tri[0]]).cross(px[tri[2]] - px[tri[0]]);
+    if (std::abs(cr) < 1e-6) continue;
+    if (cr > 0) std::swap(tri[1], tri[2]);   // counter-clockwise on screen
+    r.triangles.insert(r.triangles.end(), tri.begin(), tri.end());
+  }
+  if (r.triangles.empty()) return Status::error("rigid", "the rigid mesh has no triangles");
+  for (int v = 0; v < 2; ++v) {
+    const ModelCamera& cam = cameras[static_cast<size_t>(v)];
+    std::vector<float>& uv = v == 0 ? r.uv0 : r.uv1;
+    for (const auto& X : pos) {
+      const cv::Point2d p = project(cam, X);
+      uv.push_back(static_cast<float>(std::clamp(p.x / cam.intrinsics.width_px, 0.0, 1.0)));
+      uv.push_back(static_cast<float>(std::clamp(p.y / cam.intrinsics.height_px, 0.0, 1.0)));
+    }
+  }
+  *out = std::move(r);
+  return Status::success();
+}
+
+}  // namespace facet::exporter

@@ -1,0 +1,80 @@
+// facet/exporter/trajectory_training.h — step 7b: the trajectory model of the paper's section 4
+// (after Ezzat, Geiger & Poggio 2002): per phoneme class a Gaussian (mean, diagonal variance) over
+// the parameter vector [S, T] of the fitted training frames, and the smoothness weight lambda
+// trained on held-out utterances by minimizing the parameter RMSE of the planned trajectory
+// against the fitted one.
+//
+// Planning uses the SDK's banded solver (facet::solve_trajectory_dimension, facet/plan.hpp) with
+// the SDK's conventions (frame i at time i / rate, duration weight D_tt = 1 / sqrt(n_p), gaps are
+// silence), so lambda is trained for exactly the planner that will use it.
+//
+//   std::vector<TrajectoryUtterance> train = ..., validation = ...;
+//   TrajectoryModel model;
+//   Status st = train_trajectory_model(table, train, validation, {}, &model);
+//   // model.means, model.variances (C x D), model.smoothness, model.warnings
+//
+// Thread safety: pure functions.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "facet/alignment.h"
+#include "facet/exporter/phoneme_classes.h"
+#include "facet/exporter/status.h"
+
+namespace facet::exporter {
+
+// One utterance: its alignment and the fitted parameters of its frames (F x D, frame i at time
+// i / frame_rate_hz from the utterance's start).
+struct TrajectoryUtterance {
+  std::string id;
+  std::vector<TimedPhoneme> phonemes;
+  Eigen::MatrixXd parameters;
+  double frame_rate_hz = 25;
+};
+
+struct TrajectoryOptions {
+  uint32_t order = 2;                 // difference operator W (1 or 2)
+  double variance_floor_fraction = 0.05;   // per-dimension floor, fraction of the global variance
+  std::vector<double> lambda_grid;    // empty: 10^(-3 .. 3) in steps of 10^0.25
+};
+
+struct TrajectoryModel {
+  PhonemeClassTable table;            // may have gained classes for unknown symbols
+  Eigen::MatrixXd means;              // C x D
+  Eigen::MatrixXd variances;          // C x D, > 0
+  std::vector<long> class_frames;     // C, training frames per class
+  double smoothness = 1;              // lambda
+  uint32_t order = 2;
+  std::vector<std::pair<double, double>> lambda_curve;   // (lambda, validation RMSE) over the grid
+  double validation_rmse = 0;         // at the chosen lambda (normalized units, see below)
+  std::vector<std::string> warnings;  // named warnings: empty classes, unknown symbols
+};
+
+// Per-frame class indices of an utterance with F frames under the SDK's conventions, and the
+// number of frames of the phoneme instance each frame belongs to (for D).
+void frame_classes(const PhonemeClassTable& table, const std::vector<TimedPhoneme>& phonemes,
+                   double frame_rate_hz, long frame_count, std::vector<int>* classes,
+                   std::vector<int>* run_lengths);
+
+// Plans one utterance's trajectory (F x D) from class Gaussians with lambda (SDK solver).
+Status plan_with_model(const TrajectoryModel& model, const std::vector<TimedPhoneme>& phonemes,
+                       double frame_rate_hz, long frame_count, double lambda, Eigen::MatrixXd* y);
+
+// RMSE between planned and fitted parameters, each dimension divided by its global standard
+// deviation `dim_scale` (so shape and texture weigh alike); raw RMSE if dim_scale is empty.
+double trajectory_rmse(const Eigen::MatrixXd& planned, const Eigen::MatrixXd& fitted,
+                       const Eigen::VectorXd& dim_scale);
+
+// Trains the class Gaussians on `train` and lambda on `validation` (if empty, on `train`).
+// Symbols outside the table get their own class (warning); classes without frames take their
+// neighbour's Gaussian (warning naming both). Errors: no training frames, inconsistent D.
+Status train_trajectory_model(const PhonemeClassTable& table,
+                              const std::vector<TrajectoryUtterance>& train,
+                              const std::vector<TrajectoryUtterance>& validation,
+                              const TrajectoryOptions& options, TrajectoryModel* out);
+
+}  // namespace facet::exporter

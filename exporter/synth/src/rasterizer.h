@@ -1,0 +1,75 @@
+// Internal: the software rasterizer of the synthetic subject — triangles with a z-buffer,
+// perspective-correct texturing, Gouraud shading, and 2x2 supersampling for anti-aliasing.
+//
+//   Rasterizer r;
+//   r.begin(640, 480, background_ss, bbox);        // clear the supersampled target in a rectangle
+//   r.draw(vertices, indices, &texture, CullMode::kBack);
+//   r.resolve(&bgr_image);                         // 2x2 box filter into the 8-bit BGR frame
+//
+// Coordinates: vertices are given in output-image pixels (x right, y down, pixel centres at
+// i + 0.5) with inv_w = 1 / camera depth (metres); internally everything is scaled by kSupersample.
+// Thread safety: one Rasterizer per thread; a Texture may be shared (read only).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace facet::exporter::synth {
+
+constexpr int kSupersample = 2;
+
+// An 8-bit RGB image sampled bilinearly with clamped coordinates; u, v in [0, 1] span the image
+// from the left edge of the first texel to the right edge of the last.
+struct Texture {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;   // width * height * 3
+  void sample(float u, float v, float out[3]) const;
+};
+
+// One projected vertex. mul (shading that multiplies the texture) and add (specular) are in 0..1
+// per channel; u, v are texture coordinates.
+struct RasterVertex {
+  float x = 0, y = 0;     // output-image pixels
+  float inv_w = 0;        // 1 / depth; > 0 for vertices in front of the camera
+  float u = 0, v = 0;
+  float mul[3] = {1, 1, 1};
+  float add[3] = {0, 0, 0};
+};
+
+enum class CullMode { kNone, kBack };
+
+// Axis-aligned rectangle in output-image pixels, [x0, x1) x [y0, y1).
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+class Rasterizer {
+ public:
+  // Starts a frame of width x height output pixels. Only `rect` (clipped to the image) is
+  // cleared and drawn; `background` (the output-size RGB background, may be null: black) fills it.
+  void begin(int width, int height, const std::vector<uint8_t>* background_rgb, PixelRect rect);
+  // Draws indexed triangles (3 indices each). Counter-clockwise on screen (y down) is front.
+  void draw(const std::vector<RasterVertex>& vertices, const std::vector<uint32_t>& indices,
+            const Texture* texture, CullMode cull);
+  // Writes the resolved rectangle into `bgr` (width * height * 3 bytes, BGR order); pixels outside
+  // the rectangle are left untouched.
+  void resolve(uint8_t* bgr) const;
+  // Camera depth (metres) of the nearest surface at output pixel (x, y) (the minimum over its
+  // samples), or +infinity where nothing was drawn.
+  float depth_at(float x_px, float y_px) const;
+  const PixelRect& rect() const { return rect_; }
+  // Number of samples written by draw() since begin() (for tests).
+  uint64_t samples_written() const { return samples_written_; }
+
+ private:
+  void draw_triangle(const RasterVertex& a, const RasterVertex& b, const RasterVertex& c,
+                     const Texture* texture);
+  int width_ = 0, height_ = 0;
+  PixelRect rect_;
+  int sw_ = 0, sh_ = 0;            // supersampled target size (rect size * kSupersample)
+  std::vector<float> inv_w_;       // supersampled z-buffer (0 = empty)
+  std::vector<uint8_t> rgb_;       // supersampled colour
+  uint64_t samples_written_ = 0;
+};
+
+}  // namespace facet::exporter::synth

@@ -36,6 +36,12 @@ target_include_directories(facet_format PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src 
 target_include_directories(facet_format SYSTEM PRIVATE ${FACET_TINYGLTF_INCLUDES})
 target_link_libraries(facet_format PRIVATE draco::draco nlohmann_json::nlohmann_json glm::glm)
 facet_set_warnings(facet_format)
+# Fuzz builds: coverage-instrument the library (tests/fuzz) and give every program that links it
+# the sanitizer runtimes.
+if(FACET_BUILD_FUZZERS AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  target_compile_options(facet_format PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  target_link_options(facet_format INTERFACE $<BUILD_INTERFACE:-fsanitize=address,undefined>)
+endif()
 
 install(TARGETS facet_format EXPORT facetTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -1,5 +1,6 @@
-# facet::exporter and its tools. corpus/ and synth/ are self-contained sub-projects.
-foreach(sub corpus synth)
+# facet::exporter and its tools. corpus/, synth/ and eval/ (facet-eval) are self-contained
+# sub-projects; eval/ may link facet::exporter, defined below (CMake resolves link targets at the end).
+foreach(sub corpus synth eval)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -59,3 +59,37 @@ if(TARGET facet-talk)
                          FIXTURES_REQUIRED samples_animation SKIP_RETURN_CODE 77)
   endif()
 endif()
+
+# facet-view: headless screenshots against the CPU synthesizer, under Xvfb (GLFW) and with EGL
+# surfaceless (no display).
+if(TARGET facet-view)
+  add_executable(check_view_vs_cpu check_view_vs_cpu.cpp)
+  target_link_libraries(check_view_vs_cpu PRIVATE facet::sdk facet::format)
+  facet_set_warnings(check_view_vs_cpu)
+  find_program(FACET_XVFB_RUN xvfb-run)
+  if(FACET_XVFB_RUN)
+    file(MAKE_DIRECTORY ${samples_bin}/view_glfw)
+    add_test(NAME samples.view_vs_cpu_xvfb
+             COMMAND ${FACET_XVFB_RUN} -a $<TARGET_FILE:check_view_vs_cpu> $<TARGET_FILE:facet-view>
+                     ${samples_subject} ${samples_bin}/view_glfw glfw)
+    set_tests_properties(samples.view_vs_cpu_xvfb PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                         TIMEOUT 240)
+  endif()
+  file(MAKE_DIRECTORY ${samples_bin}/view_egl)
+  add_test(NAME samples.view_vs_cpu_egl
+           COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY
+                   $<TARGET_FILE:check_view_vs_cpu> $<TARGET_FILE:facet-view> ${samples_subject}
+                   ${samples_bin}/view_egl egl)
+  set_tests_properties(samples.view_vs_cpu_egl PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                       TIMEOUT 240)
+  # Clear errors: not a Facet asset; a parameter file of the wrong length.
+  add_test(NAME samples.view_not_facet_asset
+           COMMAND facet-view ${CMAKE_CURRENT_SOURCE_DIR}/mama_papa.lab --context egl --screenshot ${samples_bin}/x.png)
+  set_tests_properties(samples.view_not_facet_asset PROPERTIES LABELS samples
+                       PASS_REGULAR_EXPRESSION "is not a Facet asset")
+  add_test(NAME samples.view_bad_params
+           COMMAND facet-view ${samples_subject} --params ${CMAKE_CURRENT_SOURCE_DIR}/mama_papa.lab --context egl
+                   --screenshot ${samples_bin}/x.png)
+  set_tests_properties(samples.view_bad_params PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                       PASS_REGULAR_EXPRESSION "is not a finite number|values; this avatar needs")
+endif()

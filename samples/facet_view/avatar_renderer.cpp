@@ -515,7 +515,7 @@ void AvatarRenderer::draw_overlays(const FrameInput& f, const Overlays& o) {
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(OverlayVertex)), v.data(), GL_STREAM_DRAW);
     glDrawArrays(mode, 0, static_cast<GLsizei>(v.size()));
   };
-  const float white[4] = {1, 1, 1, 1}, mesh[4] = {0.2f, 1.0f, 0.35f, 0.7f}, panel[4] = {0, 0, 0, 0.55f};
+  const float white[4] = {1, 1, 1, 1}, mesh[4] = {0.2f, 1.0f, 0.35f, 0.35f}, panel[4] = {0, 0, 0, 0.55f};
   std::vector<OverlayVertex> tris, lines;
 
   if (o.layouts) {

@@ -277,8 +277,8 @@ int main(int argc, char** argv) {
       glfwSetCursorPosCallback(win, on_cursor);
       facet::samples::SpeechChannel channel(avatar, opt.language);
       channel.listen_to_stdin();
-      std::printf("facet-view: type a sentence and Enter to say it (\"cmn: ni3 hao3\" for Mandarin); drag to turn "
-                  "the head; M mesh, L layouts, W weights, R reset, Esc quit\n");
+      std::printf("facet-view: type a sentence and Enter to say it (\"cmn: ni3 hao3\" for Mandarin, /quit to "
+                  "end); drag to turn the head; M mesh, L layouts, W weights, R reset, Esc quit\n");
       std::fflush(stdout);
       const std::string wav_path = "/tmp/facet-view-" + std::to_string(getpid()) + ".wav";
       pid_t player = -1;
@@ -292,13 +292,20 @@ int main(int argc, char** argv) {
       using Clock = std::chrono::steady_clock;
       auto speech_start = Clock::now();
       if (utterance) start_speaking(std::move(*utterance)), speech_start = Clock::now();
-      auto fps_t0 = Clock::now();
+      const auto run_t0 = Clock::now();
+      auto fps_t0 = run_t0;
       int fps_frames = 0;
+      uint64_t total_frames = 0;
       while (!glfwWindowShouldClose(win)) {
         glfwPollEvents();
-        if (auto u = channel.take()) start_speaking(std::move(*u)), speech_start = Clock::now();
+        double t = std::chrono::duration<double>(Clock::now() - speech_start).count();
+        // Sentences queue up: the next one starts when the current one has been said.
+        if (!utterance || t > utterance->trajectory.duration_s())
+          if (auto u = channel.take()) start_speaking(std::move(*u)), speech_start = Clock::now(), t = 0;
         if (player > 0 && waitpid(player, nullptr, WNOHANG) == player) player = -1;
-        frame_params(std::chrono::duration<double>(Clock::now() - speech_start).count());
+        // "/quit" on stdin: close once the current sentence has been said.
+        if (channel.quit_requested() && (!utterance || t > utterance->trajectory.duration_s())) break;
+        frame_params(t);
         if (!gpu.render(frame_input(viewer.yaw_deg, viewer.pitch_deg, viewer.roll_deg), viewer.overlays, &problem)) {
           rc = fail(problem);
           break;
@@ -308,6 +315,7 @@ int main(int argc, char** argv) {
         gpu.present(fw, fh);
         ctx->swap_buffers();
         ++fps_frames;
+        ++total_frames;
         const double el = std::chrono::duration<double>(Clock::now() - fps_t0).count();
         if (el >= 1.0) {
           char title[128];
@@ -320,6 +328,9 @@ int main(int argc, char** argv) {
       }
       if (player > 0) kill(player, SIGTERM), waitpid(player, nullptr, 0);
       std::remove(wav_path.c_str());
+      const double run_s = std::chrono::duration<double>(Clock::now() - run_t0).count();
+      std::printf("facet-view: %llu frames in %.1f s (%.1f frames/s)\n", static_cast<unsigned long long>(total_frames),
+                  run_s, static_cast<double>(total_frames) / std::max(run_s, 1e-9));
     }
   }
   return rc;

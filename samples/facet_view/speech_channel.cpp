@@ -43,9 +43,16 @@ void SpeechChannel::listen_to_stdin() {
   std::thread([avatar = &avatar_, language = language_, shared = shared_]() {
     std::string line;
     while (std::getline(std::cin, line)) {
+      if (line == "/quit") {
+        std::lock_guard<std::mutex> lock(shared->mutex);
+        shared->quit = true;
+        return;
+      }
       std::string lang = language, text = line;
       if (text.rfind("cmn:", 0) == 0) lang = "cmn", text = text.substr(4);
       else if (text.rfind("en:", 0) == 0) lang = "en", text = text.substr(3);
+      const size_t first = text.find_first_not_of(" \t");
+      text = first == std::string::npos ? std::string() : text.substr(first);
       Utterance u;
       std::string problem;
       if (!make_utterance(*avatar, text, lang, &u, &problem)) {
@@ -56,6 +63,11 @@ void SpeechChannel::listen_to_stdin() {
       shared->ready.push_back(std::move(u));
     }
   }).detach();
+}
+
+bool SpeechChannel::quit_requested() const {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  return shared_->quit && shared_->ready.empty();
 }
 
 std::optional<Utterance> SpeechChannel::take() {

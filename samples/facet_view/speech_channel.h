@@ -2,7 +2,8 @@
 // through facet::text and planned into a trajectory by the SDK, ready to play.
 //
 //   facet::samples::SpeechChannel speech(avatar, "en");
-//   speech.listen_to_stdin();                 // one utterance per line; "cmn: ni3 hao3" for Mandarin
+//   speech.listen_to_stdin();                 // one utterance per line; "cmn: ni3 hao3" for Mandarin,
+//                                             // "/quit" to close the viewer
 //   if (auto u = speech.take()) play(*u);     // polled once per frame, never blocks
 //
 // The stdin reader runs on its own thread (speaking and planning happen there, the Avatar is
@@ -38,11 +39,14 @@ class SpeechChannel {
   void listen_to_stdin();
   // The oldest finished utterance, if any.
   std::optional<Utterance> take();
+  // True once stdin said "/quit" (after every utterance before it was handed out by take()).
+  bool quit_requested() const;
 
  private:
   struct Shared {
     std::mutex mutex;
     std::vector<Utterance> ready;
+    bool quit = false;
   };
   const Avatar& avatar_;
   std::string language_;

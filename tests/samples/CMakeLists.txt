@@ -93,3 +93,22 @@ if(TARGET facet-view)
   set_tests_properties(samples.view_bad_params PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
                        PASS_REGULAR_EXPRESSION "is not a finite number|values; this avatar needs")
 endif()
+
+# png_compare: PSNR / mean |diff| of two PNGs with bounds (used by the scripts below).
+add_executable(png_compare png_compare.cpp)
+target_link_libraries(png_compare PRIVATE facet::format)
+facet_set_warnings(png_compare)
+
+if(TARGET facet-talk AND TARGET facet-view)
+  # --pose turns the head: first frame as without turning, last frame = facet-view at yaw1.
+  add_test(NAME samples.talk_pose
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/talk_pose_test.sh $<TARGET_FILE:facet-talk> $<TARGET_FILE:facet-view>
+                   $<TARGET_FILE:png_compare> ${samples_subject} ${samples_bin}/talk_pose)
+  set_tests_properties(samples.talk_pose PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject TIMEOUT 240)
+endif()
+if(TARGET facet-view AND FACET_XVFB_RUN)
+  # The interactive loop in an Xvfb window: sentences from stdin, then /quit.
+  add_test(NAME samples.view_window
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/view_window_test.sh $<TARGET_FILE:facet-view> ${samples_subject})
+  set_tests_properties(samples.view_window PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject TIMEOUT 120)
+endif()

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # talk_test.sh FACET_TALK SUBJECT.glb OUT_DIR CHECK_MP4
 # facet-talk end to end: an English sentence turning the head into an mp4 whose video and audio
-# durations match the speech within 0.1 s (check_mp4.sh), and a Mandarin sentence in Han
-# characters and in tone-numbered pinyin as PNG folders (one PNG per frame, speech.wav, contact
+# durations match the speech within 0.1 s (check_mp4.sh), the same for a Mandarin sentence in
+# pinyin, and a Mandarin sentence in Han characters and in tone-numbered pinyin as PNG folders (one PNG per frame, speech.wav, contact
 # sheet).
 set -euo pipefail
 talk="$1"; subject="$2"; out="$3"; check="$4"
@@ -14,6 +14,14 @@ speech="$(sed -n 's/.* \([0-9.]*\) s of speech.*/\1/p' <<<"$log")"
 [ -n "$speech" ] || { echo "talk_test: facet-talk did not report the speech duration" >&2; exit 1; }
 "$check" "$out/hello.mp4" "$speech"
 [ -s "$out/hello_contact.png" ] || { echo "talk_test: no contact sheet" >&2; exit 1; }
+
+# Mandarin as an mp4 too (tone-numbered pinyin), durations checked the same way.
+log="$("$talk" "$subject" --language cmn --text "ni3 hao3, wo3 hui4 shuo1 hua4." --pose "0:-25" --size 160x120 -q \
+  -o "$out/nihao.mp4")"
+echo "$log"
+speech="$(sed -n 's/.* \([0-9.]*\) s of speech.*/\1/p' <<<"$log")"
+[ -n "$speech" ] || { echo "talk_test: facet-talk did not report the Mandarin speech duration" >&2; exit 1; }
+"$check" "$out/nihao.mp4" "$speech"
 
 i=0
 for text in "你好，我会说话。" "ni3 hao3, wo3 hui4 shuo1 hua4."; do

@@ -1,0 +1,78 @@
+// Compares two PNG images of the same size: prints the PSNR (dB) and the mean absolute
+// difference (8-bit levels per channel) and checks them against bounds.
+//
+//   png_compare A.png B.png [--min-psnr DB] [--max-psnr DB] [--max-mean-abs L] [--min-mean-abs L]
+//
+// Exit 0 when every bound given holds, 1 when one fails or an image cannot be read.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "facet/format/image_codec.h"
+
+namespace {
+
+bool read_png(const std::string& path, std::vector<uint8_t>* rgb, uint32_t* w, uint32_t* h) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  facet::format::Image img;
+  img.encoded.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  uint32_t c = 0;
+  if (!facet::format::probe_image(img.encoded.data(), img.encoded.size(), w, h, &c).ok()) return false;
+  img.mime_type = "image/png";
+  img.width_px = *w;
+  img.height_px = *h;
+  img.channels = 3;
+  return facet::format::decode_image(img, rgb).ok();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: png_compare A.png B.png [--min-psnr DB] [--max-psnr DB] [--max-mean-abs L] "
+                         "[--min-mean-abs L]\n");
+    return 2;
+  }
+  std::vector<uint8_t> a, b;
+  uint32_t aw = 0, ah = 0, bw = 0, bh = 0;
+  if (!read_png(argv[1], &a, &aw, &ah) || !read_png(argv[2], &b, &bw, &bh)) {
+    std::fprintf(stderr, "png_compare: cannot read %s or %s as PNG\n", argv[1], argv[2]);
+    return 1;
+  }
+  if (aw != bw || ah != bh) {
+    std::fprintf(stderr, "png_compare: sizes differ: %ux%u vs %ux%u\n", aw, ah, bw, bh);
+    return 1;
+  }
+  double sq = 0, ab = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double d = static_cast<double>(a[i]) - b[i];
+    sq += d * d, ab += std::fabs(d);
+  }
+  const double n = static_cast<double>(a.size());
+  const double psnr = sq <= 0 ? 99.0 : 10.0 * std::log10(255.0 * 255.0 / (sq / n));
+  const double mean_abs = ab / n;
+  std::printf("png_compare: %s vs %s: PSNR %.2f dB, mean |diff| %.3f\n", argv[1], argv[2], psnr, mean_abs);
+  int fail = 0;
+  for (int i = 3; i + 1 < argc; i += 2) {
+    const std::string opt = argv[i];
+    const double v = std::atof(argv[i + 1]);
+    bool ok = true;
+    if (opt == "--min-psnr") ok = psnr >= v;
+    else if (opt == "--max-psnr") ok = psnr <= v;
+    else if (opt == "--max-mean-abs") ok = mean_abs <= v;
+    else if (opt == "--min-mean-abs") ok = mean_abs >= v;
+    else {
+      std::fprintf(stderr, "png_compare: unknown option %s\n", opt.c_str());
+      return 2;
+    }
+    if (!ok) {
+      std::fprintf(stderr, "png_compare: FAIL %s %s\n", opt.c_str(), argv[i + 1]);
+      fail = 1;
+    }
+  }
+  return fail;
+}

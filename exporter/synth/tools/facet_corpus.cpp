@@ -1,0 +1,183 @@
+// facet-corpus: check a corpus, or synthesize the built-in talking subject (docs/corpus-format.md).
+//
+//   facet-corpus check DIR [--quick] [--max-problems N] [--progress]
+//       every problem as "file:line: message" on stdout; exit 0 clean, 1 problems, 2 unreadable
+//   facet-corpus synth --out DIR [--seed N] [--sentences N] [--language en|cmn] [--size WxH]
+//                      [--fps F] [--noise PX] [--threads N] [--novel N] [--boards N] [--progress]
+//       exit 0 written, 2 bad arguments or failure
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "facet/exporter/corpus.h"
+#include "facet/exporter/synth.h"
+
+namespace {
+
+void usage(FILE* f) {
+  std::fprintf(f,
+               "usage: facet-corpus check DIR [--quick] [--max-problems N] [--progress]\n"
+               "       facet-corpus synth --out DIR [--seed N] [--sentences N] [--language en|cmn]\n"
+               "                          [--size WxH] [--fps F] [--noise PX] [--threads N]\n"
+               "                          [--novel N] [--boards N] [--progress]\n"
+               "check: reads every file of the corpus and prints each problem as file:line: message;\n"
+               "       exit 0 clean, 1 problems found, 2 unreadable (no usable manifest or utterance list).\n"
+               "       --quick reads PNG headers instead of decoding every frame.\n"
+               "synth: writes the synthetic talking subject (two views, landmarks, alignments, audio,\n"
+               "       calibration, chessboards, truth/) into DIR; defaults: seed 1, 40 sentences, en,\n"
+               "       640x480, 25 fps, noise 0.7 px, 2 threads, 3 novel-view utterances, 10 boards.\n");
+}
+
+bool parse_u64(const char* s, uint64_t* out) {
+  if (!s || !*s || *s == '-') return false;
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = std::strtoull(s, &end, 10);
+  if (*end || errno == ERANGE) return false;
+  *out = v;
+  return true;
+}
+bool parse_u32(const char* s, uint32_t* out) {
+  uint64_t v = 0;
+  if (!parse_u64(s, &v) || v > 0xffffffffull) return false;
+  *out = static_cast<uint32_t>(v);
+  return true;
+}
+bool parse_double(const char* s, double* out) {
+  if (!s || !*s) return false;
+  char* end = nullptr;
+  errno = 0;
+  *out = std::strtod(s, &end);
+  return !*end && errno != ERANGE;
+}
+
+void check_progress(uint32_t done, uint32_t total, void*) {
+  std::fprintf(stderr, "\rcheck: %u/%u frames", done, total);
+  if (done == total) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+int run_check(int argc, char** argv) {
+  std::string dir;
+  facet::exporter::CheckOptions options;
+  bool progress = false;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--quick") {
+      options.decode_images = false;
+    } else if (a == "--progress") {
+      progress = true;
+    } else if (a == "--max-problems" && i + 1 < argc) {
+      if (!parse_u32(argv[++i], &options.max_problems) || options.max_problems == 0) {
+        std::fprintf(stderr, "facet-corpus check: --max-problems needs a positive integer\n");
+        return 2;
+      }
+    } else if (!a.empty() && a[0] == '-') {
+      std::fprintf(stderr, "facet-corpus check: unknown option '%s'\n", a.c_str());
+      usage(stderr);
+      return 2;
+    } else if (dir.empty()) {
+      dir = a;
+    } else {
+      std::fprintf(stderr, "facet-corpus check: more than one directory given\n");
+      return 2;
+    }
+  }
+  if (dir.empty()) {
+    usage(stderr);
+    return 2;
+  }
+  std::vector<facet::exporter::CorpusProblem> problems;
+  const int rc = facet::exporter::check_corpus(dir, options, &problems, progress ? check_progress : nullptr, nullptr);
+  for (const auto& p : problems) std::printf("%s\n", p.to_string().c_str());
+  if (rc == 0) std::fprintf(stderr, "%s: corpus is valid\n", dir.c_str());
+  else if (rc == 1) std::fprintf(stderr, "%s: %zu problem(s)\n", dir.c_str(), problems.size());
+  else std::fprintf(stderr, "%s: corpus is unreadable\n", dir.c_str());
+  return rc;
+}
+
+int run_synth(int argc, char** argv) {
+  facet::exporter::SynthOptions o;
+  auto need = [&](int i) {
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "facet-corpus synth: %s needs a value\n", argv[i]);
+      return false;
+    }
+    return true;
+  };
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    bool ok = true;
+    if (a == "--progress") {
+      o.progress = true;
+      continue;
+    }
+    if (a == "--help" || a == "-h") {
+      usage(stdout);
+      return 0;
+    }
+    if (!need(i)) return 2;
+    const char* v = argv[++i];
+    if (a == "--out") o.out_dir = v;
+    else if (a == "--seed") ok = parse_u64(v, &o.seed);
+    else if (a == "--sentences") ok = parse_u32(v, &o.sentences);
+    else if (a == "--language") o.language = v;
+    else if (a == "--threads") ok = parse_u32(v, &o.threads);
+    else if (a == "--novel") ok = parse_u32(v, &o.novel_view_utterances);
+    else if (a == "--boards") ok = parse_u32(v, &o.chessboard_poses);
+    else if (a == "--fps") ok = parse_double(v, &o.frame_rate_hz);
+    else if (a == "--noise") ok = parse_double(v, &o.landmark_noise_px);
+    else if (a == "--size") {
+      unsigned w = 0, h = 0;
+      char tail = 0;
+      ok = std::sscanf(v, "%ux%u%c", &w, &h, &tail) == 2;
+      o.width_px = w;
+      o.height_px = h;
+    } else {
+      std::fprintf(stderr, "facet-corpus synth: unknown option '%s'\n", a.c_str());
+      usage(stderr);
+      return 2;
+    }
+    if (!ok) {
+      std::fprintf(stderr, "facet-corpus synth: bad value '%s' for %s\n", v, a.c_str());
+      return 2;
+    }
+  }
+  if (o.out_dir.empty()) {
+    std::fprintf(stderr, "facet-corpus synth: --out DIR is required\n");
+    usage(stderr);
+    return 2;
+  }
+  if (o.novel_view_utterances > o.sentences) o.novel_view_utterances = o.sentences;
+  facet::exporter::SynthReport report;
+  const facet::format::Error e = facet::exporter::synthesize_corpus(o, &report);
+  if (!e.ok()) {
+    std::fprintf(stderr, "facet-corpus synth: %s\n", e.to_string().c_str());
+    return 2;
+  }
+  std::fprintf(stderr, "%s: %u utterances, %.1f s of speech, %u frames per view, written in %.1f s\n",
+               o.out_dir.c_str(), report.utterances, report.speech_s, report.frames, report.elapsed_s);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    usage(stderr);
+    return 2;
+  }
+  const std::string cmd = argv[1];
+  if (cmd == "check") return run_check(argc - 2, argv + 2);
+  if (cmd == "synth") return run_synth(argc - 2, argv + 2);
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    usage(stdout);
+    return 0;
+  }
+  std::fprintf(stderr, "facet-corpus: unknown command '%s'\n", cmd.c_str());
+  usage(stderr);
+  return 2;
+}

@@ -518,13 +518,49 @@ void AvatarRenderer::draw_overlays(const FrameInput& f, const Overlays& o) {
   const float white[4] = {1, 1, 1, 1}, mesh[4] = {0.2f, 1.0f, 0.35f, 0.35f}, panel[4] = {0, 0, 0, 0.55f};
   std::vector<OverlayVertex> tris, lines;
 
+  // Top: the view blend rho (blue view 0, red view 1), then the weights strip; the layouts
+  // stacked on the left below it. The mouth, low in the picture, stays clear.
+  const float strip_h = std::max(24.0f, std::floor(H / 7.0f));
+  const float strip_y0 = 14.0f, strip_y1 = strip_y0 + strip_h;
+  if (o.weights) {
+    tris.clear();
+    const float rho1 = weights_.blend.rho[1];
+    const float v0c[4] = {0.35f, 0.6f, 1.0f, 0.95f}, v1c[4] = {1.0f, 0.45f, 0.3f, 0.95f};
+    push_quad(&tris, 4.0f, 4.0f, W - 4.0f, 11.0f, panel);
+    const float split = 5.0f + (W - 10.0f) * (1.0f - rho1);
+    push_quad(&tris, 5.0f, 5.0f, split, 10.0f, v0c);
+    push_quad(&tris, split, 5.0f, W - 5.0f, 10.0f, v1c);
+    // Morph weights (signed, full scale +-2 s.d.) on the left, texture weights (full scale = the
+    // largest) on the right.
+    const float y0 = strip_y0, y1 = strip_y1, mid = 0.5f * (y0 + y1), half = 0.5f * (y1 - y0) - 2.0f;
+    push_quad(&tris, 4.0f, y0, W - 4.0f, y1, panel);
+    const size_t K = weights_.morph.size(), N = weights_.texture.size();
+    const float left_w = 0.4f * (W - 12.0f), right_x = 8.0f + left_w, right_w = W - 4.0f - right_x;
+    const float zero[4] = {0.7f, 0.7f, 0.7f, 0.9f};
+    push_quad(&tris, 6.0f, mid - 0.5f, 6.0f + left_w, mid + 0.5f, zero);
+    for (size_t k = 0; k < K; ++k) {
+      const float bw = left_w / static_cast<float>(K), x = 6.0f + bw * static_cast<float>(k);
+      const float sv = std::clamp(weights_.morph[k] / 2.0f, -1.0f, 1.0f);
+      push_quad(&tris, x + 1.0f, sv > 0 ? mid - sv * half : mid, x + bw - 1.0f, sv > 0 ? mid : mid - sv * half,
+                sv > 0 ? v0c : v1c);
+    }
+    float wmax = 1e-6f;
+    for (float w : weights_.texture) wmax = std::max(wmax, w);
+    const float tc[4] = {1.0f, 0.85f, 0.25f, 0.95f};
+    for (size_t i = 0; i < N; ++i) {
+      const float bw = right_w / static_cast<float>(N), x = right_x + bw * static_cast<float>(i);
+      const float hgt = std::max(1.0f, (y1 - y0 - 4.0f) * weights_.texture[i] / wmax);
+      push_quad(&tris, x + 0.5f, y1 - 2.0f - hgt, x + bw - 0.5f, y1 - 2.0f, tc);
+    }
+    draw(tris, GL_TRIANGLES, -1);
+  }
   if (o.layouts) {
-    // Both views' blended layouts, top-left, each a quarter of the width, with their 2-D meshes.
-    float y = 4.0f;
+    // Both views' blended layouts, each a quarter of the width, with their 2-D meshes.
+    float y = (o.weights ? strip_y1 : 0.0f) + 4.0f;
     for (uint32_t v = 0; v < kViewCount; ++v) {
       const LayoutInfo lay = a.layout(v);
-      const float pw = std::floor(W / 4.0f), s = pw / static_cast<float>(lay.width_px);
-      const float ph = std::floor(static_cast<float>(lay.height_px) * s);
+      const float pw = std::floor(W / 4.0f), sc = pw / static_cast<float>(lay.width_px);
+      const float ph = std::floor(static_cast<float>(lay.height_px) * sc);
       tris.clear();
       lines.clear();
       push_quad(&tris, 4.0f, y, 4.0f + pw, y + ph, white, 0, 0, 1, 1);
@@ -534,7 +570,8 @@ void AvatarRenderer::draw_overlays(const FrameInput& f, const Overlays& o) {
       for (size_t t = 0; t + 2 < lt.size; t += 3)
         for (int e = 0; e < 3; ++e) {
           const uint32_t i = lt[t + e], j = lt[t + (e + 1) % 3];
-          push_line(&lines, 4.0f + lv[2 * i] * s, y + lv[2 * i + 1] * s, 4.0f + lv[2 * j] * s, y + lv[2 * j + 1] * s, mesh);
+          push_line(&lines, 4.0f + lv[2 * i] * sc, y + lv[2 * i + 1] * sc, 4.0f + lv[2 * j] * sc, y + lv[2 * j + 1] * sc,
+                    mesh);
         }
       const float border[4] = {1, 1, 1, 0.8f};
       push_line(&lines, 4.0f, y, 4.0f + pw, y, border);
@@ -544,39 +581,6 @@ void AvatarRenderer::draw_overlays(const FrameInput& f, const Overlays& o) {
       draw(lines, GL_LINES, -1);
       y += ph + 4.0f;
     }
-  }
-  if (o.weights) {
-    // Bottom strip: morph weights (signed, +-3 s.d. full scale) on the left, texture weights on
-    // the right (full scale = the largest), view blend rho as a bar along the top edge.
-    tris.clear();
-    const float strip_h = std::max(24.0f, std::floor(H / 6.0f)), y0 = H - strip_h - 4.0f, y1 = H - 4.0f;
-    const float mid = 0.5f * (y0 + y1), half = 0.5f * (y1 - y0) - 2.0f;
-    push_quad(&tris, 4.0f, y0, W - 4.0f, y1, panel);
-    const size_t K = weights_.morph.size(), N = weights_.texture.size();
-    const float left_w = 0.4f * (W - 12.0f), right_x = 8.0f + left_w, right_w = W - 4.0f - right_x;
-    const float zero[4] = {0.7f, 0.7f, 0.7f, 0.9f};
-    push_quad(&tris, 6.0f, mid - 0.5f, 6.0f + left_w, mid + 0.5f, zero);
-    for (size_t k = 0; k < K; ++k) {
-      const float bw = left_w / static_cast<float>(K), x = 6.0f + bw * static_cast<float>(k);
-      const float s = std::clamp(weights_.morph[k] / 3.0f, -1.0f, 1.0f);
-      const float pos[4] = {0.35f, 0.6f, 1.0f, 0.95f}, neg[4] = {1.0f, 0.45f, 0.3f, 0.95f};
-      push_quad(&tris, x + 1.0f, s > 0 ? mid - s * half : mid, x + bw - 1.0f, s > 0 ? mid : mid - s * half, s > 0 ? pos : neg);
-    }
-    float wmax = 1e-6f;
-    for (float w : weights_.texture) wmax = std::max(wmax, w);
-    for (size_t i = 0; i < N; ++i) {
-      const float bw = right_w / static_cast<float>(N), x = right_x + bw * static_cast<float>(i);
-      const float hgt = (y1 - y0 - 4.0f) * weights_.texture[i] / wmax;
-      const float c[4] = {1.0f, 0.85f, 0.25f, 0.95f};
-      push_quad(&tris, x + 0.5f, y1 - 2.0f - hgt, x + bw - 0.5f, y1 - 2.0f, c);
-    }
-    const float rho1 = weights_.blend.rho[1];
-    const float back[4] = {0, 0, 0, 0.55f}, v0c[4] = {0.35f, 0.6f, 1.0f, 0.95f}, v1c[4] = {1.0f, 0.45f, 0.3f, 0.95f};
-    push_quad(&tris, W * 0.5f, 4.0f, W - 4.0f, 12.0f, back);
-    const float split = W * 0.5f + 2.0f + (W * 0.5f - 8.0f) * (1.0f - rho1);
-    push_quad(&tris, W * 0.5f + 2.0f, 6.0f, split, 10.0f, v0c);
-    push_quad(&tris, split, 6.0f, W - 6.0f, 10.0f, v1c);
-    draw(tris, GL_TRIANGLES, -1);
   }
   glDisable(GL_BLEND);
 }

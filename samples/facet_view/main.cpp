@@ -195,6 +195,14 @@ int main(int argc, char** argv) {
     if (!make_utterance(avatar, opt.text, opt.language, &u, &problem)) return fail(problem);
     utterance = std::move(u);
   }
+  if (!opt.lab_path.empty()) {
+    facet::samples::Utterance u;
+    const facet::Error perr = facet::plan_trajectory_from_file(avatar, opt.lab_path, {}, &u.trajectory);
+    if (!perr.ok()) return fail("cannot play " + opt.lab_path + ": " + perr.message);
+    u.text = opt.lab_path;
+    u.duration_s = u.trajectory.duration_s();
+    utterance = std::move(u);
+  }
 
   const facet::Camera capture = avatar.capture_camera(0);
   const uint32_t W = opt.width_px ? opt.width_px : capture.width_px;
@@ -237,14 +245,18 @@ int main(int argc, char** argv) {
       // Frame i stands for time i / rate of the utterance; each frame is finished before the next
       // (as a swap would), so the rate printed is frames really rendered.
       facet::samples::Overlays ov{opt.wireframe, opt.layouts, opt.weights};
+      // The first frame also compiles the shaders' code paths in the driver: timed apart.
       using Clock = std::chrono::steady_clock;
       const auto t0 = Clock::now();
+      auto t1 = t0;
       for (uint32_t i = 0; i < opt.frames; ++i) {
         frame_params(static_cast<double>(i) / rate);
         if (!gpu.render(frame_input(opt.yaw_deg, opt.pitch_deg, opt.roll_deg), ov, &problem)) return fail(problem);
         gpu.finish();
+        if (i == 0) t1 = Clock::now();
       }
-      const double render_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      const double first_s = std::chrono::duration<double>(t1 - t0).count();
+      const double rest_s = std::chrono::duration<double>(Clock::now() - t1).count();
       std::vector<uint8_t> rgb, png;
       gpu.read_rgb(&rgb);
       const facet::format::Error perr = facet::format::encode_png(rgb.data(), W, H, 3, &png);
@@ -257,8 +269,11 @@ int main(int argc, char** argv) {
       std::fclose(f);
       if (!opt.quiet) {
         const facet::samples::FrameWeights& w = gpu.weights();
-        std::printf("facet-view: rendered %u frame(s) %ux%u in %.1f ms: %.1f frames/s (%s)\n", opt.frames, W, H,
-                    render_s * 1e3, opt.frames / std::max(render_s, 1e-9), renderer_name.c_str());
+        std::printf("facet-view: rendered %u frame(s) %ux%u: first %.1f ms", opt.frames, W, H, first_s * 1e3);
+        if (opt.frames > 1)
+          std::printf(", then %.2f ms per frame = %.1f frames/s", rest_s * 1e3 / (opt.frames - 1),
+                      (opt.frames - 1) / std::max(rest_s, 1e-9));
+        std::printf(" (%s)\n", renderer_name.c_str());
         std::printf("facet-view: last frame t=%.3f s, yaw %.1f deg, rho = (%.3f, %.3f)\n",
                     static_cast<double>(opt.frames - 1) / rate, static_cast<double>(opt.yaw_deg),
                     static_cast<double>(w.blend.rho[0]), static_cast<double>(w.blend.rho[1]));
@@ -284,7 +299,7 @@ int main(int argc, char** argv) {
       pid_t player = -1;
       auto start_speaking = [&](facet::samples::Utterance&& u) {
         if (player > 0) kill(player, SIGTERM), waitpid(player, nullptr, 0), player = -1;
-        if (opt.audio) player = play_audio(u.wav, wav_path);
+        if (opt.audio && !u.wav.empty()) player = play_audio(u.wav, wav_path);
         utterance = std::move(u);
         std::printf("facet-view: saying \"%s\" (%.2f s)\n", utterance->text.c_str(), utterance->duration_s);
         std::fflush(stdout);

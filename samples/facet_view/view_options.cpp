@@ -38,12 +38,14 @@ bool parse_size(const std::string& s, uint32_t* w, uint32_t* h) {
 
 const char* view_usage() {
   return "usage: facet-view SUBJECT.glb [--text \"...\"] [--language en|cmn] [--yaw DEG] [--pitch DEG]\n"
-         "                  [--roll DEG] [--size WxH] [--params FILE] [--wireframe] [--layouts] [--weights]\n"
-         "                  [--no-audio] [--screenshot OUT.png [--frames N] [--context auto|glfw|egl]]\n"
+         "                  [--roll DEG] [--size WxH] [--lab FILE | --params FILE] [--wireframe] [--layouts]\n"
+         "                  [--weights]"
+         " [--no-audio] [--screenshot OUT.png [--frames N] [--context auto|glfw|egl]]\n"
          "  Window: drag with the left mouse button to turn the head, type a line on stdin to say it\n"
          "  (\"cmn: ni3 hao3\" for Mandarin), keys M mesh, L 2-D layouts, W weights, R reset pose, Esc quit.\n"
-         "  --screenshot: render N frames headless (frame i at time i / frame rate of --text), write the\n"
-         "  last as PNG and exit; under xvfb-run -a (GLFW) or with --context egl (EGL surfaceless).\n"
+         "  --screenshot: render N frames headless (frame i at time i / frame rate of --text or --lab),\n"
+         "  write the last as PNG and exit; under xvfb-run -a (GLFW) or --context egl (EGL surfaceless).\n"
+         "  --lab FILE: play a phoneme alignment (.lab or .TextGrid) instead of text (no audio).\n"
          "  --params FILE: fixed frame parameters, K shape coefficients then N texture weights.\n";
 }
 
@@ -98,6 +100,8 @@ bool parse_view_options(int argc, char** argv, ViewOptions* out, std::string* pr
         *problem = "unknown language '" + v + "' (use en or cmn)";
         return false;
       }
+    } else if (a == "--lab") {
+      if (!value(&o.lab_path)) return false;
     } else if (a == "--params") {
       if (!value(&o.params_path)) return false;
     } else if (a == "--context") {
@@ -140,8 +144,8 @@ bool parse_view_options(int argc, char** argv, ViewOptions* out, std::string* pr
     *problem = "--context egl has no window: use it with --screenshot";
     return false;
   }
-  if (!o.text.empty() && !o.params_path.empty()) {
-    *problem = "--text and --params both set the frame parameters: give one";
+  if (!o.text.empty() + !o.lab_path.empty() + !o.params_path.empty() > 1) {
+    *problem = "--text, --lab and --params each set the frame parameters: give one";
     return false;
   }
   *out = std::move(o);

@@ -26,6 +26,7 @@ struct ViewOptions {
   float roll_deg = 0.0f;
   std::string text;                 // said at start; frame i of the screenshot is at i / rate
   std::string language = "en";      // "en" or "cmn"
+  std::string lab_path;             // or a phoneme alignment (.lab / .TextGrid) to play, no audio
   std::string params_path;          // fixed parameters: K shape then N texture values (text)
   ContextKind context = ContextKind::kAuto;
   bool wireframe = false;           // overlays, toggled by keys M, L, W in the window

@@ -1,0 +1,108 @@
+// facet/eval/evaluation.h — facet-eval: how lifelike a trained subject is, measured against the
+// ground truth of a synthetic corpus (issue 7, docs/quality.md).
+//
+// On the held-out utterances (the last `held_out` of the corpus, the ones `facet-export --hold-out
+// N` left out of training) it
+// - fits every frame pair to the subject (subject_fit.h) — the "fitted" trajectory and the pose;
+// - plans each utterance from its alignment with the SDK (facet::plan_trajectory) and builds the
+//   two baselines (trajectory_baselines.h);
+// - synthesizes every frame of every variant (reconstruction = fitted parameters, planned, step
+//   baseline, linear baseline) with facet::SynthesizeJob at view 1, view 2 and each novel yaw of
+//   truth/, with the frame's fitted head pose, and scores PSNR / SSIM over the mouth region and the
+//   whole face (regions from the true 2-D landmarks) and the mouth landmark error of the
+//   synthesized shape against the true 2-D landmarks;
+// - scores the trajectories (parameter RMSE against the fitted trajectory);
+// - checks the targets of issue 7 and writes report.json and, with a figures folder, the strips.
+//
+//   EvalOptions opt;
+//   opt.subject_path = "subject.glb"; opt.corpus_dir = "corpus"; opt.held_out = 3;
+//   opt.json_path = "report.json"; opt.figures_dir = "figures";
+//   EvalReport report;
+//   std::string err;
+//   if (!run_evaluation(opt, &report, &err)) std::fprintf(stderr, "%s\n", err.c_str());
+//
+// Thread safety: run_evaluation uses `threads` worker threads internally.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace facet::eval {
+
+// The variants synthesized and scored, in report order.
+enum class Variant : int { kReconstruction = 0, kPlanned = 1, kStepBaseline = 2, kLinearBaseline = 3 };
+constexpr int kVariantCount = 4;
+const char* variant_name(Variant v);   // "reconstruction", "planned", "step_baseline", "linear_baseline"
+
+struct EvalOptions {
+  std::string subject_path;
+  std::string corpus_dir;
+  uint32_t held_out = 0;          // the last N utterances (>= 1)
+  std::string json_path;          // empty: not written
+  std::string figures_dir;        // empty: no strips
+  uint32_t threads = 2;
+  uint32_t frame_step = 1;        // score every k-th frame of each utterance (trajectories use all)
+  uint32_t strip_frames = 4;      // columns of each strip
+  std::function<void(const std::string&)> progress;   // one line per event; may be empty
+};
+
+// Mean over the scored frames of one view or yaw and one variant.
+struct ImageScores {
+  double mouth_psnr_db = 0, mouth_ssim = 0;
+  double face_psnr_db = 0, face_ssim = 0;
+  double landmark_error_px = 0;   // mean distance, mouth landmarks 48-67
+  uint32_t frames = 0;
+};
+
+struct TargetScores {
+  std::string name;               // "view1", "view2", "yaw15", ...
+  double yaw_deg = 0;             // camera yaw about the head (0 frontal)
+  bool capture_view = false;
+  ImageScores variants[kVariantCount];
+  double layout_fit_psnr_db = -1; // capture views: best prototype blend vs frame in the layout
+};
+
+struct TrajectoryScores {
+  double rmse = 0, shape_rmse = 0, texture_rmse = 0;
+};
+
+struct UtteranceScores {
+  std::string id;
+  uint32_t frames = 0;
+  TrajectoryScores variants[kVariantCount];   // reconstruction row is 0 by definition
+};
+
+struct TargetCheck {
+  std::string name;               // what is asserted
+  double value = 0, threshold = 0;
+  bool met = false;
+};
+
+struct EvalReport {
+  std::string subject, corpus;
+  std::vector<std::string> held_out_ids;
+  uint32_t frames = 0, scored_frames = 0;
+  double fit_landmark_rms_median_px = 0, fit_texture_rms_median = 0;
+  double truth_check_px = -1;     // mean |projected true landmark - .pts landmark|, capture views
+  std::vector<TargetScores> targets;
+  TrajectoryScores trajectory[kVariantCount];
+  std::vector<UtteranceScores> utterances;
+  std::vector<TargetCheck> checks;
+  std::vector<std::string> strips;     // written figure files (relative to figures_dir)
+  std::vector<std::string> warnings;
+  double seconds = 0;
+  bool all_met() const;
+};
+
+bool run_evaluation(const EvalOptions& options, EvalReport* report, std::string* error);
+
+// report.json text.
+std::string report_json(const EvalReport& report);
+
+// The issue's targets applied to a report's scores (fills report->checks).
+void check_targets(EvalReport* report);
+
+}  // namespace facet::eval

@@ -1,0 +1,705 @@
+// facet-eval: fit, plan, synthesize and score the held-out utterances of a synthetic corpus against
+// its ground truth (issue 7, docs/quality.md).
+#include "facet/eval/evaluation.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "facet/avatar.hpp"
+#include "facet/evaluate.hpp"
+#include "facet/eval/image_metrics.h"
+#include "facet/eval/subject_fit.h"
+#include "facet/eval/trajectory_baselines.h"
+#include "facet/exporter/camera_model.h"
+#include "facet/exporter/corpus.h"
+#include "facet/format/gltf_io.h"
+#include "facet/synthesize.hpp"
+#include "facet/workspace.hpp"
+
+namespace facet::eval {
+namespace {
+
+using exporter::Corpus;
+using exporter::NovelView;
+using exporter::TruthCamera;
+using exporter::TruthFrame;
+using exporter::Utterance;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// One view or yaw that is scored.
+struct Target {
+  std::string name;
+  double yaw_deg = 0;
+  int capture = -1;                   // 0 or 1 for a capture view, -1 for a novel view
+  exporter::ModelCamera truth;        // true camera (world -> camera), for the true landmarks
+  Camera asset_camera;                // the same camera in the asset's model space (before the pose)
+  std::map<uint32_t, const NovelView*> novel;   // utterance index -> its render (novel views)
+};
+
+struct FrameScore {
+  bool valid = false;
+  double v[5] = {0, 0, 0, 0, 0};      // mouth psnr, mouth ssim, face psnr, face ssim, landmark px
+};
+
+struct StripCell {
+  cv::Mat truth;
+  cv::Mat synth[2];                   // reconstruction, planned
+};
+
+exporter::ModelCamera model_camera(const format::Camera& c) {
+  exporter::ModelCamera m;
+  m.intrinsics.width_px = static_cast<int>(c.image_width_px);
+  m.intrinsics.height_px = static_cast<int>(c.image_height_px);
+  m.intrinsics.fx_px = c.fx_px;
+  m.intrinsics.fy_px = c.fy_px;
+  m.intrinsics.cx_px = c.cx_px;
+  m.intrinsics.cy_px = c.cy_px;
+  m.intrinsics.distortion = c.distortion;
+  m.R = cv::Matx33d(c.R.data());
+  m.t = cv::Vec3d(c.t[0], c.t[1], c.t[2]);
+  return m;
+}
+
+// X' = Ry(yaw) Rx(pitch) Rz(roll) X + translation (the truth's head motion, corpus.h).
+cv::Matx33d head_rotation(double yaw, double pitch, double roll) {
+  const double cy = std::cos(yaw), sy = std::sin(yaw), cp = std::cos(pitch), sp = std::sin(pitch),
+               cr = std::cos(roll), sr = std::sin(roll);
+  const cv::Matx33d Ry(cy, 0, sy, 0, 1, 0, -sy, 0, cy);
+  const cv::Matx33d Rx(1, 0, 0, 0, cp, -sp, 0, sp, cp);
+  const cv::Matx33d Rz(cr, -sr, 0, sr, cr, 0, 0, 0, 1);
+  return Ry * Rx * Rz;
+}
+
+std::array<cv::Point2d, 68> true_landmarks(const TruthFrame& tf, const exporter::ModelCamera& cam) {
+  std::array<cv::Point2d, 68> out{};
+  const cv::Matx33d R = head_rotation(tf.yaw_rad, tf.pitch_rad, tf.roll_rad);
+  const cv::Vec3d t(tf.translation_m[0], tf.translation_m[1], tf.translation_m[2]);
+  for (size_t i = 0; i < out.size() && i < tf.landmarks_m.size(); ++i) {
+    const cv::Vec3d X(tf.landmarks_m[i][0], tf.landmarks_m[i][1], tf.landmarks_m[i][2]);
+    out[i] = exporter::project(cam, R * X + t);
+  }
+  return out;
+}
+
+// A true camera expressed in the asset's model space. Camera 0 is the same physical camera in the
+// truth (world -> cam0: Rt0, tt0) and in the asset (model -> cam0: Ra0, ta0), so
+// X_world = Rt0^T (Ra0 X + ta0 - tt0), and the camera's Xc = R X_world + t becomes
+// (R Rt0^T Ra0) X + R Rt0^T (ta0 - tt0) + t.
+Camera camera_in_asset_space(const format::Camera& truth, const format::Camera& truth0, const format::Camera& asset0) {
+  const cv::Matx33d R(truth.R.data()), Rt0(truth0.R.data()), Ra0(asset0.R.data());
+  const cv::Vec3d t(truth.t.data()), tt0(truth0.t.data()), ta0(asset0.t.data());
+  const cv::Matx33d Rn = R * Rt0.t() * Ra0;
+  const cv::Vec3d tn = R * (Rt0.t() * (ta0 - tt0)) + t;
+  Camera c = sdk_camera(truth);
+  for (int i = 0; i < 9; ++i) c.R[static_cast<size_t>(i)] = Rn.val[i];
+  for (int i = 0; i < 3; ++i) c.t[static_cast<size_t>(i)] = tn[i];
+  return c;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+template <class F>
+void parallel(size_t count, uint32_t threads, F&& body) {
+  std::atomic<size_t> next{0};
+  auto worker = [&](uint32_t id) {
+    for (size_t i = next++; i < count; i = next++) body(id, i);
+  };
+  const uint32_t n = std::max<uint32_t>(1, std::min<uint32_t>(threads, static_cast<uint32_t>(std::max<size_t>(1, count))));
+  std::vector<std::thread> pool;
+  for (uint32_t t = 1; t < n; ++t) pool.emplace_back(worker, t);
+  worker(0);
+  for (auto& th : pool) th.join();
+}
+
+cv::Rect strip_crop(const cv::Mat& mouth_mask, cv::Size image) {
+  const cv::Rect b = mask_bounds(mouth_mask, 0.0);
+  if (b.area() == 0) return cv::Rect(0, 0, image.width, image.height);
+  const double w = 2.0 * b.width, h = 0.75 * w;
+  const double cx = b.x + b.width / 2.0, cy = b.y + b.height / 2.0;
+  cv::Rect r(static_cast<int>(std::lround(cx - w / 2)), static_cast<int>(std::lround(cy - h / 2)),
+             static_cast<int>(std::lround(w)), static_cast<int>(std::lround(h)));
+  return r & cv::Rect(0, 0, image.width, image.height);
+}
+
+cv::Mat bgr_of(const cv::Mat& rgb) {
+  cv::Mat out;
+  cv::cvtColor(rgb, out, cv::COLOR_RGB2BGR);
+  return out;
+}
+
+nlohmann::json json_num(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  return std::round(v * 10000.0) / 10000.0;
+}
+
+}  // namespace
+
+const char* variant_name(Variant v) {
+  switch (v) {
+    case Variant::kReconstruction: return "reconstruction";
+    case Variant::kPlanned: return "planned";
+    case Variant::kStepBaseline: return "step_baseline";
+    case Variant::kLinearBaseline: return "linear_baseline";
+  }
+  return "?";
+}
+
+bool EvalReport::all_met() const {
+  for (const TargetCheck& c : checks)
+    if (!c.met) return false;
+  return !checks.empty();
+}
+
+bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  auto say = [&](const std::string& m) {
+    if (opt.progress) opt.progress(m);
+  };
+  *rep = EvalReport{};
+  rep->subject = opt.subject_path;
+  rep->corpus = opt.corpus_dir;
+  if (opt.held_out == 0) return fail("--held-out must be at least 1");
+
+  // --- inputs -----------------------------------------------------------------------------------
+  format::Asset asset;
+  format::Error fe = format::read_glb_file(opt.subject_path, &asset);
+  if (!fe.ok()) return fail(opt.subject_path + ": " + fe.to_string());
+  Avatar avatar;
+  const Error ae = Avatar::create(asset, &avatar);
+  if (!ae.ok()) return fail(opt.subject_path + ": " + ae.message);
+  Corpus corpus;
+  fe = Corpus::open(opt.corpus_dir, &corpus);
+  if (!fe.ok()) return fail(opt.corpus_dir + ": " + fe.to_string());
+  if (!corpus.has_truth()) return fail(opt.corpus_dir + ": the corpus has no truth/ folder (facet-eval needs a synthetic subject)");
+  const std::vector<Utterance>& utts = corpus.utterances();
+  if (opt.held_out >= utts.size())
+    return fail("--held-out " + std::to_string(opt.held_out) + " is not smaller than the corpus's " +
+                std::to_string(utts.size()) + " utterances");
+  if (std::abs(avatar.frame_rate_hz() - corpus.manifest().frame_rate_hz) > 1e-3)
+    rep->warnings.push_back("the subject's frame rate differs from the corpus's");
+  std::array<TruthCamera, 2> truth_cams;
+  fe = corpus.load_truth_cameras(&truth_cams);
+  if (!fe.ok()) return fail(opt.corpus_dir + ": " + fe.to_string());
+  std::vector<TruthFrame> truth_frames;
+  fe = corpus.load_truth_frames(&truth_frames);
+  if (!fe.ok()) return fail(opt.corpus_dir + ": " + fe.to_string());
+  std::map<uint32_t, const TruthFrame*> truth_of;
+  for (const TruthFrame& tf : truth_frames) truth_of[tf.frame] = &tf;
+  std::vector<NovelView> novel;
+  fe = corpus.load_novel_views(&novel);
+  if (!fe.ok()) return fail(opt.corpus_dir + ": " + fe.to_string());
+
+  std::vector<uint32_t> held;   // utterance indices
+  for (size_t u = utts.size() - opt.held_out; u < utts.size(); ++u) {
+    held.push_back(static_cast<uint32_t>(u));
+    rep->held_out_ids.push_back(utts[u].id);
+  }
+  for (uint32_t u : held)
+    for (uint32_t f = utts[u].first_frame; f <= utts[u].last_frame; ++f)
+      if (!truth_of.count(f)) return fail(opt.corpus_dir + ": truth/frames.csv has no row for frame " + std::to_string(f));
+
+  SubjectFitter fitter;
+  std::string err;
+  if (!SubjectFitter::create(asset, avatar, &fitter, &err)) return fail(opt.subject_path + ": " + err);
+
+  // --- targets: the two capture views and every novel yaw rendered for a held-out utterance ---------
+  std::vector<Target> targets;
+  for (int v = 0; v < 2; ++v) {
+    Target t;
+    t.name = v == 0 ? "view1" : "view2";
+    t.yaw_deg = truth_cams[static_cast<size_t>(v)].yaw_deg;
+    t.capture = v;
+    t.truth = model_camera(truth_cams[static_cast<size_t>(v)].camera);
+    t.asset_camera = avatar.capture_camera(static_cast<uint32_t>(v));
+    targets.push_back(t);
+  }
+  {
+    std::map<std::string, size_t> by_name;
+    std::vector<Target> novel_targets;
+    for (const NovelView& nv : novel) {
+      auto it = std::find(rep->held_out_ids.begin(), rep->held_out_ids.end(), nv.utterance_id);
+      if (it == rep->held_out_ids.end()) continue;
+      const uint32_t u = held[static_cast<size_t>(it - rep->held_out_ids.begin())];
+      if (!by_name.count(nv.camera.name)) {
+        Target t;
+        t.name = "yaw" + std::to_string(static_cast<int>(std::lround(nv.camera.yaw_deg)));
+        t.yaw_deg = nv.camera.yaw_deg;
+        t.truth = model_camera(nv.camera.camera);
+        t.asset_camera = camera_in_asset_space(nv.camera.camera, truth_cams[0].camera, asset.cameras[0]);
+        by_name[nv.camera.name] = novel_targets.size();
+        novel_targets.push_back(t);
+      }
+      novel_targets[by_name[nv.camera.name]].novel[u] = &nv;
+    }
+    std::sort(novel_targets.begin(), novel_targets.end(), [](const Target& a, const Target& b) { return a.yaw_deg < b.yaw_deg; });
+    for (Target& t : novel_targets) targets.push_back(std::move(t));
+  }
+  if (targets.size() == 2) rep->warnings.push_back("no novel-view renders for the held-out utterances (truth/novel_views.tsv)");
+  say("facet-eval: " + std::to_string(held.size()) + " held-out utterances, " + std::to_string(targets.size()) +
+      " views and yaws");
+
+  // --- step 1: fit every frame of the held-out utterances ---------------------------------------------
+  struct Item {
+    uint32_t utt = 0, frame = 0, index = 0;   // utterance slot in `held`, corpus frame, frame in utterance
+  };
+  std::vector<Item> all_frames;
+  for (size_t h = 0; h < held.size(); ++h) {
+    const Utterance& u = utts[held[h]];
+    for (uint32_t f = u.first_frame; f <= u.last_frame; ++f)
+      all_frames.push_back({static_cast<uint32_t>(h), f, f - u.first_frame});
+  }
+  rep->frames = static_cast<uint32_t>(all_frames.size());
+  std::vector<FrameFit> fits(all_frames.size());
+  std::vector<uint8_t> fit_ok(all_frames.size(), 0);
+  std::vector<std::string> fit_errors(all_frames.size());
+  std::atomic<size_t> done{0};
+  parallel(all_frames.size(), opt.threads, [&](uint32_t, size_t i) {
+    const uint32_t f = all_frames[i].frame;
+    exporter::FrameLandmarks lm[2];
+    cv::Mat rgb[2];
+    for (uint32_t v = 0; v < 2; ++v) {
+      cv::Mat bgr;
+      format::Error e = corpus.load_image(f, v, &bgr);
+      if (!e.ok()) {
+        fit_errors[i] = e.to_string();
+        return;
+      }
+      cv::cvtColor(bgr, rgb[v], cv::COLOR_BGR2RGB);
+      if (corpus.has_landmarks(f, v)) {
+        e = corpus.load_landmarks(f, v, &lm[v]);
+        if (!e.ok()) {
+          fit_errors[i] = e.to_string();
+          return;
+        }
+      }
+    }
+    std::string fit_err;
+    if (fitter.fit(lm[0], lm[1], rgb[0], rgb[1], &fits[i], &fit_err))
+      fit_ok[i] = 1;
+    else
+      fit_errors[i] = fit_err;
+    const size_t d = ++done;
+    if (d % 50 == 0 || d == all_frames.size()) say("  fitted " + std::to_string(d) + "/" + std::to_string(all_frames.size()) + " frames");
+  });
+  {
+    long failed = 0;
+    for (size_t i = 0; i < all_frames.size(); ++i) {
+      if (fit_ok[i]) continue;
+      ++failed;
+      if (failed == 1) rep->warnings.push_back("frame " + std::to_string(all_frames[i].frame) + ": " + fit_errors[i]);
+      // Fall back to the nearest fitted frame of the same utterance.
+      for (size_t d = 1; d < all_frames.size(); ++d) {
+        for (long j : {static_cast<long>(i) - static_cast<long>(d), static_cast<long>(i + d)}) {
+          if (j < 0 || j >= static_cast<long>(all_frames.size())) continue;
+          if (fit_ok[static_cast<size_t>(j)] && all_frames[static_cast<size_t>(j)].utt == all_frames[i].utt) {
+            fits[i] = fits[static_cast<size_t>(j)];
+            d = all_frames.size();
+            break;
+          }
+        }
+      }
+      if (fits[i].parameters.empty()) return fail("frame " + std::to_string(all_frames[i].frame) + ": " + fit_errors[i]);
+    }
+    if (failed > 0)
+      rep->warnings.push_back(std::to_string(failed) + " frames could not be fitted and took their nearest neighbour's fit");
+    std::vector<double> lm_rms, tex_rms;
+    for (size_t i = 0; i < fits.size(); ++i)
+      if (fit_ok[i]) {
+        lm_rms.push_back(fits[i].landmark_rms_px);
+        tex_rms.push_back(fits[i].texture_rms);
+      }
+    rep->fit_landmark_rms_median_px = median(lm_rms);
+    rep->fit_texture_rms_median = median(tex_rms);
+  }
+
+  // --- step 2: trajectories ---------------------------------------------------------------------------
+  const uint32_t K = avatar.shape_mode_count(), D = avatar.parameter_count();
+  std::vector<std::array<ParameterTrack, kVariantCount>> tracks(held.size());
+  {
+    size_t i = 0;
+    for (size_t h = 0; h < held.size(); ++h) {
+      const Utterance& u = utts[held[h]];
+      const uint32_t F = u.frame_count();
+      std::vector<TimedPhoneme> phones;
+      fe = corpus.load_alignment(u, &phones);
+      if (!fe.ok()) return fail(opt.corpus_dir + ": " + fe.to_string());
+      ParameterTrack& fitted = tracks[h][static_cast<int>(Variant::kReconstruction)];
+      fitted.resize(F, D);
+      for (uint32_t k = 0; k < F; ++k, ++i)
+        std::copy(fits[i].parameters.begin(), fits[i].parameters.end(), fitted.row(k));
+      if (!plan_track(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kPlanned)], &err))
+        return fail("utterance " + u.id + ": " + err);
+      step_baseline(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kStepBaseline)]);
+      linear_baseline(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kLinearBaseline)]);
+    }
+    std::vector<const ParameterTrack*> fitted_tracks;
+    for (auto& t : tracks) fitted_tracks.push_back(&t[0]);
+    const std::vector<double> scale = dimension_scale(fitted_tracks);
+    std::array<ParameterTrack, kVariantCount> all;
+    for (int v = 0; v < kVariantCount; ++v) {
+      all[static_cast<size_t>(v)].dims = D;
+      for (auto& t : tracks) {
+        all[static_cast<size_t>(v)].values.insert(all[static_cast<size_t>(v)].values.end(), t[static_cast<size_t>(v)].values.begin(),
+                                                  t[static_cast<size_t>(v)].values.end());
+        all[static_cast<size_t>(v)].frames += t[static_cast<size_t>(v)].frames;
+      }
+    }
+    for (size_t h = 0; h < held.size(); ++h) {
+      UtteranceScores us;
+      us.id = utts[held[h]].id;
+      us.frames = tracks[h][0].frames;
+      for (int v = 0; v < kVariantCount; ++v) {
+        const TrackError e = track_error(tracks[h][static_cast<size_t>(v)], tracks[h][0], K, scale);
+        us.variants[v] = {e.rmse, e.shape_rmse, e.texture_rmse};
+      }
+      rep->utterances.push_back(us);
+    }
+    for (int v = 0; v < kVariantCount; ++v) {
+      const TrackError e = track_error(all[static_cast<size_t>(v)], all[0], K, scale);
+      rep->trajectory[v] = {e.rmse, e.shape_rmse, e.texture_rmse};
+    }
+  }
+
+  // --- step 3: synthesize and score ---------------------------------------------------------------------
+  const uint32_t step = std::max<uint32_t>(1, opt.frame_step);
+  std::vector<size_t> scored;   // indices into all_frames
+  for (size_t i = 0; i < all_frames.size(); ++i)
+    if (all_frames[i].index % step == 0) scored.push_back(i);
+  rep->scored_frames = static_cast<uint32_t>(scored.size());
+  // Strip columns: evenly spaced scored frames of the first held-out utterance.
+  std::vector<size_t> strip_items;   // positions in `scored`
+  {
+    std::vector<size_t> first;
+    for (size_t s = 0; s < scored.size(); ++s)
+      if (all_frames[scored[s]].utt == 0) first.push_back(s);
+    const size_t n = std::min<size_t>(opt.strip_frames, first.size());
+    for (size_t c = 0; c < n; ++c) strip_items.push_back(first[(2 * c + 1) * first.size() / (2 * n)]);
+  }
+  const bool strips = !opt.figures_dir.empty() && !strip_items.empty();
+  std::vector<std::vector<StripCell>> cells(targets.size(), std::vector<StripCell>(strip_items.size()));
+  std::vector<FrameScore> scores(scored.size() * targets.size() * kVariantCount);
+  std::vector<double> truth_check_sum(scored.size(), 0.0);
+  std::vector<long> truth_check_n(scored.size(), 0);
+  std::vector<std::string> synth_errors(scored.size());
+  std::vector<Workspace> workspaces;
+  for (uint32_t t = 0; t < std::max<uint32_t>(1, opt.threads); ++t) workspaces.emplace_back(avatar);
+  std::vector<int32_t> mouth_vertex_landmark(avatar.vertex_count(), -1);
+  for (size_t v = 0; v < asset.shape.landmark_ids.size() && v < mouth_vertex_landmark.size(); ++v) {
+    const int id = asset.shape.landmark_ids[v];
+    if (id >= 48 && id < 68) mouth_vertex_landmark[v] = id;
+  }
+  done = 0;
+  parallel(scored.size(), opt.threads, [&](uint32_t worker, size_t s) {
+    const Item& it = all_frames[scored[s]];
+    const FrameFit& fit = fits[scored[s]];
+    const TruthFrame& tf = *truth_of.at(it.frame);
+    const auto strip_col = std::find(strip_items.begin(), strip_items.end(), s);
+    std::vector<uint8_t> pixels;
+    std::vector<float> screen(2 * static_cast<size_t>(avatar.vertex_count()));
+    for (size_t ti = 0; ti < targets.size(); ++ti) {
+      const Target& tg = targets[ti];
+      cv::Mat truth_bgr;
+      if (tg.capture >= 0) {
+        const format::Error e = corpus.load_image(it.frame, static_cast<uint32_t>(tg.capture), &truth_bgr);
+        if (!e.ok()) {
+          synth_errors[s] = e.to_string();
+          continue;
+        }
+      } else {
+        auto nv = tg.novel.find(held[it.utt]);
+        if (nv == tg.novel.end() || it.frame < nv->second->first_frame || it.frame > nv->second->last_frame) continue;
+        const std::string p = corpus.novel_image_path(*nv->second, it.frame);
+        truth_bgr = cv::imread(p, cv::IMREAD_COLOR);
+        if (truth_bgr.empty()) {
+          synth_errors[s] = p + ": cannot read the novel-view frame";
+          continue;
+        }
+      }
+      cv::Mat truth_rgb;
+      cv::cvtColor(truth_bgr, truth_rgb, cv::COLOR_BGR2RGB);
+      const std::array<cv::Point2d, 68> lm = true_landmarks(tf, tg.truth);
+      if (tg.capture >= 0 && corpus.has_landmarks(it.frame, static_cast<uint32_t>(tg.capture))) {
+        exporter::FrameLandmarks pts;
+        if (corpus.load_landmarks(it.frame, static_cast<uint32_t>(tg.capture), &pts).ok())
+          for (int id = 48; id < 68; ++id)
+            if (pts.points[static_cast<size_t>(id)].visible) {
+              truth_check_sum[s] += cv::norm(lm[static_cast<size_t>(id)] - cv::Point2d(pts.points[static_cast<size_t>(id)].x_px,
+                                                                                      pts.points[static_cast<size_t>(id)].y_px));
+              ++truth_check_n[s];
+            }
+      }
+      const cv::Mat mouth = mouth_region_mask(truth_rgb.size(), lm);
+      const cv::Mat face = face_region_mask(truth_rgb.size(), lm);
+      Camera cam = posed_camera(tg.asset_camera, fit.pose);
+      cam.width_px = static_cast<uint32_t>(truth_rgb.cols);
+      cam.height_px = static_cast<uint32_t>(truth_rgb.rows);
+      pixels.assign(3 * static_cast<size_t>(cam.width_px) * cam.height_px, 0);
+      for (int v = 0; v < kVariantCount; ++v) {
+        const ParameterTrack& tr = tracks[it.utt][static_cast<size_t>(v)];
+        const float* row = tr.row(std::min(it.index, tr.frames - 1));
+        SynthesizeJob job;
+        job.avatar = &avatar;
+        job.shape = Span<const float>(row, K);
+        job.texture = Span<const float>(row + K, D - K);
+        job.camera = cam;
+        job.workspace = workspaces[worker].bytes();
+        job.pixels = Span<uint8_t>(pixels);
+        job.channels = 3;
+        if (job.Run() != Status::kOk) {
+          synth_errors[s] = std::string("SynthesizeJob: ") + job.error;
+          continue;
+        }
+        EvaluateJob ev;
+        ev.avatar = &avatar;
+        ev.shape = job.shape;
+        ev.texture = job.texture;
+        ev.camera = cam;
+        ev.workspace = workspaces[worker].bytes();
+        ev.screen_vertices = Span<float>(screen);
+        double lm_sum = 0;
+        long lm_n = 0;
+        if (ev.Run() == Status::kOk)
+          for (size_t vx = 0; vx < mouth_vertex_landmark.size(); ++vx) {
+            if (mouth_vertex_landmark[vx] < 0) continue;
+            lm_sum += cv::norm(cv::Point2d(screen[2 * vx], screen[2 * vx + 1]) - lm[static_cast<size_t>(mouth_vertex_landmark[vx])]);
+            ++lm_n;
+          }
+        const cv::Mat synth(static_cast<int>(cam.height_px), static_cast<int>(cam.width_px), CV_8UC3, pixels.data());
+        FrameScore& fs = scores[(s * targets.size() + ti) * kVariantCount + static_cast<size_t>(v)];
+        fs.v[0] = masked_psnr(truth_rgb, synth, mouth);
+        fs.v[1] = masked_ssim(truth_rgb, synth, mouth);
+        fs.v[2] = masked_psnr(truth_rgb, synth, face);
+        fs.v[3] = masked_ssim(truth_rgb, synth, face);
+        fs.v[4] = lm_n > 0 ? lm_sum / static_cast<double>(lm_n) : std::numeric_limits<double>::quiet_NaN();
+        fs.valid = std::isfinite(fs.v[0]);
+        if (strips && strip_col != strip_items.end() && v < 2) {
+          StripCell& cell = cells[ti][static_cast<size_t>(strip_col - strip_items.begin())];
+          const cv::Rect crop = strip_crop(mouth, truth_rgb.size());
+          if (v == 0) cell.truth = bgr_of(truth_rgb(crop));
+          cell.synth[v] = bgr_of(synth(crop));
+        }
+      }
+    }
+    const size_t d = ++done;
+    if (d % 25 == 0 || d == scored.size()) say("  scored " + std::to_string(d) + "/" + std::to_string(scored.size()) + " frames");
+  });
+  for (const std::string& e : synth_errors)
+    if (!e.empty()) {
+      rep->warnings.push_back(e);
+      break;
+    }
+  {
+    double sum = 0;
+    long n = 0;
+    for (size_t s = 0; s < scored.size(); ++s) {
+      sum += truth_check_sum[s];
+      n += truth_check_n[s];
+    }
+    rep->truth_check_px = n > 0 ? sum / static_cast<double>(n) : -1;
+    if (rep->truth_check_px > 3.0)
+      rep->warnings.push_back(cv::format("the projected true landmarks lie %.2f px from the .pts landmarks on average: "
+                                         "the truth cameras or head poses are read wrongly",
+                                         rep->truth_check_px));
+  }
+  // Reduce.
+  for (size_t ti = 0; ti < targets.size(); ++ti) {
+    TargetScores ts;
+    ts.name = targets[ti].name;
+    ts.yaw_deg = targets[ti].yaw_deg;
+    ts.capture_view = targets[ti].capture >= 0;
+    for (int v = 0; v < kVariantCount; ++v) {
+      double acc[5] = {0, 0, 0, 0, 0};
+      long n = 0, n_lm = 0;
+      for (size_t s = 0; s < scored.size(); ++s) {
+        const FrameScore& fs = scores[(s * targets.size() + ti) * kVariantCount + static_cast<size_t>(v)];
+        if (!fs.valid) continue;
+        for (int k = 0; k < 4; ++k) acc[k] += fs.v[k];
+        if (std::isfinite(fs.v[4])) {
+          acc[4] += fs.v[4];
+          ++n_lm;
+        }
+        ++n;
+      }
+      ImageScores& is = ts.variants[v];
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      is.frames = static_cast<uint32_t>(n);
+      is.mouth_psnr_db = n ? acc[0] / n : nan;
+      is.mouth_ssim = n ? acc[1] / n : nan;
+      is.face_psnr_db = n ? acc[2] / n : nan;
+      is.face_ssim = n ? acc[3] / n : nan;
+      is.landmark_error_px = n_lm ? acc[4] / n_lm : nan;
+    }
+    if (ts.capture_view) {
+      double sum = 0;
+      long n = 0;
+      for (size_t s : scored) {
+        sum += fits[s].layout_psnr_db[static_cast<size_t>(targets[ti].capture)];
+        ++n;
+      }
+      ts.layout_fit_psnr_db = n ? sum / n : -1;
+    }
+    rep->targets.push_back(ts);
+  }
+  // Strips.
+  if (strips) {
+    std::error_code ec;
+    std::filesystem::create_directories(opt.figures_dir, ec);
+    for (size_t ti = 0; ti < targets.size(); ++ti) {
+      std::vector<std::vector<cv::Mat>> rows(5);
+      std::vector<std::string> cols;
+      for (size_t c = 0; c < strip_items.size(); ++c) {
+        const StripCell& cell = cells[ti][c];
+        if (cell.truth.empty() || cell.synth[0].empty() || cell.synth[1].empty()) continue;
+        rows[0].push_back(cell.truth);
+        rows[1].push_back(cell.synth[0]);
+        rows[2].push_back(difference_image(cell.truth, cell.synth[0]));
+        rows[3].push_back(cell.synth[1]);
+        rows[4].push_back(difference_image(cell.truth, cell.synth[1]));
+        cols.push_back("frame " + std::to_string(all_frames[scored[strip_items[c]]].frame));
+      }
+      if (rows[0].empty()) continue;
+      const cv::Mat strip = tile_strip(rows, {"truth", "fitted", "|diff| x4", "planned", "|diff| x4"}, cols, cv::Size(128, 96));
+      const std::string name = "quality-" + targets[ti].name + ".png";
+      const std::string path = (std::filesystem::path(opt.figures_dir) / name).string();
+      if (!cv::imwrite(path, strip, {cv::IMWRITE_PNG_COMPRESSION, 9})) return fail(path + ": cannot write the strip");
+      rep->strips.push_back(name);
+    }
+  }
+  check_targets(rep);
+  rep->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!opt.json_path.empty()) {
+    std::ofstream out(opt.json_path, std::ios::binary | std::ios::trunc);
+    out << report_json(*rep) << "\n";
+    if (!out) return fail(opt.json_path + ": cannot write the report");
+  }
+  return true;
+}
+
+void check_targets(EvalReport* rep) {
+  rep->checks.clear();
+  auto find = [&](const std::string& name) -> const TargetScores* {
+    for (const TargetScores& t : rep->targets)
+      if (t.name == name) return &t;
+    return nullptr;
+  };
+  enum class Rule { kAtLeast, kAbove };   // value >= threshold, value > threshold
+  auto add = [&](const std::string& what, double value, double threshold, Rule rule) {
+    TargetCheck c;
+    c.name = what;
+    c.value = value;
+    c.threshold = threshold;
+    c.met = std::isfinite(value) && (rule == Rule::kAtLeast ? value >= threshold : value > threshold);
+    rep->checks.push_back(c);
+  };
+  const int R = static_cast<int>(Variant::kReconstruction), P = static_cast<int>(Variant::kPlanned),
+            S = static_cast<int>(Variant::kStepBaseline), L = static_cast<int>(Variant::kLinearBaseline);
+  for (const char* view : {"view1", "view2"}) {
+    const TargetScores* t = find(view);
+    if (!t) continue;
+    const std::string v = view;
+    add("reconstruction " + v + " mouth PSNR >= 32 dB", t->variants[R].mouth_psnr_db, 32.0, Rule::kAtLeast);
+    add("reconstruction " + v + " mouth SSIM >= 0.93", t->variants[R].mouth_ssim, 0.93, Rule::kAtLeast);
+  }
+  if (const TargetScores* t = find("yaw30"))
+    add("reconstruction yaw30 mouth PSNR >= 28 dB", t->variants[R].mouth_psnr_db, 28.0, Rule::kAtLeast);
+  for (const char* view : {"view1", "view2"}) {
+    const TargetScores* t = find(view);
+    if (!t) continue;
+    const std::string v = view;
+    add("planned " + v + " mouth PSNR >= 27 dB", t->variants[P].mouth_psnr_db, 27.0, Rule::kAtLeast);
+    // Margins: planned minus baseline, must be > 0 dB.
+    add("planned " + v + " mouth PSNR minus step baseline > 0 dB",
+        t->variants[P].mouth_psnr_db - t->variants[S].mouth_psnr_db, 0.0, Rule::kAbove);
+    add("planned " + v + " mouth PSNR minus linear baseline > 0 dB",
+        t->variants[P].mouth_psnr_db - t->variants[L].mouth_psnr_db, 0.0, Rule::kAbove);
+  }
+  // Margins: baseline minus planned parameter RMSE, must be > 0.
+  add("step baseline minus planned parameter RMSE > 0", rep->trajectory[S].rmse - rep->trajectory[P].rmse, 0.0, Rule::kAbove);
+  add("linear baseline minus planned parameter RMSE > 0", rep->trajectory[L].rmse - rep->trajectory[P].rmse, 0.0, Rule::kAbove);
+}
+
+std::string report_json(const EvalReport& rep) {
+  using nlohmann::json;
+  json j;
+  j["tool"] = "facet-eval";
+  j["subject"] = rep.subject;
+  j["corpus"] = rep.corpus;
+  j["held_out_utterances"] = rep.held_out_ids;
+  j["frames"] = rep.frames;
+  j["scored_frames"] = rep.scored_frames;
+  j["fit"] = {{"landmark_rms_median_px", json_num(rep.fit_landmark_rms_median_px)},
+              {"texture_rms_median", json_num(rep.fit_texture_rms_median)},
+              {"truth_check_px", json_num(rep.truth_check_px)}};
+  json views = json::array();
+  for (const TargetScores& t : rep.targets) {
+    json v;
+    v["name"] = t.name;
+    v["yaw_deg"] = json_num(t.yaw_deg);
+    v["capture_view"] = t.capture_view;
+    for (int k = 0; k < kVariantCount; ++k) {
+      const ImageScores& s = t.variants[k];
+      v[variant_name(static_cast<Variant>(k))] = {
+          {"mouth_psnr_db", json_num(s.mouth_psnr_db)}, {"mouth_ssim", json_num(s.mouth_ssim)},
+          {"face_psnr_db", json_num(s.face_psnr_db)},   {"face_ssim", json_num(s.face_ssim)},
+          {"landmark_error_px", json_num(s.landmark_error_px)}, {"frames", s.frames}};
+    }
+    // Where the quality goes (docs/quality.md): texture space alone, then image synthesis of the
+    // fitted parameters, then planning.
+    json stages;
+    if (t.capture_view) stages["texture_space_layout_psnr_db"] = json_num(t.layout_fit_psnr_db);
+    stages["reconstruction_mouth_psnr_db"] = json_num(t.variants[0].mouth_psnr_db);
+    stages["planning_loss_db"] = json_num(t.variants[0].mouth_psnr_db - t.variants[1].mouth_psnr_db);
+    stages["reconstruction_landmark_error_px"] = json_num(t.variants[0].landmark_error_px);
+    stages["planned_landmark_error_px"] = json_num(t.variants[1].landmark_error_px);
+    v["stages"] = stages;
+    views.push_back(v);
+  }
+  j["views"] = views;
+  json traj;
+  for (int k = 1; k < kVariantCount; ++k)
+    traj[variant_name(static_cast<Variant>(k))] = {{"rmse", json_num(rep.trajectory[k].rmse)},
+                                                   {"shape_rmse_sd", json_num(rep.trajectory[k].shape_rmse)},
+                                                   {"texture_rmse", json_num(rep.trajectory[k].texture_rmse)}};
+  traj["units"] = "rmse: each dimension divided by its standard deviation over the fitted held-out frames; "
+                  "shape_rmse_sd: PDM standard deviations; texture_rmse: raw weights";
+  json per = json::array();
+  for (const UtteranceScores& u : rep.utterances) {
+    json e{{"id", u.id}, {"frames", u.frames}};
+    for (int k = 1; k < kVariantCount; ++k) e[std::string(variant_name(static_cast<Variant>(k))) + "_rmse"] = json_num(u.variants[k].rmse);
+    per.push_back(e);
+  }
+  traj["utterances"] = per;
+  j["trajectory"] = traj;
+  json checks = json::array();
+  for (const TargetCheck& c : rep.checks)
+    checks.push_back({{"target", c.name}, {"value", json_num(c.value)}, {"threshold", json_num(c.threshold)}, {"met", c.met}});
+  j["targets"] = checks;
+  j["all_targets_met"] = rep.all_met();
+  j["strips"] = rep.strips;
+  j["warnings"] = rep.warnings;
+  j["seconds"] = json_num(rep.seconds);
+  return j.dump(2);
+}
+
+}  // namespace facet::eval

@@ -2,12 +2,13 @@
 file(GLOB FACET_SDK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(glm REQUIRED)
+find_package(Threads REQUIRED)   # Avatar::create decodes the images on several threads
 add_library(facet_sdk ${FACET_SDK_SOURCES})
 add_library(facet::sdk ALIAS facet_sdk)
 set_target_properties(facet_sdk PROPERTIES EXPORT_NAME sdk OUTPUT_NAME facet)
 target_include_directories(facet_sdk PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(facet_sdk PUBLIC facet::format PRIVATE Eigen3::Eigen glm::glm)
+target_link_libraries(facet_sdk PUBLIC facet::format PRIVATE Eigen3::Eigen glm::glm Threads::Threads)
 facet_set_warnings(facet_sdk)
 install(TARGETS facet_sdk EXPORT facetTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -7,8 +7,11 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <atomic>
 #include <new>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -49,6 +52,16 @@ class BlockPacker {
   std::byte* base_;
   size_t offset_ = 0;
 };
+
+// Distance between consecutive prototype images of a view in the block: the image bytes plus at
+// least 32 bytes of padding, rounded to 64 bytes, and an odd number of 64-byte lines. The synthesizer
+// reads the same texel of all prototypes together; with a stride that is a multiple of 4 KiB
+// (as 256 x 192 x 3 is) all those reads would fall in one L1 cache set and alias each other.
+size_t prototype_stride_bytes(uint32_t width_px, uint32_t height_px) {
+  size_t s = align_up(size_t{width_px} * height_px * 3 + 32, 64);
+  if ((s / 64) % 2 == 0) s += 64;
+  return s;
+}
 
 Camera to_camera(const format::Camera& c) {
   Camera out;
@@ -123,25 +136,77 @@ Error check_structure(const format::Asset& a) {
   return {};
 }
 
-Error decode_checked(const format::Image& img, uint32_t w, uint32_t h, uint32_t channels,
-                     const char* what, std::vector<uint8_t>* px) {
-  if (img.width_px != w || img.height_px != h)
-    return invalid(std::string(what) + ": declared size differs from the layout/camera size");
-  format::Image copy_decl;
-  // decode_image converts to the declared channel count; ask for the count the runtime needs.
-  const format::Image* src = &img;
-  if (img.channels != channels) {
-    copy_decl.mime_type = img.mime_type;
-    copy_decl.width_px = img.width_px;
-    copy_decl.height_px = img.height_px;
-    copy_decl.channels = channels;
-    copy_decl.encoded = img.encoded;
-    src = &copy_decl;
+// One image to decode at load time, with where it lives in the asset's JSON (for the report).
+struct DecodeTask {
+  const format::Image* image = nullptr;
+  uint32_t width_px = 0, height_px = 0, channels = 0;
+  std::string pointer;   // JSON pointer, as the validator names it
+  std::string what;      // "prototype 3", "mask", "reference frame"
+  std::vector<uint8_t> pixels;
+  format::Error error;   // decode failure (code kImageSize: the file's size differs)
+};
+
+void decode_task(DecodeTask* t) {
+  const format::Image& img = *t->image;
+  if (img.width_px != t->width_px || img.height_px != t->height_px) {
+    t->error = format::Error::make(format::ErrorCode::kImageSize, "declared size differs from the layout/camera size");
+    return;
   }
-  format::Error e = format::decode_image(*src, px);
-  if (!e.ok()) return invalid(std::string(what) + ": " + e.to_string());
-  if (px->size() != size_t{w} * h * channels) return invalid(std::string(what) + ": decoded size mismatch");
-  return {};
+  // decode_image converts to the declared channel count; ask for the count the runtime needs.
+  if (img.channels == t->channels) {
+    t->error = format::decode_image(img, &t->pixels);
+  } else {
+    format::Image decl;
+    decl.mime_type = img.mime_type;
+    decl.width_px = img.width_px;
+    decl.height_px = img.height_px;
+    decl.channels = t->channels;
+    decl.encoded = img.encoded;
+    t->error = format::decode_image(decl, &t->pixels);
+  }
+  if (t->error.ok() && t->pixels.size() != size_t{t->width_px} * t->height_px * t->channels)
+    t->error = format::Error::make(format::ErrorCode::kImageSize, "decoded size mismatch");
+}
+
+// Decodes all tasks, spread over up to 8 threads (the images are independent; loading is the
+// one place that may take time and threads). Falls back to the calling thread alone when no
+// thread can be started.
+void decode_all(std::vector<DecodeTask>* tasks) {
+  std::atomic<size_t> next{0};
+  auto work = [&next, tasks] {
+    for (size_t i = next++; i < tasks->size(); i = next++) decode_task(&(*tasks)[i]);
+  };
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const size_t helpers = std::min<size_t>({size_t{hw} - 1, 7, tasks->size() / 4});
+  std::vector<std::thread> threads;
+  threads.reserve(helpers);
+  for (size_t i = 0; i < helpers; ++i) {
+    try {
+      threads.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;   // no more threads: the others (and this one) do the rest
+    }
+  }
+  work();
+  for (std::thread& t : threads) t.join();
+}
+
+// format::validate without its image pass: the images are decoded (and so checked) by the
+// loader itself, in parallel, and their failures are added to the report under the validator's
+// codes and pointers. The copy keeps every image's declaration and drops only its bytes, so the
+// validator's own image messages are then exactly "undecodable" ones, which are dropped.
+format::ValidationReport validate_without_image_pass(const format::Asset& a) {
+  format::Asset copy = a;   // the encoded bytes are a few MB; copying them costs well under 1 ms
+  for (auto& v : copy.views) {
+    for (auto& im : v.prototypes) std::vector<uint8_t>().swap(im.encoded);
+    std::vector<uint8_t>().swap(v.mask.encoded);
+    std::vector<uint8_t>().swap(v.reference_frame.encoded);
+  }
+  format::ValidationReport r = format::validate(copy);
+  format::ValidationReport out;
+  for (auto& m : r.messages)
+    if (m.code != "FACET_IMAGE_UNDECODABLE") out.messages.push_back(std::move(m));
+  return out;
 }
 
 }  // namespace
@@ -191,32 +256,38 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
   *out = Avatar();
   Error err = check_structure(a);
   if (!err.ok()) return err;
-  const format::ValidationReport report = format::validate(a);
+  const uint32_t N = a.prototype_count;
+  // Decode every image once (temporary buffers; the block gets the copies), in parallel.
+  std::vector<DecodeTask> tasks;
+  tasks.reserve(kViewCount * (N + 2));
+  for (size_t v = 0; v < kViewCount; ++v) {
+    const auto& vl = a.views[v];
+    const std::string vp = "/extensions/FACET_talking_head/views/" + std::to_string(v);
+    for (uint32_t i = 0; i < N; ++i)
+      tasks.push_back({&vl.prototypes[i], vl.width_px, vl.height_px, 3, vp + "/prototypes/" + std::to_string(i),
+                       "prototype " + std::to_string(i), {}, {}});
+    tasks.push_back({&vl.mask, vl.width_px, vl.height_px, 1, vp + "/mask", "mask", {}, {}});
+    tasks.push_back({&vl.reference_frame, a.cameras[v].image_width_px, a.cameras[v].image_height_px, 3,
+                     vp + "/referenceFrame", "reference frame", {}, {}});
+  }
+  decode_all(&tasks);
+  format::ValidationReport report = validate_without_image_pass(a);
+  for (const DecodeTask& t : tasks) {
+    if (t.error.ok()) continue;
+    const bool size = t.error.code == format::ErrorCode::kImageSize;
+    report.add(size ? "FACET_IMAGE_SIZE_MISMATCH" : "FACET_IMAGE_UNDECODABLE", format::Severity::kError, t.pointer,
+               t.what + ": " + t.error.message);
+  }
   if (!report.valid()) return invalid("asset does not validate:\n" + report.to_text());
 
-  const uint32_t L = a.shape.vertex_count, K = a.shape.mode_count, N = a.prototype_count;
+  const uint32_t L = a.shape.vertex_count, K = a.shape.mode_count;
   const uint32_t M = static_cast<uint32_t>(a.shape.triangles.size() / 3);
   const uint32_t R = static_cast<uint32_t>(a.rigid.positions.size() / 3);
   const uint32_t RT = static_cast<uint32_t>(a.rigid.triangles.size() / 3);
   const uint32_t C = static_cast<uint32_t>(a.phonemes.class_names.size());
-
-  // Decode every image once (temporary buffers; the block gets the copies).
-  std::vector<uint8_t> masks[kViewCount], refs[kViewCount];
-  std::vector<std::vector<uint8_t>> protos[kViewCount];
-  for (size_t v = 0; v < kViewCount; ++v) {
-    const auto& vl = a.views[v];
-    err = decode_checked(vl.mask, vl.width_px, vl.height_px, 1, "mask", &masks[v]);
-    if (!err.ok()) return err;
-    const auto& cam = a.cameras[v];
-    err = decode_checked(vl.reference_frame, cam.image_width_px, cam.image_height_px, 3,
-                         "reference frame", &refs[v]);
-    if (!err.ok()) return err;
-    protos[v].resize(N);
-    for (uint32_t i = 0; i < N; ++i) {
-      err = decode_checked(vl.prototypes[i], vl.width_px, vl.height_px, 3, "prototype", &protos[v][i]);
-      if (!err.ok()) return err;
-    }
-  }
+  auto task_pixels = [&tasks, N](size_t view, size_t slot) -> const std::vector<uint8_t>& {
+    return tasks[view * (N + 2) + slot].pixels;   // slot: 0..N-1 prototypes, N mask, N+1 reference
+  };
 
   // Strings: class names, inventory symbols and their normalized keys.
   std::string strings;
@@ -309,13 +380,17 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       vd.layout_vertices = p.copy(vl.vertices_px.data(), vl.vertices_px.size());
       vd.layout_triangles = p.copy(vl.triangles.data(), vl.triangles.size());
       vd.triangle_in_view = p.copy(in_view[v].data(), M);
-      vd.mask = p.copy(masks[v].data(), masks[v].size());
-      vd.prototype_stride = size_t{vl.width_px} * vl.height_px * 3;
+      vd.mask = p.copy(task_pixels(v, N).data(), task_pixels(v, N).size());
+      vd.prototype_stride = prototype_stride_bytes(vl.width_px, vl.height_px);
       uint8_t* pr = p.place<uint8_t>(vd.prototype_stride * N);
       if (pr)
-        for (uint32_t i = 0; i < N; ++i) std::memcpy(pr + i * vd.prototype_stride, protos[v][i].data(), vd.prototype_stride);
+        for (uint32_t i = 0; i < N; ++i) {
+          const size_t image_bytes = size_t{vl.width_px} * vl.height_px * 3;
+          std::memcpy(pr + i * vd.prototype_stride, task_pixels(v, i).data(), image_bytes);
+          std::memset(pr + i * vd.prototype_stride + image_bytes, 0, vd.prototype_stride - image_bytes);
+        }
       vd.prototypes = pr;
-      vd.reference = p.copy(refs[v].data(), refs[v].size());
+      vd.reference = p.copy(task_pixels(v, N + 1).data(), task_pixels(v, N + 1).size());
       vd.reference_width_px = a.cameras[v].image_width_px;
       vd.reference_height_px = a.cameras[v].image_height_px;
     }

@@ -17,8 +17,8 @@ struct ViewData {
   const uint32_t* layout_triangles = nullptr; // 3 * layout.triangle_count
   const uint8_t* triangle_in_view = nullptr;  // M: 1 if the 3-D triangle is textured in this view
   const uint8_t* mask = nullptr;              // W x H
-  const uint8_t* prototypes = nullptr;        // N x (W x H x 3), planar per prototype
-  size_t prototype_stride = 0;                // W * H * 3
+  const uint8_t* prototypes = nullptr;        // N images of W x H x 3, prototype_stride apart
+  size_t prototype_stride = 0;                // >= W * H * 3 + 32 (padded, see avatar.cpp)
   const uint8_t* reference = nullptr;         // ref_w x ref_h x 3
   uint32_t reference_width_px = 0;
   uint32_t reference_height_px = 0;
@@ -63,6 +63,9 @@ struct Avatar::Data {
   size_t workspace_bytes = 0;
 };
 
+// The occlusion test's screen grid has at most this many cells per side.
+constexpr uint32_t kOcclusionGridSide = 32;
+
 // Where each scratch array of a job lives inside the workspace (byte offsets, 64-aligned).
 struct WorkspaceLayout {
   size_t model_vertices = 0;    // 3L float
@@ -78,8 +81,13 @@ struct WorkspaceLayout {
   size_t rigid_order = 0;       // RT uint32
   size_t blended[kViewCount] = {0, 0};    // W x H x 3 uint8 per view
   size_t row_spans[kViewCount] = {0, 0};  // 2H int32 per view
-  size_t accumulator = 0;       // 3 * max W uint16
+  size_t accumulator = 0;       // N uint16: the quantized weights of the active prototypes
+  size_t blend_rows = 0;        // N pointers: their rows
   size_t active_weights = 0;    // N ActiveWeight
+  size_t occlusion_centroids = 0;   // 3M float: centroid x, y and 1/z per triangle
+  size_t occlusion_cell_of = 0;     // M uint32: grid cell of each centroid
+  size_t occlusion_cell_start = 0;  // kOcclusionGridSide^2 + 1 uint32
+  size_t occlusion_sorted = 0;      // M uint32: triangles ordered by cell
   size_t total = 0;
 };
 

@@ -21,6 +21,14 @@
 #include "avatar_data.h"
 #include "frame_geometry.h"
 
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#include <xmmintrin.h>
+#define FACET_SYNTH_SSE2 1
+#else
+#define FACET_SYNTH_SSE2 0
+#endif
+
 namespace facet {
 namespace {
 
@@ -180,10 +188,67 @@ void mark_spans(const float* a, const float* b, const float* c, int W, int H, in
   }
 }
 
+// Blends `active` prototypes (row pointers src[i], weights q[i] of 256, sum 256, each < 256) into
+// n bytes of dst: dst[k] = (sum_i q_i src_i[k] + 128) >> 8. The sum fits 16 bits (<= 255 * 256),
+// so the accumulation is exact in uint16 lanes; SSE2 keeps 32 bytes of accumulators in
+// registers while it walks the prototypes, so each prototype byte is read once and nothing else
+// touches memory.
+constexpr size_t kPrefetchAheadBytes = 512;
+
+void blend_row(const uint8_t* const* src, const uint16_t* q, uint32_t active, size_t n, uint8_t* dst) {
+  size_t k = 0;
+#if FACET_SYNTH_SSE2
+  if (n >= 16) {
+    const __m128i zero = _mm_setzero_si128(), half = _mm_set1_epi16(128);
+    auto chunk32 = [&](size_t at) {
+      __m128i a0 = half, a1 = half, a2 = half, a3 = half;
+      for (uint32_t i = 0; i < active; ++i) {
+        const __m128i w = _mm_set1_epi16(static_cast<int16_t>(q[i]));
+        // 32 interleaved streams are more than the hardware prefetchers follow; ask ahead.
+        _mm_prefetch(reinterpret_cast<const char*>(src[i] + at + kPrefetchAheadBytes), _MM_HINT_T0);
+        const __m128i v0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[i] + at));
+        const __m128i v1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[i] + at + 16));
+        a0 = _mm_add_epi16(a0, _mm_mullo_epi16(_mm_unpacklo_epi8(v0, zero), w));
+        a1 = _mm_add_epi16(a1, _mm_mullo_epi16(_mm_unpackhi_epi8(v0, zero), w));
+        a2 = _mm_add_epi16(a2, _mm_mullo_epi16(_mm_unpacklo_epi8(v1, zero), w));
+        a3 = _mm_add_epi16(a3, _mm_mullo_epi16(_mm_unpackhi_epi8(v1, zero), w));
+      }
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + at),
+                       _mm_packus_epi16(_mm_srli_epi16(a0, 8), _mm_srli_epi16(a1, 8)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + at + 16),
+                       _mm_packus_epi16(_mm_srli_epi16(a2, 8), _mm_srli_epi16(a3, 8)));
+    };
+    auto chunk16 = [&](size_t at) {
+      __m128i a0 = half, a1 = half;
+      for (uint32_t i = 0; i < active; ++i) {
+        const __m128i w = _mm_set1_epi16(static_cast<int16_t>(q[i]));
+        const __m128i v0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[i] + at));
+        a0 = _mm_add_epi16(a0, _mm_mullo_epi16(_mm_unpacklo_epi8(v0, zero), w));
+        a1 = _mm_add_epi16(a1, _mm_mullo_epi16(_mm_unpackhi_epi8(v0, zero), w));
+      }
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + at),
+                       _mm_packus_epi16(_mm_srli_epi16(a0, 8), _mm_srli_epi16(a1, 8)));
+    };
+    for (; k + 32 <= n; k += 32) chunk32(k);
+    for (; k + 16 <= n; k += 16) chunk16(k);
+    // The tail: one more 16-byte chunk ending at n (it recomputes a few bytes, same values).
+    if (k < n) chunk16(n - 16);
+    return;
+  }
+#endif
+  for (; k < n; ++k) {
+    uint32_t acc = 128;
+    for (uint32_t i = 0; i < active; ++i) acc += q[i] * src[i][k];
+    dst[k] = static_cast<uint8_t>(acc >> 8);
+  }
+}
+
 // Blends the prototypes of a view over the marked spans into `blended` (layout-sized RGB).
+// rows[] and q[] are scratch for `active` entries.
 void blend_spans(const ViewData& v, const int32_t* spans, const ActiveWeight* w, uint32_t active,
-                 uint16_t* acc, uint8_t* blended) {
+                 const uint8_t** rows, uint16_t* q, uint8_t* blended) {
   const int W = static_cast<int>(v.layout.width_px), H = static_cast<int>(v.layout.height_px);
+  for (uint32_t i = 0; i < active; ++i) q[i] = static_cast<uint16_t>(w[i].q);
   for (int j = 0; j < H; ++j) {
     const int x0 = spans[2 * j], x1 = spans[2 * j + 1];
     if (x0 > x1) continue;
@@ -194,17 +259,8 @@ void blend_spans(const ViewData& v, const int32_t* spans, const ActiveWeight* w,
       std::memcpy(dst, v.prototypes + w[0].index * v.prototype_stride + off, n);
       continue;
     }
-    {
-      const uint16_t q = static_cast<uint16_t>(w[0].q);
-      const uint8_t* src = v.prototypes + w[0].index * v.prototype_stride + off;
-      for (size_t k = 0; k < n; ++k) acc[k] = static_cast<uint16_t>(q * src[k] + 128u);
-    }
-    for (uint32_t i = 1; i < active; ++i) {
-      const uint16_t q = static_cast<uint16_t>(w[i].q);
-      const uint8_t* src = v.prototypes + w[i].index * v.prototype_stride + off;
-      for (size_t k = 0; k < n; ++k) acc[k] = static_cast<uint16_t>(acc[k] + q * src[k]);
-    }
-    for (size_t k = 0; k < n; ++k) dst[k] = static_cast<uint8_t>(acc[k] >> 8);
+    for (uint32_t i = 0; i < active; ++i) rows[i] = v.prototypes + w[i].index * v.prototype_stride + off;
+    blend_row(rows, q, active, n, dst);
   }
 }
 
@@ -431,7 +487,9 @@ void render(const Avatar::Data& d, const SynthesizeJob& job, const FrameGeometry
   const uint32_t active = quantize_weights(g.texture_weights, d.prototype_count, weights);
   uint8_t* blended[2] = {carve<uint8_t>(ws, wl.blended[0]), carve<uint8_t>(ws, wl.blended[1])};
   for (int v = 0; v < 2; ++v)
-    if (used[v]) blend_spans(d.views[v], spans[v], weights, active, carve<uint16_t>(ws, wl.accumulator), blended[v]);
+    if (used[v])
+      blend_spans(d.views[v], spans[v], weights, active, carve<const uint8_t*>(ws, wl.blend_rows),
+                  carve<uint16_t>(ws, wl.accumulator), blended[v]);
   draw_face<C>(d, g, rho, order, count, blended, o);
 }
 

@@ -33,15 +33,18 @@ WorkspaceLayout workspace_layout(const Avatar::Data& d) {
   w.rigid_screen = take(2 * R * sizeof(float));
   w.rigid_depth = take(RT * sizeof(float));
   w.rigid_order = take(RT * sizeof(uint32_t));
-  size_t max_w = 0;
   for (size_t v = 0; v < kViewCount; ++v) {
     const LayoutInfo& l = d.views[v].layout;
     w.blended[v] = take(size_t{l.width_px} * l.height_px * 3);
     w.row_spans[v] = take(2 * size_t{l.height_px} * sizeof(int32_t));
-    max_w = std::max<size_t>(max_w, l.width_px);
   }
-  w.accumulator = take(3 * max_w * sizeof(uint16_t) + 64);
+  w.accumulator = take(d.prototype_count * sizeof(uint16_t));
+  w.blend_rows = take(d.prototype_count * sizeof(const uint8_t*));
   w.active_weights = take(d.prototype_count * 2 * sizeof(uint32_t));
+  w.occlusion_centroids = take(3 * M * sizeof(float));
+  w.occlusion_cell_of = take(M * sizeof(uint32_t));
+  w.occlusion_cell_start = take((size_t{kOcclusionGridSide} * kOcclusionGridSide + 1) * sizeof(uint32_t));
+  w.occlusion_sorted = take(M * sizeof(uint32_t));
   w.total = align_up(off, kWorkspaceAlignment);
   return w;
 }

@@ -28,6 +28,14 @@
 #else
 #define FACET_SYNTH_SSE2 0
 #endif
+// AVX2 kernels for the warps, compiled for AVX2 with a target attribute and chosen at run time,
+// so the library itself still runs on any x86-64.
+#if FACET_SYNTH_SSE2 && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define FACET_SYNTH_AVX2 1
+#else
+#define FACET_SYNTH_AVX2 0
+#endif
 
 namespace facet {
 namespace {
@@ -150,6 +158,102 @@ inline void bilinear(const Sampler& s, int32_t fu, int32_t fv, uint32_t out[C]) 
     out[c] = (top * (256u - fy) + bot * fy + 32768u) >> 16;  // 0..255
   }
 }
+
+#if FACET_SYNTH_AVX2
+bool detect_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+}
+// Decided once at start-up (no lazy initialization, so no guard or lock in Run()).
+const bool g_has_avx2 = detect_avx2();
+
+// Eight bilinear RGB samples of the 3-channel image of `s` at fixed-point texel coordinates
+// (fu, fv) — bit for bit the scalar bilinear<3>: the same clamps, the same integer weights, the
+// same rounding. Channel c of the result is in out[c] (32-bit lanes, 0..255). Reads 4 bytes per
+// texel (one past the texel), which the images' padding allows.
+__attribute__((target("avx2"))) inline void bilinear8_rgb(const Sampler& s, __m256i fu, __m256i fv, __m256i out[3]) {
+  fu = _mm256_min_epi32(_mm256_max_epi32(fu, _mm256_setzero_si256()), _mm256_set1_epi32(s.max_x));
+  fv = _mm256_min_epi32(_mm256_max_epi32(fv, _mm256_setzero_si256()), _mm256_set1_epi32(s.max_y));
+  const __m256i x0 = _mm256_srai_epi32(fu, 16), y0 = _mm256_srai_epi32(fv, 16);
+  const __m256i b255 = _mm256_set1_epi32(255);
+  const __m256i fx = _mm256_and_si256(_mm256_srai_epi32(fu, 8), b255);
+  const __m256i fy = _mm256_and_si256(_mm256_srai_epi32(fv, 8), b255);
+  const __m256i k256 = _mm256_set1_epi32(256);
+  // Horizontal weights as 16-bit pairs (256 - fx, fx) for madd.
+  const __m256i wx = _mm256_or_si256(_mm256_sub_epi32(k256, fx), _mm256_slli_epi32(fx, 16));
+  const __m256i wy0 = _mm256_sub_epi32(k256, fy);
+  const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(y0, _mm256_set1_epi32(s.stride)),
+                                       _mm256_add_epi32(x0, _mm256_add_epi32(x0, x0)));
+  const int* base = reinterpret_cast<const int*>(s.pixels);
+  const __m256i a = _mm256_i32gather_epi32(base, idx, 1);
+  const __m256i b = _mm256_i32gather_epi32(reinterpret_cast<const int*>(s.pixels + 3), idx, 1);
+  const __m256i c = _mm256_i32gather_epi32(reinterpret_cast<const int*>(s.pixels + s.stride), idx, 1);
+  const __m256i d = _mm256_i32gather_epi32(reinterpret_cast<const int*>(s.pixels + s.stride + 3), idx, 1);
+  const __m256i lo = _mm256_set1_epi32(0xFF);
+  const __m256i round = _mm256_set1_epi32(32768);
+  for (int ch = 0; ch < 3; ++ch) {
+    const __m128i sh = _mm_cvtsi32_si128(8 * ch);
+    const __m256i ba = _mm256_and_si256(_mm256_srl_epi32(a, sh), lo), bb = _mm256_and_si256(_mm256_srl_epi32(b, sh), lo);
+    const __m256i bc = _mm256_and_si256(_mm256_srl_epi32(c, sh), lo), bd = _mm256_and_si256(_mm256_srl_epi32(d, sh), lo);
+    // (left | right << 16) per row, then madd with (256 - fx, fx): left (256 - fx) + right fx.
+    const __m256i top = _mm256_madd_epi16(_mm256_or_si256(ba, _mm256_slli_epi32(bb, 16)), wx);
+    const __m256i bot = _mm256_madd_epi16(_mm256_or_si256(bc, _mm256_slli_epi32(bd, 16)), wx);
+    const __m256i v = _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(top, wy0), _mm256_mullo_epi32(bot, fy)), round);
+    out[ch] = _mm256_srli_epi32(v, 16);
+  }
+}
+
+// Rigid-part pixels of one span, eight at a time (the last group partly): the views' samples mixed
+// by q (of 256), written as RGB or RGBA, the same values as the scalar loop. Returns count.
+template <int C>
+__attribute__((target("avx2"))) int rigid_span_avx2(const Sampler* const samplers[2], int nv, const uint32_t q[2],
+                                                    const int32_t fu[2], const int32_t fv[2], const int32_t du[2],
+                                                    const int32_t dv[2], int count, uint8_t* dst) {
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  __m256i u[2], v[2], su[2], sv[2];
+  for (int i = 0; i < nv; ++i) {
+    u[i] = _mm256_add_epi32(_mm256_set1_epi32(fu[i]), _mm256_mullo_epi32(lane, _mm256_set1_epi32(du[i])));
+    v[i] = _mm256_add_epi32(_mm256_set1_epi32(fv[i]), _mm256_mullo_epi32(lane, _mm256_set1_epi32(dv[i])));
+    su[i] = _mm256_set1_epi32(8 * du[i]);
+    sv[i] = _mm256_set1_epi32(8 * dv[i]);
+  }
+  const __m256i q0 = _mm256_set1_epi32(static_cast<int>(q[0])), q1 = _mm256_set1_epi32(static_cast<int>(q[1]));
+  const __m256i r128 = _mm256_set1_epi32(128);
+  // Packs the low byte of lanes 0, 1, 2 of each pixel (after OR-ing channels) to 12 bytes per half.
+  const __m256i pack3 = _mm256_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1,
+                                         0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+  int done = 0;
+  for (; done < count; done += 8) {
+    const int n = std::min(8, count - done);   // lanes past the span sample clamped texels, unused
+    __m256i c0[3];
+    bilinear8_rgb(*samplers[0], u[0], v[0], c0);
+    if (nv == 2) {
+      __m256i c1[3];
+      bilinear8_rgb(*samplers[1], u[1], v[1], c1);
+      for (int ch = 0; ch < 3; ++ch)
+        c0[ch] = _mm256_srli_epi32(
+            _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(c0[ch], q0), _mm256_mullo_epi32(c1[ch], q1)), r128), 8);
+    }
+    __m256i px = _mm256_or_si256(c0[0], _mm256_or_si256(_mm256_slli_epi32(c0[1], 8), _mm256_slli_epi32(c0[2], 16)));
+    alignas(32) uint8_t tmp[32];
+    if (C == 4) {
+      px = _mm256_or_si256(px, _mm256_set1_epi32(static_cast<int>(0xFF000000u)));
+      if (n == 8) {
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + 4 * done), px);
+      } else {
+        _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), px);
+        std::memcpy(dst + 4 * done, tmp, static_cast<size_t>(4 * n));
+      }
+    } else {
+      _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), _mm256_shuffle_epi8(px, pack3));
+      std::memcpy(dst + 3 * done, tmp, static_cast<size_t>(3 * std::min(n, 4)));
+      if (n > 4) std::memcpy(dst + 3 * done + 12, tmp + 16, static_cast<size_t>(3 * (n - 4)));
+    }
+    for (int i = 0; i < nv; ++i) u[i] = _mm256_add_epi32(u[i], su[i]), v[i] = _mm256_add_epi32(v[i], sv[i]);
+  }
+  return count;
+}
+#endif
 
 // Marks the layout texels a layout triangle's samples can touch: per texel row j, the x-range of
 // the triangle within the band [j - 1, j + 2], dilated by 2 texels.
@@ -364,7 +468,17 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
         du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f);
         dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
       }
-      for (int x = xa; x <= xb; ++x, dst += C) {
+      int x = xa;
+#if FACET_SYNTH_AVX2
+      if (g_has_avx2) {
+        const Sampler* const vs[2] = {&samplers[views[0]], &samplers[views[nv - 1]]};
+        const int n = rigid_span_avx2<C>(vs, nv, q, fu, fv, du, dv, xb - xa + 1, dst);
+        x += n;
+        dst += static_cast<size_t>(n) * C;
+        for (int i = 0; i < nv; ++i) fu[i] += n * du[i], fv[i] += n * dv[i];
+      }
+#endif
+      for (; x <= xb; ++x, dst += C) {
         uint32_t c0[3];
         bilinear<3>(samplers[views[0]], fu[0], fv[0], c0);
         if (nv == 2) {

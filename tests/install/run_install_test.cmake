@@ -1,3 +1,4 @@
+cmake_minimum_required(VERSION 3.25)
 # Driven by tests/install/CMakeLists.txt (cmake -P). Every step stops with a message that names
 # what failed; the consumer's own output is shown.
 foreach(v FACET_BINARY_DIR WORK_DIR CONSUMER_SOURCE_DIR GOLDEN_ASSET CXX_COMPILER GENERATOR)

@@ -122,8 +122,8 @@ AvatarRenderer::~AvatarRenderer() {
   const GLuint textures[] = {tex_morph_, tex_prototypes_[0], tex_prototypes_[1], tex_mask_[0],
                              tex_mask_[1], tex_reference_[0], tex_reference_[1]};
   glDeleteTextures(7, textures);
-  const GLuint buffers[] = {vbo_face_, vbo_rigid_, ibo_rigid_, vbo_overlay_};
-  glDeleteBuffers(4, buffers);
+  const GLuint buffers[] = {vbo_face_, ibo_face_, vbo_rigid_, ibo_rigid_, vbo_overlay_};
+  glDeleteBuffers(5, buffers);
   const GLuint arrays[] = {vao_face_, vao_rigid_, vao_empty_, vao_overlay_};
   glDeleteVertexArrays(4, arrays);
   if (fbo_) glDeleteFramebuffers(1, &fbo_);
@@ -229,7 +229,8 @@ void AvatarRenderer::build_meshes(Span<const float> rigid_uv0, Span<const float>
 
   // The face, one GL vertex per triangle corner: the view flags are per triangle.
   struct FaceVertex {
-    int32_t vertex;
+    int32_t corners[3];
+    int32_t corner;
     float layout0[2], layout1[2], in_view[2];
   };
   std::vector<FaceVertex> face;
@@ -238,7 +239,9 @@ void AvatarRenderer::build_meshes(Span<const float> rigid_uv0, Span<const float>
   for (uint32_t t = 0; t < M; ++t)
     for (int c = 0; c < 3; ++c) {
       const uint32_t i = tris[3 * t + c];
-      face.push_back({static_cast<int32_t>(i),
+      face.push_back({{static_cast<int32_t>(tris[3 * t]), static_cast<int32_t>(tris[3 * t + 1]),
+                       static_cast<int32_t>(tris[3 * t + 2])},
+                      c,
                       {lv0[2 * i], lv0[2 * i + 1]},
                       {lv1[2 * i], lv1[2 * i + 1]},
                       {static_cast<float>(in_view[0][t]), static_cast<float>(in_view[1][t])}});
@@ -251,40 +254,54 @@ void AvatarRenderer::build_meshes(Span<const float> rigid_uv0, Span<const float>
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(face.size() * sizeof(FaceVertex)), face.data(), GL_STATIC_DRAW);
   const GLsizei fs = sizeof(FaceVertex);
   glEnableVertexAttribArray(0);
-  glVertexAttribIPointer(0, 1, GL_INT, fs, reinterpret_cast<void*>(offsetof(FaceVertex, vertex)));
+  glVertexAttribIPointer(0, 3, GL_INT, fs, reinterpret_cast<void*>(offsetof(FaceVertex, corners)));
+  glEnableVertexAttribArray(4);
+  glVertexAttribIPointer(4, 1, GL_INT, fs, reinterpret_cast<void*>(offsetof(FaceVertex, corner)));
   glEnableVertexAttribArray(1);
   glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, fs, reinterpret_cast<void*>(offsetof(FaceVertex, layout0)));
   glEnableVertexAttribArray(2);
   glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, fs, reinterpret_cast<void*>(offsetof(FaceVertex, layout1)));
   glEnableVertexAttribArray(3);
   glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, fs, reinterpret_cast<void*>(offsetof(FaceVertex, in_view)));
+  glGenBuffers(1, &ibo_face_);  // the per-frame back-to-front order (sort_back_to_front)
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_face_);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(face.size() * sizeof(uint32_t)), nullptr, GL_STREAM_DRAW);
 
-  // The rigid part: indexed, model-space positions with the UVs into both reference frames.
-  const uint32_t R = a.rigid_vertex_count();
+  // The rigid part, unindexed like the face: per corner the triangle's three model-space
+  // positions (for the near-plane test), the corner number and its UVs into both reference frames.
   const Span<const float> rp = a.rigid_positions();
   const Span<const uint32_t> rt = a.rigid_triangles();
-  std::vector<float> rigid(size_t{7} * R);
-  for (uint32_t i = 0; i < R; ++i) {
-    float* o = rigid.data() + 7 * size_t{i};
-    o[0] = rp[3 * i], o[1] = rp[3 * i + 1], o[2] = rp[3 * i + 2];
-    o[3] = rigid_uv0[2 * i], o[4] = rigid_uv0[2 * i + 1], o[5] = rigid_uv1[2 * i], o[6] = rigid_uv1[2 * i + 1];
-  }
-  rigid_index_count_ = static_cast<uint32_t>(rt.size);
+  std::vector<float> rigid;
+  rigid.reserve(rt.size * 14);
+  for (size_t t = 0; t + 2 < rt.size; t += 3)
+    for (int c = 0; c < 3; ++c) {
+      for (int k = 0; k < 3; ++k)
+        for (int d = 0; d < 3; ++d) rigid.push_back(rp[3 * size_t{rt[t + k]} + d]);
+      const size_t i = rt[t + c];
+      rigid.insert(rigid.end(), {static_cast<float>(c), rigid_uv0[2 * i], rigid_uv0[2 * i + 1], rigid_uv1[2 * i],
+                                 rigid_uv1[2 * i + 1]});
+    }
+  rigid_vertex_count_ = static_cast<uint32_t>(rigid.size() / 14);
   glGenVertexArrays(1, &vao_rigid_);
   glBindVertexArray(vao_rigid_);
   glGenBuffers(1, &vbo_rigid_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_rigid_);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(rigid.size() * sizeof(float)), rigid.data(), GL_STATIC_DRAW);
+  const GLsizei rs = 14 * sizeof(float);
+  auto attrib = [rs](GLuint loc, GLint n, size_t offset_floats) {
+    glEnableVertexAttribArray(loc);
+    glVertexAttribPointer(loc, n, GL_FLOAT, GL_FALSE, rs, reinterpret_cast<void*>(offset_floats * sizeof(float)));
+  };
+  attrib(0, 3, 0);
+  attrib(3, 3, 3);
+  attrib(4, 3, 6);
+  attrib(5, 1, 9);
+  attrib(1, 2, 10);
+  attrib(2, 2, 12);
   glGenBuffers(1, &ibo_rigid_);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_rigid_);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(rt.size * sizeof(uint32_t)), rt.data, GL_STATIC_DRAW);
-  const GLsizei rs = 7 * sizeof(float);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, rs, nullptr);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, rs, reinterpret_cast<void*>(3 * sizeof(float)));
-  glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, rs, reinterpret_cast<void*>(5 * sizeof(float)));
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(size_t{rigid_vertex_count_} * sizeof(uint32_t)), nullptr,
+               GL_STREAM_DRAW);
   glBindVertexArray(0);
   glGenVertexArrays(1, &vao_empty_);
   glGenVertexArrays(1, &vao_overlay_);
@@ -337,6 +354,11 @@ bool AvatarRenderer::init(const Avatar& avatar, Span<const float> rigid_uv0, Spa
   weights_.morph.assign(avatar.shape_mode_count(), 0.0f);
   weights_.texture.assign(avatar.prototype_count(), 0.0f);
   screen_.assign(size_t{2} * avatar.vertex_count(), 0.0f);
+  camera_.assign(size_t{3} * avatar.vertex_count(), 0.0f);
+  face_depth_.assign(avatar.triangle_count(), 0.0f);
+  face_order_.assign(avatar.triangle_count(), 0);
+  rigid_depth_.assign(avatar.rigid_triangle_count(), 0.0f);
+  rigid_order_.assign(avatar.rigid_triangle_count(), 0);
   if (!build_programs(problem)) return false;
   upload_textures();
   build_meshes(rigid_uv0, rigid_uv1);
@@ -371,19 +393,50 @@ bool AvatarRenderer::ensure_target(uint32_t w, uint32_t h, std::string* problem)
   return true;
 }
 
-void AvatarRenderer::set_camera_uniforms(const Program& p, const FrameInput& f) const {
-  double P[9], A[9];
-  pose_matrix(f.pose, P);
+void AvatarRenderer::set_camera_uniforms(const Program& p, const FrameInput& f, const float Af[9]) const {
   const Camera& c = f.camera;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) A[3 * i + j] = c.R[3 * i] * P[j] + c.R[3 * i + 1] * P[3 + j] + c.R[3 * i + 2] * P[6 + j];
-  float Af[9];
-  for (int i = 0; i < 9; ++i) Af[i] = static_cast<float>(A[i]);
   glUniformMatrix3fv(p.loc("u_rotation"), 1, GL_TRUE, Af);  // row-major
   glUniform3f(p.loc("u_translation"), static_cast<float>(c.t[0]), static_cast<float>(c.t[1]), static_cast<float>(c.t[2]));
   glUniform4f(p.loc("u_intrinsics"), static_cast<float>(c.fx_px), static_cast<float>(c.fy_px),
               static_cast<float>(c.cx_px), static_cast<float>(c.cy_px));
   glUniform2f(p.loc("u_viewport"), static_cast<float>(c.width_px), static_cast<float>(c.height_px));
+}
+
+void AvatarRenderer::sort_back_to_front(const FrameInput& f, const float Af[9]) {
+  const Avatar& a = *avatar_;
+  // Face: centroid depth of each 3-D triangle from the SDK's camera-space vertices.
+  const Span<const uint32_t> tris = a.triangles();
+  const uint32_t M = a.triangle_count();
+  for (uint32_t t = 0; t < M; ++t)
+    face_depth_[t] = (camera_[3 * tris[3 * t] + 2] + camera_[3 * tris[3 * t + 1] + 2] + camera_[3 * tris[3 * t + 2] + 2]) *
+                     (1.0f / 3.0f);
+  for (uint32_t t = 0; t < M; ++t) face_order_[t] = t;
+  const float* fd = face_depth_.data();
+  std::sort(face_order_.begin(), face_order_.end(), [fd](uint32_t x, uint32_t y) { return fd[x] > fd[y]; });
+  index_scratch_.resize(size_t{3} * M);
+  for (uint32_t k = 0; k < M; ++k)
+    for (uint32_t c = 0; c < 3; ++c) index_scratch_[3 * k + c] = 3 * face_order_[k] + c;
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_face_);
+  glBufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(index_scratch_.size() * sizeof(uint32_t)),
+                  index_scratch_.data());
+
+  // Rigid part: camera z of its (static) model-space vertices, the same float arithmetic as the
+  // SDK (Xc = (R P) X + t).
+  const Span<const float> rp = a.rigid_positions();
+  const Span<const uint32_t> rt = a.rigid_triangles();
+  const uint32_t RT = a.rigid_triangle_count();
+  const float tz = static_cast<float>(f.camera.t[2]);
+  auto z = [&](uint32_t i) { return Af[6] * rp[3 * i] + Af[7] * rp[3 * i + 1] + Af[8] * rp[3 * i + 2] + tz; };
+  for (uint32_t t = 0; t < RT; ++t) rigid_depth_[t] = z(rt[3 * t]) + z(rt[3 * t + 1]) + z(rt[3 * t + 2]);
+  for (uint32_t t = 0; t < RT; ++t) rigid_order_[t] = t;
+  const float* rd = rigid_depth_.data();
+  std::sort(rigid_order_.begin(), rigid_order_.end(), [rd](uint32_t x, uint32_t y) { return rd[x] > rd[y]; });
+  index_scratch_.resize(size_t{3} * RT);
+  for (uint32_t k = 0; k < RT; ++k)
+    for (uint32_t c = 0; c < 3; ++c) index_scratch_[3 * k + c] = 3 * rigid_order_[k] + c;
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_rigid_);
+  glBufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(index_scratch_.size() * sizeof(uint32_t)),
+                  index_scratch_.data());
 }
 
 void AvatarRenderer::set_blend_uniforms(const Program& p) const {
@@ -412,6 +465,7 @@ bool AvatarRenderer::render(const FrameInput& f, const Overlays& overlays, std::
   job.morph_weights = weights_.morph;
   job.texture_weights = weights_.texture;
   job.screen_vertices = screen_;
+  job.camera_vertices = camera_;
   job.view_blend = &weights_.blend;
   if (job.Run() != Status::kOk) {
     *problem = std::string("evaluating the frame failed: ") + job.error;
@@ -433,30 +487,37 @@ bool AvatarRenderer::render(const FrameInput& f, const Overlays& overlays, std::
   glBindVertexArray(vao_empty_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
 
+  // Model -> camera rotation R_cam * P(pose), in double then float, as the SDK computes it.
+  double P[9], A[9];
+  pose_matrix(f.pose, P);
+  const Camera& c = f.camera;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) A[3 * i + j] = c.R[3 * i] * P[j] + c.R[3 * i + 1] * P[3 + j] + c.R[3 * i + 2] * P[6 + j];
+  float Af[9];
+  for (int i = 0; i < 9; ++i) Af[i] = static_cast<float>(A[i]);
+  glBindVertexArray(0);
+  sort_back_to_front(f, Af);
+
   // Front faces: glTF counter-clockwise; the pixel -> clip mapping flips y twice (camera y down,
-  // clip y up), so they stay counter-clockwise in clip space.
+  // clip y up), so they stay counter-clockwise in clip space. Occlusion: painter's order, far to
+  // near (sorted above), as the CPU synthesizer paints; no depth buffer.
   glEnable(GL_CULL_FACE);
   glCullFace(GL_BACK);
   glFrontFace(GL_CCW);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  glClear(GL_DEPTH_BUFFER_BIT);
-  if (rigid_index_count_) {
+  if (rigid_vertex_count_) {
     glUseProgram(rigid_.id);
-    set_camera_uniforms(rigid_, f);
+    set_camera_uniforms(rigid_, f, Af);
     glUniform1f(rigid_.loc("u_rigid_view1"), std::floor(rho[1] * 256.0f + 0.5f) / 256.0f);
     glUniform4f(rigid_.loc("u_flat_colour"), 0, 0, 0, 0);
     glBindVertexArray(vao_rigid_);
-    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(rigid_index_count_), GL_UNSIGNED_INT, nullptr);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(rigid_vertex_count_), GL_UNSIGNED_INT, nullptr);
   }
 
-  // The non-rigid face over the rigid part (as the CPU composites it), occlusion by depth among
-  // its own triangles, the mask as alpha.
-  glClear(GL_DEPTH_BUFFER_BIT);
+  // The non-rigid face over the rigid part (as the CPU composites it), the mask as alpha.
   glEnable(GL_BLEND);
   glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
   glUseProgram(face_.id);
-  set_camera_uniforms(face_, f);
+  set_camera_uniforms(face_, f, Af);
   set_blend_uniforms(face_);
   glUniform1i(face_.loc("u_mode_count"), static_cast<GLint>(weights_.morph.size()));
   if (!weights_.morph.empty())
@@ -467,26 +528,24 @@ bool AvatarRenderer::render(const FrameInput& f, const Overlays& overlays, std::
   glUniform2f(face_.loc("u_layout_size1"), static_cast<float>(l1.width_px), static_cast<float>(l1.height_px));
   glUniform4f(face_.loc("u_flat_colour"), 0, 0, 0, 0);
   glBindVertexArray(vao_face_);
-  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(face_vertex_count_));
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(face_vertex_count_), GL_UNSIGNED_INT, nullptr);
 
   if (overlays.wireframe) {
     glDisable(GL_BLEND);
-    glDisable(GL_DEPTH_TEST);
     glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
-    if (rigid_index_count_) {
+    if (rigid_vertex_count_) {
       glUseProgram(rigid_.id);
       glUniform4f(rigid_.loc("u_flat_colour"), 0.55f, 0.55f, 0.6f, 1.0f);
       glBindVertexArray(vao_rigid_);
-      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(rigid_index_count_), GL_UNSIGNED_INT, nullptr);
+      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(rigid_vertex_count_), GL_UNSIGNED_INT, nullptr);
     }
     glUseProgram(face_.id);
     glUniform4f(face_.loc("u_flat_colour"), 0.2f, 1.0f, 0.35f, 1.0f);
     glBindVertexArray(vao_face_);
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(face_vertex_count_));
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(face_vertex_count_), GL_UNSIGNED_INT, nullptr);
     glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
   }
   glDisable(GL_CULL_FACE);
-  glDisable(GL_DEPTH_TEST);
   if (overlays.layouts || overlays.weights) draw_overlays(f, overlays);
   glBindVertexArray(0);
   glUseProgram(0);

@@ -79,20 +79,27 @@ class AvatarRenderer {
   void upload_textures();
   void build_meshes(Span<const float> rigid_uv0, Span<const float> rigid_uv1);
   bool ensure_target(uint32_t w, uint32_t h, std::string* problem);
-  void set_camera_uniforms(const Program& p, const FrameInput& f) const;
+  void set_camera_uniforms(const Program& p, const FrameInput& f, const float model_to_camera[9]) const;
+  void sort_back_to_front(const FrameInput& f, const float model_to_camera[9]);
   void set_blend_uniforms(const Program& p) const;
   void draw_overlays(const FrameInput& f, const Overlays& o);
 
   const Avatar* avatar_ = nullptr;
   Workspace workspace_;
   FrameWeights weights_;
-  std::vector<float> screen_;           // 2L, for the layout overlay's mesh (SDK projection)
+  std::vector<float> screen_;           // 2L, SDK projection (kept for callers / debugging)
+  std::vector<float> camera_;           // 3L, the SDK's camera-space vertices of the frame
+  // Back-to-front draw order of the face and rigid triangles, rebuilt each frame (the face is an
+  // alpha-masked, i.e. transparent, mesh: sorted like an engine's transparent pass, and exactly
+  // the CPU synthesizer's painter's order).
+  std::vector<float> face_depth_, rigid_depth_;
+  std::vector<uint32_t> face_order_, rigid_order_, index_scratch_;
   Program face_, rigid_, background_, overlay_;
   unsigned tex_morph_ = 0, tex_prototypes_[2] = {0, 0}, tex_mask_[2] = {0, 0}, tex_reference_[2] = {0, 0};
-  unsigned vao_face_ = 0, vbo_face_ = 0, vao_rigid_ = 0, vbo_rigid_ = 0, ibo_rigid_ = 0, vao_empty_ = 0;
+  unsigned vao_face_ = 0, vbo_face_ = 0, ibo_face_ = 0, ibo_rigid_ = 0, vao_rigid_ = 0, vbo_rigid_ = 0, vao_empty_ = 0;
   unsigned vao_overlay_ = 0, vbo_overlay_ = 0;
   unsigned fbo_ = 0, rb_colour_ = 0, rb_depth_ = 0;
-  uint32_t face_vertex_count_ = 0, rigid_index_count_ = 0;
+  uint32_t face_vertex_count_ = 0, rigid_vertex_count_ = 0;
   uint32_t width_ = 0, height_ = 0;
 };
 

@@ -31,10 +31,20 @@ vec4 project(vec3 model) {
   vec2 ndc = vec2(2.0 * px.x / u_viewport.x - 1.0, 1.0 - 2.0 * px.y / u_viewport.y);
   return vec4(ndc, clamp(1.0 - 0.02 / z, -1.0, 1.0), 1.0);
 }
+// The CPU's near plane (1e-4 m): a triangle with a corner at or behind it is not drawn.
+bool behind_near(vec3 a, vec3 b, vec3 c) {
+  return (u_rotation * a + u_translation).z <= 1e-4 || (u_rotation * b + u_translation).z <= 1e-4 ||
+         (u_rotation * c + u_translation).z <= 1e-4;
+}
+const vec4 kOutside = vec4(2.0, 2.0, 2.0, 1.0);
 )";
 
+// The face is drawn unindexed, one GL vertex per triangle corner, each carrying its triangle's
+// three vertex indices: like the CPU, a triangle with any corner at or behind the near plane is
+// dropped whole (all three corners are sent outside the clip volume on the same side).
 constexpr const char* kFaceVertex = R"(
-layout(location = 0) in int a_vertex;      // non-rigid vertex index
+layout(location = 0) in ivec3 a_corners;   // the triangle's three non-rigid vertex indices
+layout(location = 4) in int a_corner;      // which of them this GL vertex is (0, 1, 2)
 layout(location = 1) in vec2 a_layout0;    // layout pixels of the vertex in view 0
 layout(location = 2) in vec2 a_layout1;    // ... in view 1
 layout(location = 3) in vec2 a_in_view;    // 1 where the triangle is textured in view 0 / view 1
@@ -47,11 +57,16 @@ uniform vec2 u_layout_size1;
 noperspective out vec2 v_uv0;
 noperspective out vec2 v_uv1;
 flat out float v_view1;                    // weight of view 1 for this triangle (of 256, as the CPU)
-void main() {
-  vec3 p = texelFetch(u_morph, ivec2(a_vertex, 0), 0).xyz;
+vec3 morphed(int v) {
+  vec3 p = texelFetch(u_morph, ivec2(v, 0), 0).xyz;
   for (int k = 0; k < u_mode_count; ++k)
-    p += u_morph_weights[k] * texelFetch(u_morph, ivec2(a_vertex, k + 1), 0).xyz;
-  gl_Position = project(p);
+    p += u_morph_weights[k] * texelFetch(u_morph, ivec2(v, k + 1), 0).xyz;
+  return p;
+}
+void main() {
+  vec3 p0 = morphed(a_corners.x), p1 = morphed(a_corners.y), p2 = morphed(a_corners.z);
+  vec3 p = a_corner == 0 ? p0 : (a_corner == 1 ? p1 : p2);
+  gl_Position = behind_near(p0, p1, p2) ? kOutside : project(p);
   v_uv0 = a_layout0 / u_layout_size0;
   v_uv1 = a_layout1 / u_layout_size1;
   // rho restricted to the views that texture the triangle; else any view that does; else the
@@ -106,13 +121,17 @@ void main() {
 )";
 
 constexpr const char* kRigidVertex = R"(
-layout(location = 0) in vec3 a_position;   // model space, metres
+layout(location = 0) in vec3 a_p0;         // the triangle's three corners, model space, metres
+layout(location = 3) in vec3 a_p1;
+layout(location = 4) in vec3 a_p2;
+layout(location = 5) in float a_corner;    // which of them this GL vertex is (0, 1, 2)
 layout(location = 1) in vec2 a_uv0;        // normalized, into view 0's reference frame
 layout(location = 2) in vec2 a_uv1;
 noperspective out vec2 v_uv0;
 noperspective out vec2 v_uv1;
 void main() {
-  gl_Position = project(a_position);
+  vec3 p = a_corner < 0.5 ? a_p0 : (a_corner < 1.5 ? a_p1 : a_p2);
+  gl_Position = behind_near(a_p0, a_p1, a_p2) ? kOutside : project(p);
   v_uv0 = a_uv0;
   v_uv1 = a_uv1;
 }

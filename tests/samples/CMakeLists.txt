@@ -82,6 +82,17 @@ if(TARGET facet-view)
                    ${samples_bin}/view_egl egl)
   set_tests_properties(samples.view_vs_cpu_egl PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
                        TIMEOUT 240)
+  # The same comparison on any other subject, e.g. an exported one:
+  #   cmake -DFACET_SAMPLES_EXTRA_SUBJECT=demo-out/subject.glb ...
+  set(FACET_SAMPLES_EXTRA_SUBJECT "" CACHE FILEPATH "a further .glb for samples.view_vs_cpu_extra")
+  if(FACET_SAMPLES_EXTRA_SUBJECT)
+    file(MAKE_DIRECTORY ${samples_bin}/view_extra)
+    add_test(NAME samples.view_vs_cpu_extra
+             COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY
+                     $<TARGET_FILE:check_view_vs_cpu> $<TARGET_FILE:facet-view> ${FACET_SAMPLES_EXTRA_SUBJECT}
+                     ${samples_bin}/view_extra egl)
+    set_tests_properties(samples.view_vs_cpu_extra PROPERTIES LABELS samples TIMEOUT 240)
+  endif()
   # Clear errors: not a Facet asset; a parameter file of the wrong length.
   add_test(NAME samples.view_not_facet_asset
            COMMAND facet-view ${CMAKE_CURRENT_SOURCE_DIR}/mama_papa.lab --context egl --screenshot ${samples_bin}/x.png)

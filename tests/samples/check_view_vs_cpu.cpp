@@ -123,8 +123,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   const uint32_t K = avatar.shape_mode_count(), N = avatar.prototype_count();
-  if (N < 4 || K < 2) {
-    std::fprintf(stderr, "the subject needs >= 4 prototypes and >= 2 modes\n");
+  if (N < 4 || K < 1) {
+    std::fprintf(stderr, "the subject needs >= 4 prototypes and >= 1 shape mode\n");
     return 1;
   }
 

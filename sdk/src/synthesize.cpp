@@ -255,6 +255,109 @@ __attribute__((target("avx2"))) int rigid_span_avx2(const Sampler* const sampler
 }
 #endif
 
+#if FACET_SYNTH_AVX2
+// Eight bilinear samples of a 1-channel image (the mask), bit for bit bilinear<1>. Reads 4 bytes
+// at a texel (the block has data after every mask).
+__attribute__((target("avx2"))) inline __m256i bilinear8_grey(const Sampler& s, __m256i fu, __m256i fv) {
+  fu = _mm256_min_epi32(_mm256_max_epi32(fu, _mm256_setzero_si256()), _mm256_set1_epi32(s.max_x));
+  fv = _mm256_min_epi32(_mm256_max_epi32(fv, _mm256_setzero_si256()), _mm256_set1_epi32(s.max_y));
+  const __m256i b255 = _mm256_set1_epi32(255);
+  const __m256i fx = _mm256_and_si256(_mm256_srai_epi32(fu, 8), b255);
+  const __m256i fy = _mm256_and_si256(_mm256_srai_epi32(fv, 8), b255);
+  const __m256i k256 = _mm256_set1_epi32(256);
+  const __m256i wx = _mm256_or_si256(_mm256_sub_epi32(k256, fx), _mm256_slli_epi32(fx, 16));
+  const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srai_epi32(fv, 16), _mm256_set1_epi32(s.stride)),
+                                       _mm256_srai_epi32(fu, 16));
+  const __m256i r0 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(s.pixels), idx, 1);
+  const __m256i r1 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(s.pixels + s.stride), idx, 1);
+  // Bytes 0 and 1 of each gathered word are the left and right texel: spread to 16-bit pairs.
+  const __m256i spread = _mm256_setr_epi8(0, -1, 1, -1, 4, -1, 5, -1, 8, -1, 9, -1, 12, -1, 13, -1,
+                                          0, -1, 1, -1, 4, -1, 5, -1, 8, -1, 9, -1, 12, -1, 13, -1);
+  const __m256i top = _mm256_madd_epi16(_mm256_shuffle_epi8(r0, spread), wx);
+  const __m256i bot = _mm256_madd_epi16(_mm256_shuffle_epi8(r1, spread), wx);
+  const __m256i v = _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(top, _mm256_sub_epi32(k256, fy)),
+                                                      _mm256_mullo_epi32(bot, fy)),
+                                     _mm256_set1_epi32(32768));
+  return _mm256_srli_epi32(v, 16);
+}
+
+// Non-rigid pixels of one span, eight at a time: colour from the blended layouts and alpha from
+// the masks of the views in use, mixed by q, composited over dst exactly as the scalar loop does
+// (alpha 0 keeps dst, 255 replaces it, else (col a + dst (255 - a) + 127) / 255). Returns count.
+template <int C>
+__attribute__((target("avx2"))) int face_span_avx2(const Sampler* const colour[2], const Sampler* const mask[2],
+                                                   int nv, const uint32_t q[2], const int32_t fu[2],
+                                                   const int32_t fv[2], const int32_t du[2], const int32_t dv[2],
+                                                   int count, uint8_t* dst) {
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  __m256i u[2], v[2], su[2], sv[2];
+  for (int i = 0; i < nv; ++i) {
+    u[i] = _mm256_add_epi32(_mm256_set1_epi32(fu[i]), _mm256_mullo_epi32(lane, _mm256_set1_epi32(du[i])));
+    v[i] = _mm256_add_epi32(_mm256_set1_epi32(fv[i]), _mm256_mullo_epi32(lane, _mm256_set1_epi32(dv[i])));
+    su[i] = _mm256_set1_epi32(8 * du[i]);
+    sv[i] = _mm256_set1_epi32(8 * dv[i]);
+  }
+  const __m256i q0 = _mm256_set1_epi32(static_cast<int>(q[0])), q1 = _mm256_set1_epi32(static_cast<int>(q[1]));
+  const __m256i r128 = _mm256_set1_epi32(128), b255 = _mm256_set1_epi32(255), r127 = _mm256_set1_epi32(127);
+  const __m256i one = _mm256_set1_epi32(1);
+  const __m256i pack3 = _mm256_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1,
+                                         0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+  const __m256i unpack3 = _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1,
+                                           0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1);
+  for (int done = 0; done < count; done += 8) {
+    const int n = std::min(8, count - done);
+    uint8_t* out = dst + static_cast<size_t>(C) * done;
+    __m256i col[3], alpha = bilinear8_grey(*mask[0], u[0], v[0]);
+    bilinear8_rgb(*colour[0], u[0], v[0], col);
+    if (nv == 2) {
+      __m256i c1[3];
+      bilinear8_rgb(*colour[1], u[1], v[1], c1);
+      const __m256i a1 = bilinear8_grey(*mask[1], u[1], v[1]);
+      for (int ch = 0; ch < 3; ++ch)
+        col[ch] = _mm256_srli_epi32(
+            _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(col[ch], q0), _mm256_mullo_epi32(c1[ch], q1)), r128), 8);
+      alpha = _mm256_srli_epi32(
+          _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(alpha, q0), _mm256_mullo_epi32(a1, q1)), r128), 8);
+    }
+    for (int i = 0; i < nv; ++i) u[i] = _mm256_add_epi32(u[i], su[i]), v[i] = _mm256_add_epi32(v[i], sv[i]);
+    if (_mm256_testz_si256(alpha, alpha)) continue;   // nothing of the face on these pixels
+    alignas(32) uint8_t tmp[32] = {};
+    std::memcpy(tmp, out, static_cast<size_t>(C) * n);
+    __m256i d;
+    if (C == 4) {
+      d = _mm256_load_si256(reinterpret_cast<const __m256i*>(tmp));
+    } else {
+      const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(tmp));
+      const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(tmp + 12));
+      d = _mm256_shuffle_epi8(_mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1), unpack3);
+    }
+    const __m256i a = _mm256_min_epi32(alpha, b255), ia = _mm256_sub_epi32(b255, a);
+    __m256i px = _mm256_setzero_si256();
+    for (int ch = 0; ch < 3; ++ch) {
+      const __m128i sh = _mm_cvtsi32_si128(8 * ch);
+      const __m256i dc = _mm256_and_si256(_mm256_srl_epi32(d, sh), b255);
+      // x / 255 for x < 65535 as (x + 1 + (x >> 8)) >> 8.
+      const __m256i x = _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(col[ch], a), _mm256_mullo_epi32(dc, ia)), r127);
+      const __m256i o = _mm256_srli_epi32(_mm256_add_epi32(_mm256_add_epi32(x, one), _mm256_srli_epi32(x, 8)), 8);
+      px = _mm256_or_si256(px, _mm256_sll_epi32(o, sh));
+    }
+    if (C == 4) {
+      // Alpha 255 where the face was drawn, the old value elsewhere.
+      const __m256i drawn = _mm256_cmpgt_epi32(alpha, _mm256_setzero_si256());
+      const __m256i old_a = _mm256_and_si256(d, _mm256_set1_epi32(static_cast<int>(0xFF000000u)));
+      px = _mm256_or_si256(px, _mm256_blendv_epi8(old_a, _mm256_set1_epi32(static_cast<int>(0xFF000000u)), drawn));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), px);
+      std::memcpy(out, tmp, static_cast<size_t>(4 * n));
+    } else {
+      _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), _mm256_shuffle_epi8(px, pack3));
+      std::memcpy(out, tmp, static_cast<size_t>(3 * std::min(n, 4)));
+      if (n > 4) std::memcpy(out + 12, tmp + 16, static_cast<size_t>(3 * (n - 4)));
+    }
+  }
+  return count;
+}
+#endif
+
 // Marks the layout texels a layout triangle's samples can touch: per texel row j, the x-range of
 // the triangle within the band [j - 1, j + 2], dilated by 2 texels.
 void mark_spans(const float* a, const float* b, const float* c, int W, int H, int32_t* spans) {
@@ -535,7 +638,18 @@ void draw_face(const Avatar::Data& d, const FrameGeometry& g, const float rho[2]
         du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f);
         dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
       }
-      for (int x = xa; x <= xb; ++x, dst += C) {
+      int x = xa;
+#if FACET_SYNTH_AVX2
+      if (g_has_avx2) {
+        const Sampler* const cs[2] = {&colour[views[0]], &colour[views[nv - 1]]};
+        const Sampler* const ms[2] = {&mask[views[0]], &mask[views[nv - 1]]};
+        const int n = face_span_avx2<C>(cs, ms, nv, q, fu, fv, du, dv, xb - xa + 1, dst);
+        x += n;
+        dst += static_cast<size_t>(n) * C;
+        for (int i = 0; i < nv; ++i) fu[i] += n * du[i], fv[i] += n * dv[i];
+      }
+#endif
+      for (; x <= xb; ++x, dst += C) {
         uint32_t col[3], alpha;
         bilinear<3>(colour[views[0]], fu[0], fv[0], col);
         bilinear<1>(mask[views[0]], fu[0], fv[0], &alpha);

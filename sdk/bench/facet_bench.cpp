@@ -1,14 +1,17 @@
 // facet-bench: speed of the Facet runtime on a synthetic 32-prototype subject with 256 x 192
-// texture layouts and 512 x 512 frames (issue 5 targets), one thread. After the Google Benchmark
-// table it prints the medians again with the target ratios: literal eq. 15 / ours (>= 20x) and
-// ours / streaming read of the prototype bytes one frame touches (<= 4x).
+// texture layouts and 512 x 512 frames (issue 5 targets), one thread; --facet_asset=<file.glb>
+// runs the same on a real asset. After the Google Benchmark table it prints the medians again,
+// wall clock and CPU time, with the targets and the ratios: literal eq. 15 / ours (>= 20x),
+// ours / streaming read of the prototype bytes one frame touches (<= 4x), paper / ours.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "facet/facet.hpp"
@@ -17,6 +20,10 @@
 #include "literal_eq15.h"
 
 namespace {
+
+// --facet_asset=<file.glb>: benchmark a real asset instead of the synthetic one (the frame is
+// still 512 x 512: the frontal capture camera scaled to that size).
+std::string g_asset_path;
 
 struct Fixture {
   facet::format::Asset asset;
@@ -29,19 +36,33 @@ struct Fixture {
   std::vector<facet::TimedPhoneme> ten_seconds;
 
   Fixture() {
-    facet::format::SyntheticAssetOptions o;
-    o.prototype_count = 32;
-    o.mode_count = 11;
-    o.layout_width_px = 256;
-    o.layout_height_px = 192;
-    o.frame_width_px = 512;
-    o.frame_height_px = 512;
-    o.grid_columns = 13;
-    o.grid_rows = 9;
-    asset = facet::format::make_synthetic_asset(o);
-    facet::format::write_glb(asset, &glb);
-    const facet::Error e = facet::Avatar::create(asset, &avatar);
-    if (!e.ok()) std::fprintf(stderr, "avatar: %s\n", e.message.c_str());
+    if (!g_asset_path.empty()) {
+      std::FILE* f = std::fopen(g_asset_path.c_str(), "rb");
+      if (f) {
+        uint8_t buf[1 << 16];
+        for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) glb.insert(glb.end(), buf, buf + n);
+        std::fclose(f);
+      }
+      const facet::Error e = facet::Avatar::load_bytes(glb.data(), glb.size(), &avatar);
+      if (!e.ok()) {
+        std::fprintf(stderr, "%s: %s\n", g_asset_path.c_str(), e.message.c_str());
+        std::exit(1);
+      }
+    } else {
+      facet::format::SyntheticAssetOptions o;
+      o.prototype_count = 32;
+      o.mode_count = 11;
+      o.layout_width_px = 256;
+      o.layout_height_px = 192;
+      o.frame_width_px = 512;
+      o.frame_height_px = 512;
+      o.grid_columns = 13;
+      o.grid_rows = 9;
+      asset = facet::format::make_synthetic_asset(o);
+      facet::format::write_glb(asset, &glb);
+      const facet::Error e = facet::Avatar::create(asset, &avatar);
+      if (!e.ok()) std::fprintf(stderr, "avatar: %s\n", e.message.c_str());
+    }
     const char* symbols[] = {"m", "a", "i:", "f", "u:", "b", "E", "sil", "O:", "p"};
     double t = 0;
     for (int i = 0; t < 10.0; ++i) {
@@ -53,6 +74,11 @@ struct Fixture {
     params.resize(avatar.parameter_count());
     trajectory.sample(1.37, params);
     camera = avatar.capture_camera(0);
+    if (camera.width_px != 512 || camera.height_px != 512) {   // a real asset: scale to 512 x 512
+      const double sx = 512.0 / camera.width_px, sy = 512.0 / camera.height_px;
+      camera.fx_px *= sx, camera.cx_px *= sx, camera.fy_px *= sy, camera.cy_px *= sy;
+      camera.width_px = camera.height_px = 512;
+    }
   }
   facet::Span<const float> shape() const { return {params.data(), avatar.shape_mode_count()}; }
   facet::Span<const float> texture() const { return {params.data() + avatar.shape_mode_count(), avatar.prototype_count()}; }
@@ -200,53 +226,102 @@ BENCHMARK(BM_StreamingReadFloor)->Unit(benchmark::kMillisecond)->Repetitions(kRe
 BENCHMARK(BM_Evaluate)->Unit(benchmark::kMicrosecond)->Repetitions(kRepetitions);
 BENCHMARK(BM_Plan10s)->Unit(benchmark::kMillisecond)->Repetitions(kRepetitions);
 BENCHMARK(BM_SampleTrajectory)->Unit(benchmark::kMicrosecond)->Repetitions(kRepetitions);
-BENCHMARK(BM_LoadFromBytes)->Unit(benchmark::kMillisecond)->Repetitions(3)->Iterations(3);
+BENCHMARK(BM_LoadFromBytes)->Unit(benchmark::kMillisecond)->Repetitions(5)->Iterations(3)->MeasureProcessCPUTime();
 
 // Console output as usual, and the medians kept (in milliseconds) for the summary.
 class MedianReporter : public benchmark::ConsoleReporter {
  public:
-  std::map<std::string, double> median_ms;
+  std::map<std::string, double> median_ms, median_cpu_ms;
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Aggregate || r.aggregate_name != "median") continue;
-      const double t = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e3;
-      median_ms[r.run_name.function_name] = t;
+      const double unit = benchmark::GetTimeUnitMultiplier(r.time_unit);
+      median_ms[r.run_name.function_name] = r.GetAdjustedRealTime() / unit * 1e3;
+      median_cpu_ms[r.run_name.function_name] = r.GetAdjustedCPUTime() / unit * 1e3;
     }
     ConsoleReporter::ReportRuns(runs);
   }
 };
 
-void summary(const std::map<std::string, double>& m) {
-  auto get = [&m](const char* name) {
+double load_average() {
+  double l = -1;
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
+    std::fclose(f);
+  }
+  return l;
+}
+
+// The figures twice: wall-clock medians and CPU-time medians (the CPU time of the timing thread;
+// for the load, of the whole process, decode threads included). On an idle machine the two agree;
+// on a shared one the wall clock also counts the time other processes held the core.
+void summary(const std::map<std::string, double>& wall, const std::map<std::string, double>& cpu) {
+  auto get = [](const std::map<std::string, double>& m, const char* name) {
     const auto it = m.find(name);
     return it == m.end() ? -1.0 : it->second;
   };
-  const double full = get("BM_Synthesize512"), face = get("BM_SynthesizeFace512");
-  const double literal = get("BM_LiteralEq15Face512"), floor_ms = get("BM_StreamingReadFloor");
-  const double eval = get("BM_Evaluate"), plan = get("BM_Plan10s"), load = get("BM_LoadFromBytes");
   auto mark = [](bool ok) { return ok ? "ok" : "MISSED"; };
-  std::printf("\nfacet-bench summary (medians, one thread, 32 prototypes, 256x192 layouts, 512x512 output)\n");
-  std::printf("  synthesize full frame (bg + rigid + face) %9.3f ms   target <= 1 ms         %s\n", full, mark(full >= 0 && full <= 1.0));
-  std::printf("  synthesize face only                      %9.3f ms\n", face);
-  std::printf("  literal eq. 15 (warp each, then blend)    %9.3f ms   literal / ours(face) = %6.1fx  target >= 20x  %s\n",
-              literal, literal / face, mark(literal / face >= 20.0));
-  std::printf("  streaming read of the touched bytes       %9.3f ms   ours(face) / floor   = %6.2fx  target <= 4x   %s\n",
-              floor_ms, face / floor_ms, mark(face / floor_ms <= 4.0));
-  std::printf("                                                          ours(full) / floor   = %6.2fx\n", full / floor_ms);
-  std::printf("  evaluate                                  %9.4f ms   target <= 0.010 ms     %s\n", eval, mark(eval >= 0 && eval <= 0.010));
-  std::printf("  plan 10 s of speech                       %9.4f ms   target <= 1 ms         %s\n", plan, mark(plan >= 0 && plan <= 1.0));
-  std::printf("  load asset from .glb bytes                %9.2f ms   target <= 50 ms        %s\n", load, mark(load >= 0 && load <= 50.0));
+  const Fixture& f = fixture();
+  std::printf("\nfacet-bench summary: %s, %u prototypes, %ux%u layouts, %ux%u output, one thread\n",
+              g_asset_path.empty() ? "synthetic asset" : g_asset_path.c_str(), f.avatar.prototype_count(),
+              f.avatar.layout(0).width_px, f.avatar.layout(0).height_px, f.camera.width_px, f.camera.height_px);
+  std::printf("load average %.2f on %u hardware threads during the run\n", load_average(),
+              std::thread::hardware_concurrency());
+  std::printf("%-44s %10s %10s   %-22s %s\n", "figure (median)", "wall", "cpu", "target", "wall / cpu");
+  struct Row {
+    const char* label;
+    const char* name;
+    double target_ms;  // < 0: no target
+    const char* target;
+  };
+  const Row rows[] = {
+      {"synthesize full frame (bg + rigid + face)", "BM_Synthesize512", 1.0, "<= 1 ms"},
+      {"synthesize face only", "BM_SynthesizeFace512", -1, ""},
+      {"literal eq. 15, face only", "BM_LiteralEq15Face512", -1, ""},
+      {"streaming read of the touched bytes", "BM_StreamingReadFloor", -1, ""},
+      {"evaluate", "BM_Evaluate", 0.010, "<= 0.010 ms"},
+      {"plan 10 s of speech", "BM_Plan10s", 1.0, "<= 1 ms"},
+      {"sample the trajectory", "BM_SampleTrajectory", -1, ""},
+      {"load asset from .glb bytes (process cpu)", "BM_LoadFromBytes", 50.0, "<= 50 ms"},
+  };
+  for (const Row& r : rows) {
+    const double w = get(wall, r.name), c = get(cpu, r.name);
+    if (r.target_ms > 0)
+      std::printf("%-44s %7.4f ms %7.4f ms   %-22s %s / %s\n", r.label, w, c, r.target, mark(w >= 0 && w <= r.target_ms),
+                  mark(c >= 0 && c <= r.target_ms));
+    else
+      std::printf("%-44s %7.4f ms %7.4f ms\n", r.label, w, c);
+  }
+  const double paper_ms = 150.0;
+  for (int k = 0; k < 2; ++k) {
+    const auto& m = k == 0 ? wall : cpu;
+    const double full = get(m, "BM_Synthesize512"), face = get(m, "BM_SynthesizeFace512");
+    const double literal = get(m, "BM_LiteralEq15Face512"), floor_ms = get(m, "BM_StreamingReadFloor");
+    std::printf("ratios (%s): literal/ours(face) = %.1fx [>= 20x %s]  ours(face)/floor = %.2fx [<= 4x %s]  "
+                "ours(full)/floor = %.2fx [<= 4x %s]  paper 150 ms/ours(full) = %.0fx [>= 150x %s]\n",
+                k == 0 ? "wall" : "cpu", literal / face, mark(literal / face >= 20.0), face / floor_ms,
+                mark(face / floor_ms <= 4.0), full / floor_ms, mark(full / floor_ms <= 4.0), paper_ms / full,
+                mark(paper_ms / full >= 150.0));
+  }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Our own flag first (Google Benchmark rejects flags it does not know).
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--facet_asset=", 0) == 0) g_asset_path = a.substr(14);
+    else argv[kept++] = argv[i];
+  }
+  argc = kept;
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   fixture();  // build the asset before timing anything
   MedianReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
-  summary(reporter.median_ms);
+  summary(reporter.median_ms, reporter.median_cpu_ms);
   return 0;
 }

@@ -82,6 +82,15 @@ if(TARGET facet-view)
                    ${samples_bin}/view_egl egl)
   set_tests_properties(samples.view_vs_cpu_egl PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
                        TIMEOUT 240)
+  # The committed golden asset (4 prototypes, 3 modes, 160x120 capture rendered at 320x240).
+  if(EXISTS ${FACET_TEST_DATA_DIR}/golden/facet_golden_v1.glb)
+    file(MAKE_DIRECTORY ${samples_bin}/view_golden)
+    add_test(NAME samples.view_vs_cpu_golden
+             COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY
+                     $<TARGET_FILE:check_view_vs_cpu> $<TARGET_FILE:facet-view>
+                     ${FACET_TEST_DATA_DIR}/golden/facet_golden_v1.glb ${samples_bin}/view_golden egl)
+    set_tests_properties(samples.view_vs_cpu_golden PROPERTIES LABELS samples TIMEOUT 240)
+  endif()
   # The same comparison on any other subject, e.g. an exported one:
   #   cmake -DFACET_SAMPLES_EXTRA_SUBJECT=demo-out/subject.glb ...
   set(FACET_SAMPLES_EXTRA_SUBJECT "" CACHE FILEPATH "a further .glb for samples.view_vs_cpu_extra")

@@ -314,12 +314,16 @@ int main(int argc, char** argv) {
       while (!glfwWindowShouldClose(win)) {
         glfwPollEvents();
         double t = std::chrono::duration<double>(Clock::now() - speech_start).count();
-        // Sentences queue up: the next one starts when the current one has been said.
-        if (!utterance || t > utterance->trajectory.duration_s())
+        // Sentences queue up: the next one starts when the current one has been said (its audio
+        // and its trajectory both over).
+        auto said = [&]() {
+          return !utterance || t > std::max(utterance->duration_s, utterance->trajectory.duration_s());
+        };
+        if (said())
           if (auto u = channel.take()) start_speaking(std::move(*u)), speech_start = Clock::now(), t = 0;
         if (player > 0 && waitpid(player, nullptr, WNOHANG) == player) player = -1;
         // "/quit" on stdin: close once the current sentence has been said.
-        if (channel.quit_requested() && (!utterance || t > utterance->trajectory.duration_s())) break;
+        if (channel.quit_requested() && said()) break;
         frame_params(t);
         if (!gpu.render(frame_input(viewer.yaw_deg, viewer.pitch_deg, viewer.roll_deg), viewer.overlays, &problem)) {
           rc = fail(problem);
@@ -344,7 +348,7 @@ int main(int argc, char** argv) {
       if (player > 0) kill(player, SIGTERM), waitpid(player, nullptr, 0);
       std::remove(wav_path.c_str());
       const double run_s = std::chrono::duration<double>(Clock::now() - run_t0).count();
-      std::printf("facet-view: %llu frames in %.1f s (%.1f frames/s)\n", static_cast<unsigned long long>(total_frames),
+      std::printf("facet-view: %llu frames in %.2f s (%.1f frames/s)\n", static_cast<unsigned long long>(total_frames),
                   run_s, static_cast<double>(total_frames) / std::max(run_s, 1e-9));
     }
   }

@@ -208,7 +208,7 @@ HeadModel::HeadModel(uint64_t seed) {
 }
 
 void HeadModel::build_head_grid() {
-  constexpr int kCols = 200;
+  constexpr int kCols = 160;
   // Columns: denser in front (theta = pi (s + 2 s^3) / 3).
   std::vector<double> thetas(kCols + 1);
   for (int j = 0; j <= kCols; ++j) {
@@ -226,7 +226,7 @@ void HeadModel::build_head_grid() {
     const double p = phi_bottom + (phi_top - phi_bottom) * (k - 0.5) / kSteps;
     cumulative[k] = cumulative[k - 1] + density(p);
   }
-  constexpr int kRows = 150;
+  constexpr int kRows = 120;
   std::vector<double> phis(kRows);
   for (int i = 0; i < kRows; ++i) {
     const double target = cumulative[kSteps] * i / (kRows - 1);
@@ -453,7 +453,8 @@ void HeadModel::deform(const Articulation& a, std::vector<Vec3>* out) const {
   for (size_t i = 0; i < rest_.size(); ++i) (*out)[i] = apply(rest_[i], coeff_[i], a);
 }
 
-void HeadModel::landmarks(const Articulation& a, const Vec3& cam, std::array<Vec3, 68>* out) const {
+void HeadModel::landmarks(const Articulation& a, const Vec3& cam, std::array<Vec3, 68>* out,
+                          const std::array<double, 17>* hint, std::array<double, 17>* contour) const {
   std::array<Vec3, 68>& L = *out;
   // Jaw outline 0-16: the occluding contour along 17 surface curves from below the lower lip.
   auto g = [&](double t, double p) {
@@ -468,20 +469,31 @@ void HeadModel::landmarks(const Articulation& a, const Vec3& cam, std::array<Vec
     const double dt = std::sin(gamma), dp = -0.55 * std::cos(gamma) + 0.45 * (1 - std::cos(gamma));
     const double t0 = 0, p0 = -0.80;
     double lo = 0.0, hi = -1;
-    for (double s = 0.02; s <= 3.0; s += 0.02) {
-      if (g(t0 + s * dt, p0 + s * dp) <= 0) {
-        hi = s;
-        break;
+    // March outwards to the first sign change; from a window around the hint when there is one
+    // (and the whole curve when the window holds none).
+    auto march = [&](double s0, double s1, double step) {
+      lo = s0 - step;
+      hi = -1;
+      for (double s = s0; s <= s1 + 1e-9; s += step) {
+        if (g(t0 + s * dt, p0 + s * dp) <= 0) {
+          hi = s;
+          return;
+        }
+        lo = s;
       }
-      lo = s;
-    }
+    };
+    const double h = hint ? (*hint)[static_cast<size_t>(k)] : -1.0;
+    if (h > 0.3 && g(t0 + (h - 0.24) * dt, p0 + (h - 0.24) * dp) > 0) march(h - 0.24, std::min(3.0, h + 0.36), 0.06);
+    if (hi < 0) march(0.02, 3.0, 0.02);
     if (hi < 0) hi = lo;
-    for (int it = 0; it < 24 && hi > lo; ++it) {
+    lo = std::max(lo, 0.0);
+    for (int it = 0; it < 18 && hi > lo; ++it) {
       const double mid = 0.5 * (lo + hi);
       if (g(t0 + mid * dt, p0 + mid * dp) > 0) lo = mid;
       else hi = mid;
     }
     const double s = 0.5 * (lo + hi);
+    if (contour) (*contour)[static_cast<size_t>(k)] = s;
     L[k] = surface_point(t0 + s * dt, p0 + s * dp, 0, a);
   }
   // Brows 17-21 (image left: subject's right, theta < 0) outer to inner, 22-26 inner to outer.

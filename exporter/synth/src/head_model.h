@@ -52,7 +52,11 @@ class HeadModel {
   // The 68 iBUG landmarks in model space for an articulation. Points 0-16 are the jaw outline as
   // seen from a camera at `camera_centre_model` (the occluding contour of the deformed surface along
   // 17 fixed surface curves); all others are fixed points of the surface.
-  void landmarks(const Articulation& a, const Vec3& camera_centre_model, std::array<Vec3, 68>* out) const;
+  // `hint` (may be null): the contour parameters of a nearby solution (from `contour`, e.g. at rest
+  // for the same camera); the search then runs in a window around them. `contour` (may be null)
+  // receives this solution's parameters.
+  void landmarks(const Articulation& a, const Vec3& camera_centre_model, std::array<Vec3, 68>* out,
+                 const std::array<double, 17>* hint = nullptr, std::array<double, 17>* contour = nullptr) const;
 
   // Rest (theta, phi) parameter helpers used by the skin texture so that painted features (lips,
   // eyes, brows) and landmarks coincide.

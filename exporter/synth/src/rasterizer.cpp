@@ -1,6 +1,7 @@
-// Software rasterizer (rasterizer.h): edge functions over each triangle's bounding box in the
-// supersampled target, a z-buffer on 1/depth, attributes interpolated as attr/w and 1/w (linear in
-// screen space) and divided per sample, which is what makes the texturing perspective correct.
+// Software rasterizer (rasterizer.h): edge functions over each triangle's bounding box, coverage
+// and a z-buffer on 1/depth per sample of a 2x2 grid, attributes interpolated as attr/w and 1/w
+// (linear in screen space) and divided per shaded pixel, which makes the texturing perspective
+// correct.
 #include "rasterizer.h"
 
 #include <algorithm>
@@ -28,6 +29,42 @@ void Texture::sample(float u, float v, float out[3]) const {
   }
 }
 
+void Texture::build_mips() {
+  mips.clear();
+  const Texture* src = this;
+  std::vector<Texture> levels;
+  while (src->width > 1 || src->height > 1) {
+    Texture t;
+    t.width = std::max(1, src->width / 2);
+    t.height = std::max(1, src->height / 2);
+    t.rgb.resize(static_cast<size_t>(t.width) * t.height * 3);
+    for (int y = 0; y < t.height; ++y)
+      for (int x = 0; x < t.width; ++x) {
+        const int xa = std::min(2 * x, src->width - 1), xb = std::min(2 * x + 1, src->width - 1);
+        const int ya = std::min(2 * y, src->height - 1), yb = std::min(2 * y + 1, src->height - 1);
+        for (int ch = 0; ch < 3; ++ch) {
+          const int sum = src->rgb[(static_cast<size_t>(ya) * src->width + xa) * 3 + ch] +
+                          src->rgb[(static_cast<size_t>(ya) * src->width + xb) * 3 + ch] +
+                          src->rgb[(static_cast<size_t>(yb) * src->width + xa) * 3 + ch] +
+                          src->rgb[(static_cast<size_t>(yb) * src->width + xb) * 3 + ch];
+          t.rgb[(static_cast<size_t>(y) * t.width + x) * 3 + ch] = static_cast<uint8_t>((sum + 2) / 4);
+        }
+      }
+    levels.push_back(std::move(t));
+    src = &levels.back();
+    if (levels.size() >= 6) break;
+  }
+  mips = std::move(levels);
+}
+
+void Texture::sample_lod(float u, float v, float lod, float out[3]) const {
+  // The nearest level (the level of detail is constant over a triangle, and triangles are a few
+  // pixels large: one bilinear lookup per shaded pixel).
+  const int level = std::min(static_cast<int>(lod + 0.5f), static_cast<int>(mips.size()));
+  if (level <= 0) sample(u, v, out);
+  else mips[static_cast<size_t>(level - 1)].sample(u, v, out);
+}
+
 void Rasterizer::begin(int width, int height, const std::vector<uint8_t>* background, PixelRect rect) {
   width_ = width;
   height_ = height;
@@ -38,8 +75,10 @@ void Rasterizer::begin(int width, int height, const std::vector<uint8_t>* backgr
   if (rect.x1 < rect.x0) rect.x1 = rect.x0;
   if (rect.y1 < rect.y0) rect.y1 = rect.y0;
   rect_ = rect;
-  sw_ = (rect.x1 - rect.x0) * kSupersample;
-  sh_ = (rect.y1 - rect.y0) * kSupersample;
+  rw_ = rect.x1 - rect.x0;
+  rh_ = rect.y1 - rect.y0;
+  sw_ = rw_ * kSupersample;
+  sh_ = rh_ * kSupersample;
   inv_w_.assign(static_cast<size_t>(sw_) * sh_, 0.0f);
   rgb_.resize(static_cast<size_t>(sw_) * sh_ * 3);
   samples_written_ = 0;
@@ -81,37 +120,55 @@ void Rasterizer::draw(const std::vector<RasterVertex>& v, const std::vector<uint
 
 void Rasterizer::draw_triangle(const RasterVertex& a, const RasterVertex& b, const RasterVertex& c,
                                const Texture* texture) {
-  // Supersampled coordinates relative to the target rectangle.
-  const float s = static_cast<float>(kSupersample);
-  const float ox = static_cast<float>(rect_.x0) * s, oy = static_cast<float>(rect_.y0) * s;
-  const float x0 = a.x * s - ox, y0 = a.y * s - oy;
-  const float x1 = b.x * s - ox, y1 = b.y * s - oy;
-  const float x2 = c.x * s - ox, y2 = c.y * s - oy;
+  // Output-pixel coordinates relative to the target rectangle.
+  const float ox = static_cast<float>(rect_.x0), oy = static_cast<float>(rect_.y0);
+  const float x0 = a.x - ox, y0 = a.y - oy;
+  const float x1 = b.x - ox, y1 = b.y - oy;
+  const float x2 = c.x - ox, y2 = c.y - oy;
   int minx = static_cast<int>(std::floor(std::min({x0, x1, x2})));
-  int maxx = static_cast<int>(std::ceil(std::max({x0, x1, x2})));
+  int maxx = static_cast<int>(std::floor(std::max({x0, x1, x2})));
   int miny = static_cast<int>(std::floor(std::min({y0, y1, y2})));
-  int maxy = static_cast<int>(std::ceil(std::max({y0, y1, y2})));
+  int maxy = static_cast<int>(std::floor(std::max({y0, y1, y2})));
   minx = std::max(minx, 0);
   miny = std::max(miny, 0);
-  maxx = std::min(maxx, sw_ - 1);
-  maxy = std::min(maxy, sh_ - 1);
+  maxx = std::min(maxx, rw_ - 1);
+  maxy = std::min(maxy, rh_ - 1);
   if (minx > maxx || miny > maxy) return;
-  // Edge functions E_i(p) >= 0 inside (orientation fixed by draw()): area = (x1-x0)(y2-y0)-(y1-y0)(x2-x0) < 0.
+  // draw() orders the vertices so that area < 0 (counter-clockwise on a y-down screen).
   const float area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0);
   if (area >= 0) return;
-  const float inv_area = 1.0f / area;
-  // E0 is opposite vertex a (edge b->c), E1 opposite b (c->a), E2 opposite c (a->b).
-  auto edge = [](float ax, float ay, float bx, float by, float px, float py) {
-    return (bx - ax) * (py - ay) - (by - ay) * (px - ax);
-  };
-  // Top-left rule via a tie-break bias: samples exactly on an edge belong to one triangle only.
-  auto bias = [](float ax, float ay, float bx, float by) {
-    const float dx = bx - ax, dy = by - ay;
-    const bool top_left = (dy > 0) || (dy == 0 && dx < 0);
-    return top_left ? 0.0f : -1e-7f;
-  };
-  const float b0 = bias(x1, y1, x2, y2), b1 = bias(x2, y2, x0, y0), b2 = bias(x0, y0, x1, y1);
-  const float e0dx = -(y2 - y1), e1dx = -(y0 - y2), e2dx = -(y1 - y0);
+  const float inv_total = -1.0f / area;   // barycentric l_i = E_i * inv_total
+  // Inside-positive edge functions E_i(x, y) = dx_i * x + dy_i * y + c_i; E0 is opposite vertex a
+  // (edge b->c), E1 opposite b (c->a), E2 opposite c (a->b).
+  const float dx[3] = {y2 - y1, y0 - y2, y1 - y0};
+  const float dy[3] = {-(x2 - x1), -(x0 - x2), -(x1 - x0)};
+  const float cc[3] = {-(dx[0] * x1 + dy[0] * y1), -(dx[1] * x2 + dy[1] * y2), -(dx[2] * x0 + dy[2] * y0)};
+  // Top-left rule via a tie-break bias: a sample exactly on a shared edge belongs to one triangle.
+  float bias[3];
+  for (int i = 0; i < 3; ++i) {
+    // Edge direction (ex, ey) = (-dy, dx).
+    const float ex = -dy[i], ey = dx[i];
+    const bool top_left = (ey > 0) || (ey == 0 && ex < 0);
+    bias[i] = top_left ? 0.0f : -1e-7f;
+  }
+  // Sample offsets within a pixel (the 2x2 grid) and at the centre.
+  static constexpr float kSx[4] = {0.25f, 0.75f, 0.25f, 0.75f};
+  static constexpr float kSy[4] = {0.25f, 0.25f, 0.75f, 0.75f};
+  float off[3][4], off_max[3];
+  for (int i = 0; i < 3; ++i) {
+    off_max[i] = -1e30f;
+    for (int k = 0; k < 4; ++k) {
+      off[i][k] = dx[i] * kSx[k] + dy[i] * kSy[k] + bias[i];
+      off_max[i] = std::max(off_max[i], off[i][k]);
+    }
+  }
+  // 1/w as a plane: iw(x, y) = iw_dx * x + iw_dy * y + iw_c.
+  const float wa = a.inv_w, wb = b.inv_w, wc = c.inv_w;
+  const float iw_dx = (dx[0] * wa + dx[1] * wb + dx[2] * wc) * inv_total;
+  const float iw_dy = (dy[0] * wa + dy[1] * wb + dy[2] * wc) * inv_total;
+  const float iw_c = (cc[0] * wa + cc[1] * wb + cc[2] * wc) * inv_total;
+  float iw_off[4];
+  for (int k = 0; k < 4; ++k) iw_off[k] = iw_dx * kSx[k] + iw_dy * kSy[k];
   // Attributes premultiplied by inv_w.
   constexpr int kAttr = 8;
   float A[3][kAttr];
@@ -126,34 +183,73 @@ void Rasterizer::draw_triangle(const RasterVertex& a, const RasterVertex& b, con
       A[k][5 + ch] = v.add[ch] * w;
     }
   }
+  // Level of detail for the whole triangle: texels per pixel from the areas in both spaces.
+  float lod = 0;
+  if (texture) {
+    const float tw = static_cast<float>(texture->width), th = static_cast<float>(texture->height);
+    const float uv_area = std::abs((b.u - a.u) * (c.v - a.v) - (b.v - a.v) * (c.u - a.u)) * tw * th;
+    const float px_area = -area;
+    if (uv_area > 0 && px_area > 0) lod = std::max(0.0f, 0.5f * std::log2(uv_area / px_area));
+  }
   for (int py = miny; py <= maxy; ++py) {
-    const float sy = static_cast<float>(py) + 0.5f;
-    const float sx0 = static_cast<float>(minx) + 0.5f;
-    // Negated edge functions so that inside is >= 0 for area < 0.
-    float e0 = -edge(x1, y1, x2, y2, sx0, sy);
-    float e1 = -edge(x2, y2, x0, y0, sx0, sy);
-    float e2 = -edge(x0, y0, x1, y1, sx0, sy);
-    float* zrow = &inv_w_[static_cast<size_t>(py) * sw_];
-    uint8_t* crow = &rgb_[static_cast<size_t>(py) * sw_ * 3];
-    for (int px = minx; px <= maxx; ++px, e0 -= e0dx, e1 -= e1dx, e2 -= e2dx) {
-      if (e0 + b0 < 0 || e1 + b1 < 0 || e2 + b2 < 0) continue;
-      // Barycentric weights (e_i / -area).
-      const float l0 = e0 * -inv_area, l1 = e1 * -inv_area, l2 = e2 * -inv_area;
-      const float iw = l0 * a.inv_w + l1 * b.inv_w + l2 * c.inv_w;
-      if (iw <= zrow[px]) continue;
-      zrow[px] = iw;
-      const float w = 1.0f / iw;
+    const float fy = static_cast<float>(py);
+    float e[3];
+    for (int i = 0; i < 3; ++i) e[i] = dx[i] * static_cast<float>(minx) + dy[i] * fy + cc[i];
+    float iw_row = iw_dx * static_cast<float>(minx) + iw_dy * fy + iw_c;
+    float* z0 = &inv_w_[static_cast<size_t>(2 * py) * sw_];
+    float* z1 = z0 + sw_;
+    uint8_t* c0 = &rgb_[static_cast<size_t>(2 * py) * sw_ * 3];
+    uint8_t* c1 = c0 + static_cast<size_t>(sw_) * 3;
+    bool entered = false;
+    for (int px = minx; px <= maxx;
+         ++px, e[0] += dx[0], e[1] += dx[1], e[2] += dx[2], iw_row += iw_dx) {
+      // No sample of this pixel can be inside: skip it; past the triangle (it is convex): next row.
+      if (e[0] + off_max[0] < 0 || e[1] + off_max[1] < 0 || e[2] + off_max[2] < 0) {
+        if (entered) break;
+        continue;
+      }
+      entered = true;
+      float* zs[4] = {z0 + 2 * px, z0 + 2 * px + 1, z1 + 2 * px, z1 + 2 * px + 1};
+      unsigned mask = 0;
+      float iws[4] = {0, 0, 0, 0};
+      for (int k = 0; k < 4; ++k) {
+        if (e[0] + off[0][k] < 0 || e[1] + off[1][k] < 0 || e[2] + off[2][k] < 0) continue;
+        iws[k] = iw_row + iw_off[k];
+        if (iws[k] > *zs[k]) mask |= 1u << k;
+      }
+      if (!mask) continue;
+      // Shading point: the pixel centre when inside, else the first visible sample.
+      float sx = 0.5f, sy = 0.5f;
+      if (e[0] + dx[0] * 0.5f + dy[0] * 0.5f < 0 || e[1] + dx[1] * 0.5f + dy[1] * 0.5f < 0 ||
+          e[2] + dx[2] * 0.5f + dy[2] * 0.5f < 0) {
+        int k = 0;
+        while (!(mask & (1u << k))) ++k;
+        sx = kSx[k];
+        sy = kSy[k];
+      }
+      float l[3];
+      for (int i = 0; i < 3; ++i) l[i] = std::max(0.0f, (e[i] + dx[i] * sx + dy[i] * sy) * inv_total);
+      const float iw = l[0] * wa + l[1] * wb + l[2] * wc;
+      const float w = iw > 0 ? 1.0f / iw : 0.0f;
       float attr[kAttr];
-      for (int k = 0; k < kAttr; ++k) attr[k] = (l0 * A[0][k] + l1 * A[1][k] + l2 * A[2][k]) * w;
+      for (int k = 0; k < kAttr; ++k) attr[k] = (l[0] * A[0][k] + l[1] * A[1][k] + l[2] * A[2][k]) * w;
       float texel[3] = {1, 1, 1};
-      if (texture) texture->sample(attr[0], attr[1], texel);
-      uint8_t* out = &crow[px * 3];
+      if (texture) texture->sample_lod(attr[0], attr[1], lod, texel);
+      uint8_t rgb[3];
       for (int ch = 0; ch < 3; ++ch) {
         float value = texel[ch] * attr[2 + ch] + attr[5 + ch];
         value = value < 0 ? 0 : (value > 1 ? 1 : value);
-        out[ch] = static_cast<uint8_t>(value * 255.0f + 0.5f);
+        rgb[ch] = static_cast<uint8_t>(value * 255.0f + 0.5f);
       }
-      ++samples_written_;
+      uint8_t* cs[4] = {c0 + 6 * px, c0 + 6 * px + 3, c1 + 6 * px, c1 + 6 * px + 3};
+      for (int k = 0; k < 4; ++k)
+        if (mask & (1u << k)) {
+          *zs[k] = iws[k];
+          cs[k][0] = rgb[0];
+          cs[k][1] = rgb[1];
+          cs[k][2] = rgb[2];
+          ++samples_written_;
+        }
     }
   }
 }

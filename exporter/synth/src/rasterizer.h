@@ -1,5 +1,8 @@
 // Internal: the software rasterizer of the synthetic subject — triangles with a z-buffer,
-// perspective-correct texturing, Gouraud shading, and 2x2 supersampling for anti-aliasing.
+// perspective-correct texturing, Gouraud shading, and 4x multisample anti-aliasing: coverage and
+// depth are resolved on a 2x2 sample grid per pixel, colour is shaded once per pixel and triangle
+// (at the pixel centre, or at a covered sample when the centre lies outside), textures are sampled
+// bilinearly from the mip level that matches the triangle's texel-to-pixel ratio.
 //
 //   Rasterizer r;
 //   r.begin(640, 480, background_ss, bbox);        // clear the supersampled target in a rectangle
@@ -23,7 +26,12 @@ constexpr int kSupersample = 2;
 struct Texture {
   int width = 0, height = 0;
   std::vector<uint8_t> rgb;   // width * height * 3
+  // Box-filtered half-size levels 1, 2, ... (built by build_mips; empty: level 0 only).
+  std::vector<Texture> mips;
   void sample(float u, float v, float out[3]) const;
+  // Bilinear sample of the level nearest to `lod` (0 = this image, 1 = half size, ...).
+  void sample_lod(float u, float v, float lod, float out[3]) const;
+  void build_mips();
 };
 
 // One projected vertex. mul (shading that multiplies the texture) and add (specular) are in 0..1
@@ -64,6 +72,7 @@ class Rasterizer {
  private:
   void draw_triangle(const RasterVertex& a, const RasterVertex& b, const RasterVertex& c,
                      const Texture* texture);
+  int rw_ = 0, rh_ = 0;            // rectangle size in output pixels
   int width_ = 0, height_ = 0;
   PixelRect rect_;
   int sw_ = 0, sh_ = 0;            // supersampled target size (rect size * kSupersample)

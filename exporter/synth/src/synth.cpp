@@ -40,6 +40,21 @@ namespace fs = std::filesystem;
 constexpr double kHalfProfileYawDeg = 45.0;
 constexpr double kVisibilityTolerance_m = 0.004;
 const std::vector<int> kPngParams = {cv::IMWRITE_PNG_COMPRESSION, 1};
+const std::vector<int> kJpegParams = {cv::IMWRITE_JPEG_QUALITY, 95};
+
+// Encodes and writes one BGR frame as options.image_format says.
+bool write_image(const std::string& path, int width, int height, const uint8_t* bgr, bool png) {
+  const cv::Mat img(height, width, CV_8UC3, const_cast<uint8_t*>(bgr));
+  std::vector<uint8_t> bytes;
+  try {
+    if (!cv::imencode(png ? ".png" : ".jpg", img, bytes, png ? kPngParams : kJpegParams)) return false;
+  } catch (const cv::Exception&) {
+    return false;
+  }
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  return static_cast<bool>(out);
+}
 
 struct Plan {
   std::string id, text, audio;
@@ -127,6 +142,7 @@ struct Shared {
   const synth::HeadMotion* motion;
   std::array<synth::PinholeCamera, 2> cams;
   std::array<std::vector<uint8_t>, 2> backdrops;
+  std::array<std::array<double, 17>, 2> contour_hints{};   // jaw-outline parameters at rest, per view
   std::string root;
 };
 
@@ -152,22 +168,17 @@ class Worker {
   }
 
   // Renders with `cam`, writes the PNG, computes the landmarks; false on a write failure.
-  bool render(const synth::PinholeCamera& cam, const std::vector<uint8_t>& backdrop, const std::string& png_path,
+  bool render(const synth::PinholeCamera& cam, const std::vector<uint8_t>& backdrop, const std::string& image_path,
+              const std::array<double, 17>* contour_hint,
               ViewResult* lm, std::array<Vec3, 68>* model_landmarks) {
     bgr_.resize(static_cast<size_t>(cam.width) * cam.height * 3);
     renderer_.render(world_, normals_, cam, backdrop, &bgr_);
-    const cv::Mat img(cam.height, cam.width, CV_8UC3, bgr_.data());
-    bool ok = true;
-    try {
-      ok = cv::imwrite(png_path, img, kPngParams);
-    } catch (const cv::Exception&) {
-      ok = false;
-    }
+    const bool ok = write_image(image_path, cam.width, cam.height, bgr_.data(), s_.opt->image_format == "png");
     if (lm) {
       const synth::Mat3 R = pose_.rotation();
       const Vec3 eye_model = R.transposed() * (cam.centre() - pose_.translation);
       std::array<Vec3, 68> L;
-      s_.model->landmarks(articulation_, eye_model, &L);
+      s_.model->landmarks(articulation_, eye_model, &L, contour_hint);
       for (int k = 0; k < 68; ++k) {
         const Vec3 w = R * L[k] + pose_.translation;
         double x = 0, y = 0, z = 0;
@@ -237,6 +248,7 @@ Error validate(const SynthOptions& o) {
   if (o.novel_view_utterances > o.sentences) return bad("more novel-view utterances than sentences");
   for (double y : o.novel_yaws_deg)
     if (!(y > -90 && y < 90)) return bad("novel-view yaws must be in (-90, 90) degrees");
+  if (o.image_format != "png" && o.image_format != "jpg") return bad("image format must be \"png\" or \"jpg\"");
   if (o.chessboard_poses > 200) return bad("chessboard poses must be at most 200");
   for (const std::string& t : o.texts)
     if (t.empty() || t.find('\t') != std::string::npos || t.find('\n') != std::string::npos)
@@ -264,6 +276,7 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
   if (Error e = validate(opt); !e.ok()) return e;
   const uint32_t threads = opt.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : opt.threads;
   const std::string root = opt.out_dir;
+  const char* ext = opt.image_format == "png" ? "png" : "jpg";
   auto say = [&opt](const char* fmt, auto... args) {
     if (!opt.progress) return;
     std::fprintf(stderr, fmt, args...);
@@ -285,7 +298,10 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
   // The subject and its atlas (built while espeak-ng speaks).
   synth::HeadModel model(opt.seed);
   synth::Texture atlas;
-  std::thread atlas_thread([&] { atlas = synth::make_head_atlas(model, opt.seed, static_cast<int>(std::max(1u, threads - 1))); });
+  std::thread atlas_thread([&] {
+    atlas = synth::make_head_atlas(model, opt.seed, static_cast<int>(std::max(1u, threads - 1)));
+    atlas.build_mips();
+  });
 
   // Sentences: built-in ones in a seed-dependent order, repeated when more are asked for.
   std::vector<std::string> pool = opt.texts;
@@ -359,7 +375,11 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
   shared.motion = &motion;
   const int W = static_cast<int>(opt.width_px), H = static_cast<int>(opt.height_px);
   shared.cams = {synth::orbit_camera(0.0, W, H), synth::orbit_camera(kHalfProfileYawDeg, W, H)};
-  for (int v = 0; v < 2; ++v) shared.backdrops[static_cast<size_t>(v)] = synth::make_backdrop(W, H, v, opt.seed);
+  for (size_t v = 0; v < 2; ++v) {
+    shared.backdrops[v] = synth::make_backdrop(W, H, static_cast<int>(v), opt.seed);
+    std::array<Vec3, 68> rest;
+    model.landmarks(Articulation{}, shared.cams[v].centre(), &rest, nullptr, &shared.contour_hints[v]);
+  }
   shared.root = root;
   if (!write_text(at("calibration.yml"), calibration_yml(shared.cams[0], shared.cams[1])) ||
       !write_text(at("truth/camera_view0.yml"), truth_camera_yml(shared.cams[0], "frontal", 0.0)) ||
@@ -374,12 +394,8 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
     std::vector<uint8_t> img;
     synth::render_board(shared.cams[v], boards[b], &img);
     char name[32];
-    std::snprintf(name, sizeof name, "chessboard/view%u/%02u.png", v, b + 1);
-    try {
-      if (!cv::imwrite(at(name), cv::Mat(H, W, CV_8UC3, img.data()), kPngParams)) failed = true;
-    } catch (const cv::Exception&) {
-      failed = true;
-    }
+    std::snprintf(name, sizeof name, "chessboard/view%u/%02u.%s", v, b + 1, ext);
+    if (!write_image(at(name), W, H, img.data(), opt.image_format == "png")) failed = true;
   });
   if (failed) return Error::make(ErrorCode::kIoError, "cannot write the chessboard images", root);
   if (boards.empty()) fs::remove_all(fs::path(root) / "chessboard", ec);
@@ -449,8 +465,9 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
       std::array<Vec3, 68> L0;
       for (uint32_t v = 0; v < 2; ++v) {
         ViewResult r;
-        const std::string png = at("frames/view" + std::to_string(v) + "/" + frame_name(f, "png"));
-        if (!w->render(shared.cams[v], shared.backdrops[v], png, &r, v == 0 ? &L0 : nullptr)) failed = true;
+        const std::string img = at("frames/view" + std::to_string(v) + "/" + frame_name(f, ext));
+        if (!w->render(shared.cams[v], shared.backdrops[v], img, &shared.contour_hints[v], &r, v == 0 ? &L0 : nullptr))
+          failed = true;
         if (!write_text(at("landmarks/view" + std::to_string(v) + "/" + frame_name(f, "pts")),
                         pts_text(r, opt.seed, f, v, opt.landmark_noise_px)))
           failed = true;
@@ -464,7 +481,8 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
       state(f, &a, &pose);
       w->pose(a, pose);
       // The backdrop of the frontal view (a novel camera sees the same wall).
-      if (!w->render(nj.cam, shared.backdrops[0], at(nj.dir + "/" + frame_name(f, "png")), nullptr, nullptr)) failed = true;
+      if (!w->render(nj.cam, shared.backdrops[0], at(nj.dir + "/" + frame_name(f, ext)), nullptr, nullptr, nullptr))
+        failed = true;
     }
     const uint32_t d = ++done;
     if (opt.progress && (d % 50 == 0 || d == total)) {
@@ -495,7 +513,7 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
     << "  \"generator\": \"facet-corpus synth " << kSynthVersion << " (seed " << opt.seed << ")\",\n"
     << "  \"frame_rate_hz\": " << fps << ",\n"
     << "  \"frame_count\": " << frame_count << ",\n"
-    << "  \"image_format\": \"png\",\n"
+    << "  \"image_format\": \"" << ext << "\",\n"
     << "  \"language\": \"" << opt.language << "\",\n"
     << "  \"landmark_markup\": \"ibug68\",\n"
     << "  \"phoneme_set\": \"espeak-ng\",\n"

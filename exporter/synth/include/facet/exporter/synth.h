@@ -35,6 +35,9 @@ struct SynthOptions {
   uint32_t sentences = 40;              // utterances (built-in sentences, repeated if more are asked)
   std::string language = "en";          // "en" (voice en) or "cmn" (voice cmn-latn-pinyin)
   uint32_t width_px = 640, height_px = 480;
+  // Frame files: "jpg" (quality 95, the default: about 13 times faster to write than PNG and 5
+  // times smaller) or "png" (lossless). Novel-view renders and chessboards use the same format.
+  std::string image_format = "jpg";
   double frame_rate_hz = 25.0;
   double landmark_noise_px = 0.7;       // sigma of the Gaussian pixel noise added to the .pts files
   uint32_t threads = 2;

@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -295,7 +296,9 @@ int main(int argc, char** argv) {
       std::printf("facet-view: type a sentence and Enter to say it (\"cmn: ni3 hao3\" for Mandarin, /quit to "
                   "end); drag to turn the head; M mesh, L layouts, W weights, R reset, Esc quit\n");
       std::fflush(stdout);
-      const std::string wav_path = "/tmp/facet-view-" + std::to_string(getpid()) + ".wav";
+      std::error_code tmp_err;
+      const std::string wav_path =
+          (std::filesystem::temp_directory_path(tmp_err) / ("facet-view-" + std::to_string(getpid()) + ".wav")).string();
       pid_t player = -1;
       auto start_speaking = [&](facet::samples::Utterance&& u) {
         if (player > 0) kill(player, SIGTERM), waitpid(player, nullptr, 0), player = -1;

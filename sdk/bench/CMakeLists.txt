@@ -1,3 +1,8 @@
+# facet-sdk-figure: renders the picture of docs/sdk.md with the public SDK.
+add_executable(facet-sdk-figure sdk_figure.cpp)
+target_link_libraries(facet-sdk-figure PRIVATE facet::sdk facet::format)
+facet_set_warnings(facet-sdk-figure)
+
 # facet-bench: Google Benchmark figures of the runtime (issue 5 speed targets), into <build>/bin.
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)

@@ -167,6 +167,7 @@ Status read_calibration_yml(const std::string& path, StereoRig* out) {
     double rms = 0;
     if (!fs["rms_px"].empty()) fs["rms_px"] >> rms;
     c.rms_px = rms;
+    if (!fs["pair_count"].empty()) fs["pair_count"] >> c.pair_count;
     if (!finite_matx(c.R.val, 9) || !finite_matx(c.T.val, 3) || cv::norm(c.T) < 1e-9)
       return Status::error(kStep, path + ": degenerate calibration (non-finite R/T or |T| = 0)");
     *out = c;

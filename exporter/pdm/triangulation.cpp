@@ -41,6 +41,16 @@ int Shape3D::count(PointSource s) const {
   return static_cast<int>(std::count(source.begin(), source.end(), s));
 }
 
+double epipolar_distance_px(const StereoRig& rig, const cv::Point2d& px1, const cv::Point2d& px2) {
+  const cv::Point2d a = undistort_to_normalized(rig.views[0], px1);
+  const cv::Point2d b = undistort_to_normalized(rig.views[1], px2);
+  const cv::Matx33d Tx(0, -rig.T[2], rig.T[1], rig.T[2], 0, -rig.T[0], -rig.T[1], rig.T[0], 0);
+  const cv::Vec3d line = (Tx * rig.R) * cv::Vec3d(a.x, a.y, 1.0);
+  const double norm = std::hypot(line[0], line[1]);
+  if (norm < 1e-15) return 0.0;
+  return std::abs(line.dot(cv::Vec3d(b.x, b.y, 1.0))) / norm * rig.views[1].fx_px;
+}
+
 cv::Vec3d triangulate_point(const StereoRig& rig, const cv::Point2d& px1, const cv::Point2d& px2) {
   const cv::Point2d a = undistort_to_normalized(rig.views[0], px1);
   const cv::Point2d b = undistort_to_normalized(rig.views[1], px2);
@@ -67,8 +77,16 @@ Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
     return Status::error(kStep, std::string("no landmarks in view ") + (v1.present ? "2" : "1"));
   Shape3D s;
   s.source.fill(PointSource::kMissing);
+  // A view-2 observation that fails the epipolar gate is no correspondence: treat the landmark as
+  // seen in view 1 only.
+  ViewLandmarks v2c = v2;
   for (int i = 0; i < kLandmarkCount; ++i) {
-    if (!usable(v1, i) || !usable(v2, i)) continue;
+    const size_t ii = static_cast<size_t>(i);
+    if (usable(v1, i) && usable(v2, i) && epipolar_distance_px(rig, v1.points[ii], v2.points[ii]) > kEpipolarGatePx)
+      v2c.visible[ii] = 0;
+  }
+  for (int i = 0; i < kLandmarkCount; ++i) {
+    if (!usable(v1, i) || !usable(v2c, i)) continue;
     s.points[static_cast<size_t>(i)] = triangulate_point(rig, v1.points[static_cast<size_t>(i)],
                                                          v2.points[static_cast<size_t>(i)]);
     s.source[static_cast<size_t>(i)] = PointSource::kTriangulated;
@@ -78,7 +96,7 @@ Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
                                     " landmarks are visible in both views (need >= 8)");
   bool need_fill = false;
   for (int i = 0; i < kLandmarkCount; ++i)
-    need_fill |= s.source[static_cast<size_t>(i)] == PointSource::kMissing && (usable(v1, i) || usable(v2, i));
+    need_fill |= s.source[static_cast<size_t>(i)] == PointSource::kMissing && (usable(v1, i) || usable(v2c, i));
   if (need_fill) {
     // Symmetry plane: through the pupils' midpoint, normal along the inter-pupil line.
     auto eye_centre = [&](int begin, int end, cv::Vec3d* c) {
@@ -103,9 +121,9 @@ Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
     for (int i = 0; i < kLandmarkCount; ++i) {
       const size_t ii = static_cast<size_t>(i);
       if (s.source[ii] != PointSource::kMissing) continue;
-      const int view = usable(v1, i) ? 0 : (usable(v2, i) ? 1 : -1);
+      const int view = usable(v1, i) ? 0 : (usable(v2c, i) ? 1 : -1);
       if (view < 0) continue;
-      const Ray ray = view_ray(rig, view, (view == 0 ? v1 : v2).points[ii]);
+      const Ray ray = view_ray(rig, view, (view == 0 ? v1 : v2c).points[ii]);
       const int partner = mirror_partner(i);
       if (partner == i) {
         const double denom = ray.dir.dot(normal);
@@ -125,6 +143,42 @@ Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
     s.points = filled;
     s.source = filled_src;
   }
+  // Last resort: points occluded in both views (e.g. the inner upper lip of a closed mouth, jaw
+  // points on the silhouette) still carry annotated positions; triangulate those rather than lose
+  // a vertex of the PDM. Behind-the-camera results are left missing.
+  for (int i = 0; i < kLandmarkCount; ++i) {
+    const size_t ii = static_cast<size_t>(i);
+    if (s.source[ii] != PointSource::kMissing) continue;
+    if (epipolar_distance_px(rig, v1.points[ii], v2.points[ii]) > kEpipolarGatePx) continue;
+    const cv::Vec3d X = triangulate_point(rig, v1.points[ii], v2.points[ii]);
+    const cv::Vec3d X2 = rig.R * X + rig.T;
+    if (!(X[2] > 0) || !(X2[2] > 0) || !std::isfinite(X[0] + X[1] + X[2])) continue;
+    s.points[ii] = X;
+    s.source[ii] = PointSource::kOccluded;
+  }
+  // Depth of a view-1-only point: that of the nearest recovered landmark in the view-1 image
+  // (a point of the same surface patch), on the point's own view-1 ray.
+  const Shape3D recovered = s;
+  for (int i = 0; i < kLandmarkCount; ++i) {
+    const size_t ii = static_cast<size_t>(i);
+    if (s.source[ii] != PointSource::kMissing) continue;
+    double best = 1e300;
+    int nearest = -1;
+    for (int j = 0; j < kLandmarkCount; ++j) {
+      const size_t jj = static_cast<size_t>(j);
+      if (recovered.source[jj] == PointSource::kMissing || recovered.source[jj] == PointSource::kEstimated) continue;
+      const double d = cv::norm(v1.points[ii] - v1.points[jj]);
+      if (d < best) {
+        best = d;
+        nearest = j;
+      }
+    }
+    if (nearest < 0) continue;
+    const cv::Point2d n = undistort_to_normalized(rig.views[0], v1.points[ii]);
+    const double z = recovered.points[static_cast<size_t>(nearest)][2];
+    s.points[ii] = cv::Vec3d(n.x * z, n.y * z, z);
+    s.source[ii] = PointSource::kEstimated;
+  }
   *out = s;
   return Status::success();
 }
@@ -138,6 +192,8 @@ double reprojection_rms(const StereoRig& rig, const Shape3D& shape, const ViewLa
     for (int i = 0; i < kLandmarkCount; ++i) {
       const size_t ii = static_cast<size_t>(i);
       if (shape.source[ii] == PointSource::kMissing || !usable(lm, i)) continue;
+      // A view-2 annotation that was no correspondence (epipolar gate) is not reprojected.
+      if (view == 1 && shape.source[ii] != PointSource::kTriangulated) continue;
       cv::Vec3d Xc = shape.points[ii];
       if (view == 1) Xc = rig.R * Xc + rig.T;
       double uv[2];

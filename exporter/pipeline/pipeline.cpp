@@ -316,6 +316,34 @@ Status Exporter::step_landmarks() {
     return Status::success();
   });
   if (!st.ok()) return st;
+  // Landmarks whose half-profile annotation is, over the corpus, no stereo correspondence of the
+  // frontal one (median epipolar distance above the gate: contour points annotated on that view's
+  // silhouette) are not used in view 2 at all, neither for the PDM nor for the fit.
+  {
+    std::vector<int> excluded;
+    for (int id = 0; id < kLandmarkCount; ++id) {
+      const size_t ii = static_cast<size_t>(id);
+      std::vector<double> d;
+      for (uint32_t f : train_frames_) {
+        const auto& l = lm_[f];
+        if (l[0].present && l[1].present && l[0].visible[ii] && l[1].visible[ii])
+          d.push_back(epipolar_distance_px(rig_, l[0].points[ii], l[1].points[ii]));
+      }
+      if (d.size() >= 3 && median(d) > kEpipolarGatePx) excluded.push_back(id);
+    }
+    if (!excluded.empty()) {
+      std::string ids;
+      for (int id : excluded) {
+        ids += (ids.empty() ? "" : " ") + std::to_string(id);
+        for (auto& l : lm_) l[1].visible[static_cast<size_t>(id)] = 0;
+      }
+      rep_->view2_excluded_landmarks = excluded;
+      rep_->warnings.push_back("half-profile landmarks " + ids +
+                               " are not stereo correspondences of the frontal ones (median epipolar distance > " +
+                               cv::format("%.1f", kEpipolarGatePx) + " px) and are not used in view 2");
+      say("  half-profile landmarks without stereo correspondence (not used in view 2): " + ids);
+    }
+  }
   rep_->training_frames = static_cast<uint32_t>(train_frames_.size());
   rep_->held_out_frames = static_cast<uint32_t>(fit_frames_.size() - train_frames_.size());
   rep_->held_out_utterances = static_cast<uint32_t>(held_utts_.size());
@@ -341,9 +369,11 @@ Status Exporter::step_landmarks() {
   for (uint32_t f : train_frames_) {
     const ViewLandmarks& a = lm_[f][0];
     if (!a.present || !lm_[f][1].present) continue;
+    // The normalization landmarks and the mouth corners must be seen; the inner lip points of a
+    // closed mouth are often marked occluded, so their annotated positions are used as they are.
     bool ok = true;
     for (int id : kNormalizationLandmarks) ok &= a.visible[static_cast<size_t>(id)] != 0;
-    for (int id = 48; id < 68; ++id) ok &= a.visible[static_cast<size_t>(id)] != 0;
+    ok &= a.visible[48] != 0 && a.visible[54] != 0;
     if (!ok) continue;
     const double iod = std::max(1.0, cv::norm(a.points[36] - a.points[45]));
     const double gap = (cv::norm(a.points[61] - a.points[67]) + cv::norm(a.points[62] - a.points[66]) +
@@ -485,7 +515,7 @@ Status Exporter::step_pdm() {
   std::array<cv::Vec3d, kLandmarkCount> rigid_sum{};
   std::array<int, kLandmarkCount> rigid_n{};
   double rms_sum = 0;
-  int filled = 0;
+  int filled = 0, occluded = 0, estimated = 0;
   for (size_t p = 0; p < N; ++p) {
     const Shape3D& s = proto_shapes_[p];
     std::vector<cv::Vec3d> a, b;
@@ -523,6 +553,8 @@ Status Exporter::step_pdm() {
     if (p == 0) reference_model_ = model;
     rms_sum += reprojection_rms(rig_, s, lm_[proto_frames_[p]][0], lm_[proto_frames_[p]][1]);
     filled += s.count(PointSource::kSymmetry);
+    occluded += s.count(PointSource::kOccluded);
+    estimated += s.count(PointSource::kEstimated);
   }
   for (int id = 0; id < kLandmarkCount; ++id) {
     const size_t ii = static_cast<size_t>(id);
@@ -530,6 +562,16 @@ Status Exporter::step_pdm() {
   }
   rep_->prototype_reprojection_rms_px = rms_sum / static_cast<double>(N);
   rep_->symmetry_filled_points = filled;
+  rep_->occluded_triangulated_points = occluded;
+  rep_->depth_estimated_points = estimated;
+  if (estimated > 0)
+    rep_->warnings.push_back(cv::format("%d prototype landmarks are seen in the frontal view only and have no mirror partner: "
+                                        "their depth is that of the nearest recovered landmark (%.1f per prototype)",
+                                        estimated, estimated / static_cast<double>(N)));
+  if (occluded > 0)
+    rep_->warnings.push_back(cv::format("%d prototype landmarks are marked occluded in both views and were triangulated "
+                                        "from their annotated positions (%.1f per prototype)", occluded,
+                                        occluded / static_cast<double>(N)));
   st = build_pdm(shapes, opt_.variance_kept, opt_.modes, &pdm_);
   if (!st.ok()) return st;
   rep_->pdm_modes = pdm_.mode_count();
@@ -537,9 +579,9 @@ Status Exporter::step_pdm() {
   rep_->pdm_cumulative = pdm_.cumulative;
   for (int k = 0; k < pdm_.mode_count(); ++k) rep_->pdm_eigenvalues.push_back(pdm_.eigenvalues[k]);
   rep_->triangles_3d = static_cast<int>(topo_.triangles.size());
-  say(cv::format("  %d shape modes keep %.1f %% of the variance; %d vertices, %d triangles; prototype reprojection RMS %.3f px, %d symmetry-filled points",
+  say(cv::format("  %d shape modes keep %.1f %% of the variance; %d vertices, %d triangles; prototype reprojection RMS %.3f px, %d symmetry-filled, %d occluded, %d depth-estimated points",
                  pdm_.mode_count(), 100.0 * pdm_.cumulative[static_cast<size_t>(pdm_.mode_count() - 1)],
-                 pdm_.vertex_count(), rep_->triangles_3d, rep_->prototype_reprojection_rms_px, filled));
+                 pdm_.vertex_count(), rep_->triangles_3d, rep_->prototype_reprojection_rms_px, filled, occluded, estimated));
   return Status::success();
 }
 
@@ -833,7 +875,10 @@ Status Exporter::step_truth() {
     if (!tf || tf->landmarks_m.size() != static_cast<size_t>(kLandmarkCount)) continue;
     const cv::Matx33d Rp = euler_yxz(tf->yaw_rad, tf->pitch_rad, tf->roll_rad);
     const cv::Vec3d tp(tf->translation_m.data());
-    std::vector<cv::Vec3d> ours, theirs;
+    std::vector<cv::Vec3d> ours, theirs, rigid_ours, rigid_theirs;
+    const LandmarkSet set = default_landmark_set();
+    std::vector<uint8_t> is_rigid(kLandmarkCount, 0);
+    for (int id : set.rigid) is_rigid[static_cast<size_t>(id)] = 1;
     for (int i = 0; i < kLandmarkCount; ++i) {
       const size_t ii = static_cast<size_t>(i);
       if (proto_shapes_[p].source[ii] == PointSource::kMissing) continue;
@@ -841,9 +886,15 @@ Status Exporter::step_truth() {
       const cv::Vec3d Xm(L[0], L[1], L[2]);
       ours.push_back(proto_shapes_[p].points[ii]);
       theirs.push_back(R0 * (Rp * Xm + tp) + t0);
+      if (is_rigid[ii] && proto_shapes_[p].source[ii] == PointSource::kTriangulated) {
+        rigid_ours.push_back(ours.back());
+        rigid_theirs.push_back(theirs.back());
+      }
     }
+    // Rigid alignment on the triangulated rigid landmarks (as the PDM's own Procrustes step), so
+    // the error of the estimated points does not move the frame.
     RigidTransform T;
-    if (!procrustes(ours, theirs, false, &T).ok()) continue;
+    if (!procrustes(rigid_ours, rigid_theirs, false, &T).ok()) continue;
     for (size_t i = 0; i < ours.size(); ++i) {
       aligned.push_back(1000.0 * cv::norm(T.apply(ours[i]) - theirs[i]));
       direct.push_back(1000.0 * cv::norm(ours[i] - theirs[i]));

@@ -46,7 +46,10 @@ std::string report_json(const ExportReport& r) {
               {"triangles", r.triangles_3d},
               {"triangles_visible", r.triangles_visible},
               {"prototype_reprojection_rms_px", r.prototype_reprojection_rms_px},
-              {"symmetry_filled_points", r.symmetry_filled_points}};
+              {"symmetry_filled_points", r.symmetry_filled_points},
+              {"occluded_triangulated_points", r.occluded_triangulated_points},
+              {"depth_estimated_points", r.depth_estimated_points},
+              {"view2_excluded_landmarks", r.view2_excluded_landmarks}};
   if (r.landmark3d_points > 0)
     j["truth"] = {{"landmark3d_median_mm", r.landmark3d_median_mm},
                   {"landmark3d_p90_mm", r.landmark3d_p90_mm},

@@ -9,6 +9,7 @@
 #include <random>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 
 namespace facet::exporter {
 namespace {
@@ -16,6 +17,10 @@ namespace {
 constexpr const char* kStep = "texture_space";
 constexpr int kChunkRows = 128;
 constexpr int kCurveLength = 64;
+// Up to this dimension the covariance is decomposed exactly; above it, randomized subspace
+// iteration with this many extra passes finds the leading components.
+constexpr int kExactEigenDim = 400;
+constexpr int kSubspacePasses = 4;
 
 // Uniform double in [0, 1) from a 32-bit Mersenne twister, independent of the library's
 // distribution implementation (so results are the same with any standard library).
@@ -95,11 +100,47 @@ Status StreamingPca::finish_impl(double variance_kept, int max_components, int f
   const Eigen::VectorXd m = sum_ / n;
   Eigen::MatrixXd cov = scatter_.selfadjointView<Eigen::Lower>();
   cov = (cov - n * m * m.transpose()) / (n - 1);
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov);
-  if (es.info() != Eigen::Success) return Status::error(kStep, "eigen-decomposition failed");
-  const Eigen::VectorXd ev = es.eigenvalues().reverse();
-  const Eigen::MatrixXd vecs = es.eigenvectors().rowwise().reverse();
-  int k = fixed > 0 ? fixed : components_for_variance(ev, variance_kept, max_components);
+  const double total = std::max(0.0, cov.trace());
+  // The leading eigenpairs: exactly for a small dimension, else by randomized subspace iteration
+  // (Halko, Martinsson & Tropp 2011) on the d x d covariance — O(d^2 l) per pass instead of the
+  // O(d^3) of a full decomposition, with the total variance exact from the trace.
+  const int want = fixed > 0 ? fixed : max_components;
+  Eigen::VectorXd ev;
+  Eigen::MatrixXd vecs;
+  const int d = dim_;
+  const int l = std::min(d, want + 16);
+  if (d <= kExactEigenDim || l >= d / 2) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov);
+    if (es.info() != Eigen::Success) return Status::error(kStep, "eigen-decomposition failed");
+    ev = es.eigenvalues().reverse();
+    vecs = es.eigenvectors().rowwise().reverse();
+  } else {
+    std::mt19937 rng(12345);
+    Eigen::MatrixXd omega(d, l);
+    for (Eigen::Index j = 0; j < omega.cols(); ++j)
+      for (Eigen::Index i = 0; i < omega.rows(); ++i) omega(i, j) = uniform01(rng) - 0.5;
+    Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(cov * omega).householderQ() *
+                        Eigen::MatrixXd::Identity(d, l);
+    for (int pass = 0; pass < kSubspacePasses; ++pass)
+      Q = Eigen::HouseholderQR<Eigen::MatrixXd>(cov * Q).householderQ() * Eigen::MatrixXd::Identity(d, l);
+    const Eigen::MatrixXd B = Q.transpose() * cov * Q;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (B + B.transpose()));
+    if (es.info() != Eigen::Success) return Status::error(kStep, "eigen-decomposition failed");
+    ev = es.eigenvalues().reverse();
+    vecs = Q * es.eigenvectors().rowwise().reverse();
+  }
+  int k = 0;
+  if (fixed > 0) {
+    k = fixed;
+  } else if (total > 0) {
+    double acc = 0;
+    while (k < ev.size()) {
+      acc += std::max(0.0, ev[k]);
+      ++k;
+      if (acc >= variance_kept * total - 1e-12 * total) break;
+    }
+    k = std::max(1, std::min(k, max_components));
+  }
   int positive = 0;
   for (Eigen::Index i = 0; i < ev.size(); ++i) positive += ev[i] > 1e-12 * std::max(1.0, ev[0]);
   k = std::min(k, positive);
@@ -114,7 +155,7 @@ Status StreamingPca::finish_impl(double variance_kept, int max_components, int f
     if (model.basis(arg, c) < 0) model.basis.col(c) *= -1.0;
   }
   model.eigenvalues = ev.head(k);
-  model.total_variance = std::max(0.0, ev.cwiseMax(0.0).sum());
+  model.total_variance = total;
   double acc = 0;
   for (int i = 0; i < std::min<int>(kCurveLength, static_cast<int>(ev.size())); ++i) {
     acc += std::max(0.0, ev[i]);

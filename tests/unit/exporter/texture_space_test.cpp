@@ -104,3 +104,39 @@ TEST(TextureSpace, MahalanobisKMeansFindsAnisotropicClusters) {
   EXPECT_EQ(proto_clusters.size(), 4u);
   EXPECT_FALSE(fe::select_prototypes(pts, ev, 0, 500, 1, &rows).ok());
 }
+
+// Above 400 dimensions the PCA takes the randomized path: its leading eigenvalues, the component
+// count and the total variance must match a full decomposition of the same covariance.
+TEST(TextureSpace, RandomizedPcaMatchesTheExactDecomposition) {
+  const int d = 900, n = 300, rank = 30;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::MatrixXd dirs(d, rank);
+  for (int i = 0; i < d; ++i)
+    for (int j = 0; j < rank; ++j) dirs(i, j) = g(rng);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(dirs);
+  const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(d, rank);
+  fe::StreamingPca pca(d);
+  Eigen::MatrixXd X(n, d);
+  std::vector<float> x(d);
+  for (int s = 0; s < n; ++s) {
+    Eigen::VectorXd c(rank);
+    for (int j = 0; j < rank; ++j) c[j] = g(rng) * 40.0 / (1.0 + j);   // decaying spectrum
+    Eigen::VectorXd v = Q * c;
+    for (int i = 0; i < d; ++i) {
+      x[static_cast<size_t>(i)] = static_cast<float>(128.0 + v[i] + 0.5 * g(rng));
+      X(s, i) = x[static_cast<size_t>(i)];
+    }
+    ASSERT_TRUE(pca.add(x.data()).ok());
+  }
+  fe::PcaModel model;
+  ASSERT_TRUE(pca.finish(0.95, 64, &model).ok());
+  const Eigen::MatrixXd centred = X.rowwise() - X.colwise().mean();
+  const Eigen::MatrixXd cov = centred.transpose() * centred / (n - 1);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov, Eigen::EigenvaluesOnly);
+  const Eigen::VectorXd exact = es.eigenvalues().reverse();
+  EXPECT_NEAR(model.total_variance, exact.sum(), 1e-3 * exact.sum());
+  EXPECT_EQ(model.components(), fe::components_for_variance(exact, 0.95, 64));
+  for (int k = 0; k < std::min(10, model.components()); ++k)
+    EXPECT_NEAR(model.eigenvalues[k], exact[k], 1e-3 * exact[k]) << "component " << k;
+}

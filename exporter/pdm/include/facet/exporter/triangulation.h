@@ -29,7 +29,20 @@ enum class PointSource : uint8_t {
   kMissing = 0,       // not recovered
   kTriangulated = 1,  // seen in both views
   kSymmetry = 2,      // seen in one view, depth from the mirror partner / symmetry plane
+  kOccluded = 3,      // marked occluded in both views: triangulated from the annotated (guessed)
+                      // positions, which agree with the epipolar geometry (counted in the report)
+  kEstimated = 4,     // seen in view 1 only, no usable partner or correspondence: on the view-1
+                      // ray at the depth of the nearest recovered landmark (counted in the report)
 };
+
+// A pair farther than this from its epipolar line is not a correspondence (paper section 2.2.2:
+// "Epipolars were used to help the selection of correspondent landmark pairs"): e.g. jaw contour
+// points, which a half-profile annotation puts on that view's silhouette, not on the same 3-D
+// point as the frontal one.
+constexpr double kEpipolarGatePx = 3.0;
+
+// Distance (view-2 pixels) of px_view2 from the epipolar line of px_view1.
+double epipolar_distance_px(const StereoRig& rig, const cv::Point2d& px_view1, const cv::Point2d& px_view2);
 
 // 68 landmarks in view-1 camera space (OpenCV axes, metres).
 struct Shape3D {
@@ -42,8 +55,11 @@ struct Shape3D {
 cv::Vec3d triangulate_point(const StereoRig& rig, const cv::Point2d& px_view1,
                             const cv::Point2d& px_view2);
 
-// Triangulates every landmark visible in both views, then fills those visible in one view by
-// symmetry. Errors: a view without landmarks, or fewer than 8 landmarks seen in both views, or
+// Triangulates every landmark visible in both views whose pair passes the epipolar gate, then
+// fills those visible in one view by symmetry; a landmark still missing whose annotated positions
+// (a guess, or the projection of the hidden point) pass the gate is triangulated from them
+// (kOccluded); any other landmark with a view-1 position is put on its view-1 ray at the depth of
+// the nearest recovered landmark in the view-1 image (kEstimated). Errors: a view without landmarks, or fewer than 8 landmarks seen in both views, or
 // the pupils not recoverable (needed for the symmetry plane when a fill is needed).
 Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& view1,
                              const ViewLandmarks& view2, Shape3D* out);

@@ -67,6 +67,9 @@ struct ExportReport {
   std::array<int, 2> triangles_visible{};
   double prototype_reprojection_rms_px = 0;
   int symmetry_filled_points = 0;
+  int occluded_triangulated_points = 0;   // occluded in both views, triangulated from annotations
+  int depth_estimated_points = 0;         // frontal only, depth of the nearest recovered landmark
+  std::vector<int> view2_excluded_landmarks;   // no stereo correspondence in view 2 (epipolar gate)
   // Ground truth (synthetic subjects).
   double landmark3d_median_mm = -1, landmark3d_p90_mm = -1, landmark3d_direct_median_mm = -1;
   int landmark3d_points = 0;

@@ -1,0 +1,112 @@
+// End to end: the small synthetic corpus of the e2e fixture -> facet-export -> facet-validate ->
+// the SDK loads the asset; the report holds the figures issue 4 asks for.
+#include <sys/stat.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "facet/avatar.hpp"
+#include "tool_runner.h"
+
+using facet::testing_support::line_with;
+using facet::testing_support::run_tool;
+using facet::testing_support::ToolRun;
+
+namespace {
+
+bool exists(const std::string& path) {
+  struct stat st{};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const std::string kCorpus = std::string(FACET_E2E_DIR) + "/corpus";
+
+}  // namespace
+
+TEST(ExportEndToEnd, SmallCorpusExportsValidatesAndLoads) {
+#ifndef FACET_E2E_HAVE_CORPUS
+  GTEST_SKIP() << "facet-corpus is not built, so there is no synthetic corpus";
+#endif
+  ASSERT_TRUE(exists(kCorpus + "/manifest.json")) << "the e2e.synth_small_corpus fixture did not run";
+  const std::string out = std::string(FACET_E2E_DIR) + "/export";
+  ::mkdir(out.c_str(), 0755);
+  const std::string glb = out + "/subject.glb", report = out + "/report";
+  std::remove(glb.c_str());
+  const ToolRun run = run_tool({FACET_EXPORT_BIN, kCorpus, "-o", glb, "--report", report, "--hold-out", "1",
+                                "--threads", "2"},
+                               600);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::printf("facet-export took %.1f s\n%s", run.seconds, run.out.c_str());
+  // Progress on stderr, one line per step with its time.
+  for (const char* step : {"[corpus]", "[calibration]", "[texture_space]", "[pdm]", "[fitting]", "[trajectory]",
+                           "[packing]"})
+    EXPECT_NE(line_with(run.err, std::string(step) + " "), "") << step << " missing from\n" << run.err;
+  EXPECT_NE(run.err.find("peak memory"), std::string::npos);
+
+  const ToolRun val = run_tool({FACET_VALIDATE_BIN, glb}, 60);
+  EXPECT_EQ(val.exit_code, 0) << val.out << val.err;
+  EXPECT_NE(val.out.find("VALID"), std::string::npos) << val.out;
+
+  facet::Avatar avatar;
+  const facet::Error err = facet::Avatar::load_file(glb, &avatar);
+  ASSERT_TRUE(err.ok()) << err.message;
+  EXPECT_EQ(avatar.prototype_count(), 32u);
+  EXPECT_GE(avatar.shape_mode_count(), 2u);
+  EXPECT_GT(avatar.phoneme_class_count(), 5u);
+  EXPECT_GT(avatar.vertex_count(), 20u);
+  EXPECT_GT(avatar.rigid_vertex_count(), 0u);
+  EXPECT_FLOAT_EQ(avatar.frame_rate_hz(), 25.0f);
+
+  // report.json with the issue's figures, and the PNG figures.
+  const nlohmann::json j = nlohmann::json::parse(read_text(report + "/report.json"), nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << "report.json does not parse";
+  ASSERT_TRUE(j.contains("calibration"));
+  const double rms = j["calibration"]["rms_px"].get<double>();
+  EXPECT_GT(rms, 0.0);
+  EXPECT_LT(rms, 0.5);
+  const double lm_mm = j["truth"]["landmark3d_median_mm"].get<double>();
+  std::printf("calibration RMS %.3f px, 3-D landmark median error %.3f mm\n", rms, lm_mm);
+  EXPECT_GE(lm_mm, 0.0);
+  EXPECT_LT(lm_mm, 1.0);
+  EXPECT_EQ(j["texture_space"]["prototype_frames"].size(), 32u);
+  EXPECT_GE(j["texture_space"]["components"].get<int>(), 2);
+  EXPECT_GE(j["pdm"]["modes"].get<int>(), 2);
+  EXPECT_GT(j["fitting"]["frames"].size(), 100u);
+  EXPECT_EQ(j["trajectory"]["held_out"].size(), 1u);
+  EXPECT_FALSE(j["run"]["steps"].empty());
+  EXPECT_GT(j["run"]["peak_rss_mb"].get<double>(), 0.0);
+  for (const char* png : {"variance_curves", "prototypes_frontal", "prototypes_half_profile", "pdm_modes",
+                          "fitted_vs_observed", "masks"})
+    EXPECT_TRUE(exists(report + "/" + png + ".png")) << png;
+}
+
+TEST(ExportEndToEnd, RefusesABrokenCorpusWithTheChecksMessages) {
+  const std::string dir = std::string(FACET_E2E_DIR) + "/broken_corpus";
+  ::mkdir(FACET_E2E_DIR, 0755);
+  ::mkdir(dir.c_str(), 0755);
+  {
+    std::ofstream m(dir + "/manifest.json");
+    m << "{\"format_version\": 1, \"subject\": \"x\"}";
+  }
+  const std::string glb = dir + "/out.glb";
+  const ToolRun run = run_tool({FACET_EXPORT_BIN, dir, "-o", glb}, 60);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("corpus"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("manifest.json"), std::string::npos) << run.err;
+  EXPECT_FALSE(exists(glb));
+  const ToolRun missing = run_tool({FACET_EXPORT_BIN, dir + "/does-not-exist", "-o", glb}, 60);
+  EXPECT_EQ(missing.exit_code, 2) << missing.err;
+  EXPECT_FALSE(exists(glb));
+}

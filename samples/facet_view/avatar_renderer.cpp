@@ -127,8 +127,7 @@ AvatarRenderer::~AvatarRenderer() {
   const GLuint arrays[] = {vao_face_, vao_rigid_, vao_empty_, vao_overlay_};
   glDeleteVertexArrays(4, arrays);
   if (fbo_) glDeleteFramebuffers(1, &fbo_);
-  const GLuint rbs[] = {rb_colour_, rb_depth_};
-  glDeleteRenderbuffers(2, rbs);
+  if (rb_colour_) glDeleteRenderbuffers(1, &rb_colour_);
 }
 
 bool AvatarRenderer::build_programs(std::string* problem) {
@@ -372,18 +371,15 @@ bool AvatarRenderer::init(const Avatar& avatar, Span<const float> rigid_uv0, Spa
 
 bool AvatarRenderer::ensure_target(uint32_t w, uint32_t h, std::string* problem) {
   if (fbo_ && w == width_ && h == height_) return true;
+  // Colour only: occlusion is by draw order (painter's algorithm), as on the CPU.
   if (!fbo_) {
     glGenFramebuffers(1, &fbo_);
     glGenRenderbuffers(1, &rb_colour_);
-    glGenRenderbuffers(1, &rb_depth_);
   }
   glBindRenderbuffer(GL_RENDERBUFFER, rb_colour_);
   glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, static_cast<GLsizei>(w), static_cast<GLsizei>(h));
-  glBindRenderbuffer(GL_RENDERBUFFER, rb_depth_);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, static_cast<GLsizei>(w), static_cast<GLsizei>(h));
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_colour_);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth_);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
     *problem = "the offscreen framebuffer (" + std::to_string(w) + "x" + std::to_string(h) + ") is incomplete";
     return false;
@@ -416,6 +412,7 @@ void AvatarRenderer::sort_back_to_front(const FrameInput& f, const float Af[9]) 
   index_scratch_.resize(size_t{3} * M);
   for (uint32_t k = 0; k < M; ++k)
     for (uint32_t c = 0; c < 3; ++c) index_scratch_[3 * k + c] = 3 * face_order_[k] + c;
+  glBindVertexArray(vao_face_);  // the element buffer binding belongs to the vertex array
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_face_);
   glBufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(index_scratch_.size() * sizeof(uint32_t)),
                   index_scratch_.data());
@@ -434,9 +431,11 @@ void AvatarRenderer::sort_back_to_front(const FrameInput& f, const float Af[9]) 
   index_scratch_.resize(size_t{3} * RT);
   for (uint32_t k = 0; k < RT; ++k)
     for (uint32_t c = 0; c < 3; ++c) index_scratch_[3 * k + c] = 3 * rigid_order_[k] + c;
+  glBindVertexArray(vao_rigid_);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_rigid_);
   glBufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(index_scratch_.size() * sizeof(uint32_t)),
                   index_scratch_.data());
+  glBindVertexArray(0);
 }
 
 void AvatarRenderer::set_blend_uniforms(const Program& p) const {
@@ -475,7 +474,7 @@ bool AvatarRenderer::render(const FrameInput& f, const Overlays& overlays, std::
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
   glViewport(0, 0, static_cast<GLsizei>(width_), static_cast<GLsizei>(height_));
   glDisable(GL_BLEND);
-  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_DEPTH_TEST);  // never enabled: painter's order
   glDisable(GL_CULL_FACE);
   glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
   const float* rho = weights_.blend.rho;

@@ -98,7 +98,7 @@ class AvatarRenderer {
   unsigned tex_morph_ = 0, tex_prototypes_[2] = {0, 0}, tex_mask_[2] = {0, 0}, tex_reference_[2] = {0, 0};
   unsigned vao_face_ = 0, vbo_face_ = 0, ibo_face_ = 0, ibo_rigid_ = 0, vao_rigid_ = 0, vbo_rigid_ = 0, vao_empty_ = 0;
   unsigned vao_overlay_ = 0, vbo_overlay_ = 0;
-  unsigned fbo_ = 0, rb_colour_ = 0, rb_depth_ = 0;
+  unsigned fbo_ = 0, rb_colour_ = 0;
   uint32_t face_vertex_count_ = 0, rigid_vertex_count_ = 0;
   uint32_t width_ = 0, height_ = 0;
 };

@@ -29,7 +29,7 @@ vec4 project(vec3 model) {
   vec2 px = vec2(u_intrinsics.x * c.x / z + u_intrinsics.z, u_intrinsics.y * c.y / z + u_intrinsics.w);
   // Pixels have their origin at the top-left corner; clip space y points up.
   vec2 ndc = vec2(2.0 * px.x / u_viewport.x - 1.0, 1.0 - 2.0 * px.y / u_viewport.y);
-  return vec4(ndc, clamp(1.0 - 0.02 / z, -1.0, 1.0), 1.0);
+  return vec4(ndc, 0.0, 1.0);   // no depth test: occlusion is by draw order
 }
 // The CPU's near plane (1e-4 m): a triangle with a corner at or behind it is not drawn.
 bool behind_near(vec3 a, vec3 b, vec3 c) {
@@ -115,7 +115,7 @@ void main() {
     c += v_view1 * blend_prototypes(u_prototypes1, v_uv1);
     a += v_view1 * textureLod(u_mask1, v_uv1, 0.0).r;
   }
-  if (a < 0.5 / 255.0) discard;   // outside the mask: leave the rigid part and the depth alone
+  if (a < 0.5 / 255.0) discard;   // outside the mask: leave the rigid part as it is
   o_colour = vec4(c, a);
 }
 )";

@@ -160,13 +160,6 @@ inline void bilinear(const Sampler& s, int32_t fu, int32_t fv, uint32_t out[C]) 
 }
 
 #if FACET_SYNTH_AVX2
-bool detect_avx2() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
-}
-// Decided once at start-up (no lazy initialization, so no guard or lock in Run()).
-const bool g_has_avx2 = detect_avx2();
-
 // Eight bilinear RGB samples of the 3-channel image of `s` at fixed-point texel coordinates
 // (fu, fv) — bit for bit the scalar bilinear<3>: the same clamps, the same integer weights, the
 // same rounding. Channel c of the result is in out[c] (32-bit lanes, 0..255). Reads 4 bytes per
@@ -402,8 +395,54 @@ void mark_spans(const float* a, const float* b, const float* c, int W, int H, in
 // touches memory.
 constexpr size_t kPrefetchAheadBytes = 512;
 
+#if FACET_SYNTH_AVX2
+bool detect_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+}
+// Decided once at start-up (no lazy initialization, so no guard or lock in Run()).
+const bool g_has_avx2 = detect_avx2();
+
+// blend_row for rows of >= 32 bytes with AVX2: 64 bytes of accumulators per pass, same values.
+__attribute__((target("avx2"))) void blend_row_avx2(const uint8_t* const* src, const uint16_t* q, uint32_t active,
+                                                    size_t n, uint8_t* dst) {
+  const __m256i half = _mm256_set1_epi16(128);
+  auto chunk = [&](size_t at, bool wide) __attribute__((target("avx2"))) {
+    __m256i a0 = half, a1 = half, a2 = half, a3 = half;
+    for (uint32_t i = 0; i < active; ++i) {
+      const __m256i w = _mm256_set1_epi16(static_cast<int16_t>(q[i]));
+      const uint8_t* p = src[i] + at;
+      _mm_prefetch(reinterpret_cast<const char*>(p + kPrefetchAheadBytes), _MM_HINT_T0);
+      a0 = _mm256_add_epi16(a0, _mm256_mullo_epi16(_mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))), w));
+      a1 = _mm256_add_epi16(a1, _mm256_mullo_epi16(_mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16))), w));
+      if (wide) {
+        a2 = _mm256_add_epi16(a2, _mm256_mullo_epi16(_mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 32))), w));
+        a3 = _mm256_add_epi16(a3, _mm256_mullo_epi16(_mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 48))), w));
+      }
+    }
+    // packus works per 128-bit lane: (a0 lo, a1 lo, a0 hi, a1 hi); permute back to byte order.
+    const __m256i r01 = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_srli_epi16(a0, 8), _mm256_srli_epi16(a1, 8)), 0xD8);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + at), r01);
+    if (wide) {
+      const __m256i r23 = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_srli_epi16(a2, 8), _mm256_srli_epi16(a3, 8)), 0xD8);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + at + 32), r23);
+    }
+  };
+  size_t k = 0;
+  for (; k + 64 <= n; k += 64) chunk(k, true);
+  for (; k + 32 <= n; k += 32) chunk(k, false);
+  if (k < n) chunk(n - 32, false);   // the tail: one more chunk ending at n (same values again)
+}
+#endif
+
 void blend_row(const uint8_t* const* src, const uint16_t* q, uint32_t active, size_t n, uint8_t* dst) {
   size_t k = 0;
+#if FACET_SYNTH_AVX2
+  if (g_has_avx2 && n >= 32) {
+    blend_row_avx2(src, q, active, n, dst);
+    return;
+  }
+#endif
 #if FACET_SYNTH_SSE2
   if (n >= 16) {
     const __m128i zero = _mm_setzero_si128(), half = _mm_set1_epi16(128);

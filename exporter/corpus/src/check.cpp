@@ -68,7 +68,31 @@ bool parse_frame_name(const std::string& name, const std::string& ext, uint32_t*
   return true;
 }
 
-// Image size from a PNG header (IHDR) or, for other formats, by decoding. False if unreadable.
+// Image size from a JPEG's start-of-frame segment, without decoding. False if not found.
+bool jpeg_size(const std::string& path, cv::Size* size) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char h[4];
+  if (!in.read(reinterpret_cast<char*>(h), 2) || h[0] != 0xFF || h[1] != 0xD8) return false;
+  for (int segments = 0; segments < 64; ++segments) {
+    if (!in.read(reinterpret_cast<char*>(h), 4) || h[0] != 0xFF) return false;
+    const int marker = h[1];
+    const int length = (h[2] << 8) | h[3];
+    if (length < 2) return false;
+    const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+    if (sof) {
+      unsigned char f[5];
+      if (length < 7 || !in.read(reinterpret_cast<char*>(f), 5)) return false;
+      size->height = (f[1] << 8) | f[2];
+      size->width = (f[3] << 8) | f[4];
+      return size->width > 0 && size->height > 0;
+    }
+    in.seekg(length - 2, std::ios::cur);
+  }
+  return false;
+}
+
+// Image size from a PNG header (IHDR) or JPEG frame header, or, for other files, by decoding. False
+// if unreadable.
 bool image_size(const std::string& path, bool decode, cv::Size* size) {
   if (!decode) {
     std::ifstream in(path, std::ios::binary);
@@ -80,6 +104,7 @@ bool image_size(const std::string& path, bool decode, cv::Size* size) {
       return true;
     }
     if (path.size() > 4 && path.substr(path.size() - 4) == ".png") return false;
+    if (jpeg_size(path, size)) return true;
   }
   cv::Mat m;
   try {

@@ -246,8 +246,12 @@ Error validate(const SynthOptions& o) {
   if (!(o.landmark_noise_px >= 0 && o.landmark_noise_px <= 20)) return bad("landmark noise must be in 0..20 px");
   if (o.threads > 256) return bad("threads must be at most 256");
   if (o.novel_view_utterances > o.sentences) return bad("more novel-view utterances than sentences");
-  for (double y : o.novel_yaws_deg)
+  for (size_t i = 0; i < o.novel_yaws_deg.size(); ++i) {
+    const double y = o.novel_yaws_deg[i];
     if (!(y > -90 && y < 90)) return bad("novel-view yaws must be in (-90, 90) degrees");
+    for (size_t j = 0; j < i; ++j)
+      if (std::lround(o.novel_yaws_deg[j]) == std::lround(y)) return bad("novel-view yaws must differ by whole degrees");
+  }
   if (o.image_format != "png" && o.image_format != "jpg") return bad("image format must be \"png\" or \"jpg\"");
   if (o.chessboard_poses > 200) return bad("chessboard poses must be at most 200");
   for (const std::string& t : o.texts)
@@ -416,7 +420,7 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
       j.yaw = yaw;
       j.cam = synth::orbit_camera(yaw, W, H);
       char name[64];
-      std::snprintf(name, sizeof name, "truth/novel/%s_yaw%+03d", plans[u].id.c_str(), static_cast<int>(std::lround(yaw)));
+      std::snprintf(name, sizeof name, "truth/novel/%s_yaw%d", plans[u].id.c_str(), static_cast<int>(std::lround(yaw)));
       j.dir = name;
       fs::create_directories(at(j.dir), ec);
       char yaw_text[32];

@@ -335,10 +335,9 @@ Error read_ext_accessor(const tinygltf::Model& m, const Json& obj, const char* k
   return read_accessor(m, idx, spec, want_elements, ptr + "/" + key, out);
 }
 
-Error read_image_ref(const tinygltf::Model& m, const Json& obj, const char* key, const std::string& ptr, Image* out) {
-  const Json* r = nullptr;
-  FACET_TRY(get_object(obj, key, ptr, &r));
-  const std::string p = ptr + "/" + key;
+// An image reference object {image, width, height, channels} at JSON pointer `p`.
+Error read_image_obj(const tinygltf::Model& m, const Json* r, const std::string& p, Image* out) {
+  if (!r->is_object()) return Error::make(ErrorCode::kInvalidValue, "must be an object", p);
   uint64_t index = 0;
   if (m.images.empty()) return Error::make(ErrorCode::kIndexOutOfRange, "the asset has no images", p + "/image");
   FACET_TRY(get_uint(*r, "image", p, m.images.size() - 1, &index));
@@ -365,6 +364,12 @@ Error read_image_ref(const tinygltf::Model& m, const Json& obj, const char* key,
   out->encoded.assign(buf.begin() + static_cast<std::ptrdiff_t>(v.byteOffset),
                       buf.begin() + static_cast<std::ptrdiff_t>(v.byteOffset + v.byteLength));
   return {};
+}
+
+Error read_image_ref(const tinygltf::Model& m, const Json& obj, const char* key, const std::string& ptr, Image* out) {
+  const Json* r = nullptr;
+  FACET_TRY(get_object(obj, key, ptr, &r));
+  return read_image_obj(m, r, ptr + "/" + key, out);
 }
 
 Error read_primitive0(const tinygltf::Model& m, uint64_t mesh, const std::string& ptr, const tinygltf::Primitive** out) {
@@ -429,6 +434,28 @@ Error parse_version(const Json& ext, uint32_t* major, uint32_t* minor) {
   return {};
 }
 
+// The extension MUST be listed in extensionsUsed and MUST NOT be in extensionsRequired (a plain
+// glTF viewer has to open the file).
+Error check_extension_lists(const Json& doc) {
+  auto lists = [&doc](const char* key) {
+    const Json* a = member(doc, key);
+    if (a == nullptr || !a->is_array()) return false;
+    return std::any_of(a->begin(), a->end(), [](const Json& e) { return e.is_string() && e.get<std::string>() == kExtensionName; });
+  };
+  const Json* used = member(doc, "extensionsUsed");
+  if (used != nullptr && !used->is_array()) return Error::make(ErrorCode::kNotGltf, "must be an array", "/extensionsUsed");
+  if (!lists("extensionsUsed"))
+    return Error::make(ErrorCode::kMissingProperty, "extensionsUsed must list FACET_talking_head", "/extensionsUsed");
+  if (lists("extensionsRequired"))
+    return Error::make(ErrorCode::kInvalidValue, "FACET_talking_head must not be in extensionsRequired: plain glTF viewers must open the asset", "/extensionsRequired");
+  return {};
+}
+
+// Each POSITION morph target k of the face primitive MUST equal u_k * sqrt(lambda_k), so a plain
+// glTF viewer's weight w_k is the shape coefficient s_k. Tolerance: 1e-4 of the mode's standard
+// deviation plus 1e-7 m (float rounding of another writer).
+Error check_morph_targets(const tinygltf::Model& m, const tinygltf::Primitive& face, const ShapeModel& s, const std::string& fp);
+
 // Step 5: the extension and the accessors it names.
 Error read_extension(const Json& doc, const Json& ext, const tinygltf::Model& m, Asset* a) {
   FACET_TRY(parse_version(ext, &a->version_major, &a->version_minor));
@@ -473,9 +500,14 @@ Error read_extension(const Json& doc, const Json& ext, const tinygltf::Model& m,
     FACET_TRY(read_ext_accessor(m, *shape, "eigenvalues", sp, kFloat1, K, &s.eigenvalues));
   }
   FACET_TRY(read_ext_accessor(m, *shape, "landmarkIds", sp, kLandmarkSpec, L, &s.landmark_ids));
+  if (K > 0) FACET_TRY(check_morph_targets(m, *face, s, fp));
 
-  // Rigid part (optional).
-  if (member(ext, "rigidMesh") != nullptr) {
+  // Rigid part (optional): rigidMesh, rigidNode and rigid come together.
+  const bool has_rigid_mesh = member(ext, "rigidMesh") != nullptr;
+  for (const char* key : {"rigidNode", "rigid"})
+    if (member(ext, key) != nullptr && !has_rigid_mesh)
+      return Error::make(ErrorCode::kMissingProperty, std::string("required property 'rigidMesh' is missing ('") + key + "' needs it)", kExt);
+  if (has_rigid_mesh) {
     uint64_t rmesh = 0, rnode = 0;
     FACET_TRY(get_uint(ext, "rigidMesh", kExt, m.meshes.size() - 1, &rmesh));
     FACET_TRY(get_uint(ext, "rigidNode", kExt, m.nodes.size() - 1, &rnode));
@@ -538,6 +570,10 @@ Error read_extension(const Json& doc, const Json& ext, const tinygltf::Model& m,
     uint32_t cam = 0;
     FACET_TRY(get_u32(vj, "camera", vp, 1, &cam));
     if (cam != vi) return Error::make(ErrorCode::kInvalidValue, "view i uses camera i", vp + "/camera");
+    uint32_t texcoord = 0;
+    FACET_TRY(get_u32(vj, "texcoord", vp, 1, &texcoord, true, 0, ErrorCode::kInvalidValue));
+    if (texcoord != vi)
+      return Error::make(ErrorCode::kInvalidValue, "view i is sampled through TEXCOORD_i of the face primitive", vp + "/texcoord");
     uint32_t size[2];
     FACET_TRY(get_sizes(vj, "size", vp, 2, kMaxImageDimensionPx, size));
     v.width_px = size[0];
@@ -558,8 +594,7 @@ Error read_extension(const Json& doc, const Json& ext, const tinygltf::Model& m,
       return Error::make(ErrorCode::kCountMismatch, "prototypes holds " + std::to_string(pr->size()) + " images, prototypes.count is " + std::to_string(N), vp + "/prototypes");
     v.prototypes.resize(N);
     for (size_t p = 0; p < N; ++p) {
-      const Json wrapper = {{"ref", (*pr)[p]}};
-      FACET_TRY(read_image_ref(m, wrapper, "ref", vp + "/prototypes/" + std::to_string(p), &v.prototypes[p]));
+      FACET_TRY(read_image_obj(m, &(*pr)[p], vp + "/prototypes/" + std::to_string(p), &v.prototypes[p]));
     }
   }
 
@@ -609,6 +644,27 @@ Error read_extension(const Json& doc, const Json& ext, const tinygltf::Model& m,
   return {};
 }
 
+Error check_morph_targets(const tinygltf::Model& m, const tinygltf::Primitive& face, const ShapeModel& s, const std::string& fp) {
+  const size_t L = s.vertex_count;
+  std::vector<float> target;
+  for (size_t k = 0; k < face.targets.size(); ++k) {
+    const std::string tp = fp + "/targets/" + std::to_string(k) + "/POSITION";
+    auto it = face.targets[k].find("POSITION");
+    if (it == face.targets[k].end() || it->second < 0)
+      return Error::make(ErrorCode::kMissingProperty, "morph target needs a POSITION accessor", fp + "/targets/" + std::to_string(k));
+    FACET_TRY(read_accessor(m, static_cast<uint64_t>(it->second), kFloat3, L, tp, &target));
+    const double sd = std::sqrt(std::max(0.0, static_cast<double>(s.eigenvalues[k])));
+    const double tol = 1e-4 * sd + 1e-7;
+    for (size_t j = 0; j < 3 * L; ++j) {
+      const double want = static_cast<double>(s.modes[k * 3 * L + j]) * sd;
+      if (std::fabs(static_cast<double>(target[j]) - want) > tol)
+        return Error::make(ErrorCode::kInvalidValue, "morph target " + std::to_string(k) + " value " + std::to_string(j) +
+                                                         " is not mode " + std::to_string(k) + " times sqrt(eigenvalue)", tp);
+    }
+  }
+  return {};
+}
+
 Error read_impl(const uint8_t* data, size_t size, Asset* out) {
   GlbChunks chunks;
   FACET_TRY(parse_glb(data, size, &chunks));
@@ -629,6 +685,7 @@ Error read_impl(const uint8_t* data, size_t size, Asset* out) {
   if (!exts->is_object() || !ext->is_object()) return Error::make(ErrorCode::kInvalidValue, "the extension must be an object", kExt);
   uint32_t major = 0, minor = 0;
   FACET_TRY(parse_version(*ext, &major, &minor));
+  FACET_TRY(check_extension_lists(doc));
   FACET_TRY(check_structure(doc, chunks.bin_size, chunks.bin));
 
   tinygltf::Model model;

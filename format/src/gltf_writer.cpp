@@ -445,7 +445,13 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
               {"bufferViews", b.views},
               {"buffers", json::array({{{"byteLength", b.bin.size()}}})}};
   if (use_draco) doc["extensionsRequired"] = json::array({kDracoExtension});
-  assemble_glb(doc.dump(), b.bin, out);
+  std::string text;
+  try {
+    text = doc.dump();
+  } catch (const json::type_error& e) {  // a name, symbol or other string that is not UTF-8
+    return Error::make(ErrorCode::kInvalidArgument, std::string("a string of the asset is not valid UTF-8 (") + e.what() + ")");
+  }
+  assemble_glb(text, b.bin, out);
   return {};
 }
 

@@ -3,6 +3,7 @@
 // they never clash with another copy in a program that links facet_format.
 #include "facet/format/image_codec.h"
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 
@@ -43,6 +44,16 @@ bool is_png(const uint8_t* d, size_t n) {
 }
 bool is_jpeg(const uint8_t* d, size_t n) { return n >= 3 && d[0] == 0xFF && d[1] == 0xD8 && d[2] == 0xFF; }
 
+// stb's reason for the last failure on this thread; never null, printable ASCII only (stb quotes
+// an unknown PNG chunk's raw type bytes, which need not be text, let alone UTF-8).
+std::string failure_reason() {
+  const char* r = stbi_failure_reason();
+  std::string s = r != nullptr ? r : "unknown reason";
+  for (char& c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7E) c = '?';
+  return s;
+}
+
 void append_bytes(void* context, void* data, int size) {
   auto* out = static_cast<std::vector<uint8_t>*>(context);
   const auto* p = static_cast<const uint8_t*>(data);
@@ -61,7 +72,7 @@ Error probe_image(const uint8_t* data, size_t size, uint32_t* width_px, uint32_t
   int w = 0, h = 0, c = 0;
   if (!stbi_info_from_memory(data, static_cast<int>(size), &w, &h, &c)) {
     return Error::make(ErrorCode::kImageDecode,
-                       std::string("image header does not parse: ") + stbi_failure_reason());
+                       std::string("image header does not parse: ") + failure_reason());
   }
   if (w <= 0 || h <= 0 || c <= 0) return Error::make(ErrorCode::kImageDecode, "image header gives an empty image");
   *width_px = static_cast<uint32_t>(w);
@@ -99,12 +110,19 @@ Error decode_image(const Image& image, std::vector<uint8_t>* pixels) {
                                                   ", declared " + std::to_string(image.width_px) + "x" +
                                                   std::to_string(image.height_px));
   }
+  // A file too short for its pixels (beyond what deflate or JPEG entropy coding can compress) is
+  // refused before the decoder allocates the pixel buffer: a 1 KB file cannot ask for gigabytes.
+  const uint64_t decoded = uint64_t{w} * h * std::max<uint32_t>(c, image.channels);
+  if (decoded > kMaxCompressionRatio * n + kCompressionSlackBytes)
+    return Error::make(ErrorCode::kLimitExceeded, "image of " + std::to_string(n) + " bytes cannot hold " + std::to_string(w) +
+                                                      "x" + std::to_string(h) + " pixels (more than " +
+                                                      std::to_string(kMaxCompressionRatio) + ":1 compression)");
   // The header agrees with the declaration (which passed the limits), so decoding allocates at
   // most the declared size.
   int dw = 0, dh = 0, dc = 0;
   stbi_uc* px = stbi_load_from_memory(d, static_cast<int>(n), &dw, &dh, &dc, static_cast<int>(image.channels));
   if (px == nullptr)
-    return Error::make(ErrorCode::kImageDecode, std::string("image does not decode: ") + stbi_failure_reason());
+    return Error::make(ErrorCode::kImageDecode, std::string("image does not decode: ") + failure_reason());
   if (static_cast<uint32_t>(dw) != image.width_px || static_cast<uint32_t>(dh) != image.height_px) {
     stbi_image_free(px);
     return Error::make(ErrorCode::kImageSize, "decoded image size differs from the declared size");

@@ -145,7 +145,8 @@ std::string ValidationReport::to_json(const std::string& uri) const {
   root["issues"]["numHints"] = num_hints();
   root["issues"]["messages"] = msgs;
   root["issues"]["truncated"] = false;
-  return root.dump(2);
+  // Messages quote strings of the asset; anything that is not UTF-8 is replaced, never thrown.
+  return root.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
 
 std::string ValidationReport::to_text() const {

@@ -22,3 +22,13 @@ add_test(NAME golden.facet_validate_accepts COMMAND facet-validate ${FACET_GOLDE
 set_tests_properties(golden.facet_validate_accepts PROPERTIES LABELS "golden" PASS_REGULAR_EXPRESSION "VALID")
 add_test(NAME golden.facet_validate_json COMMAND facet-validate ${FACET_GOLDEN} --json)
 set_tests_properties(golden.facet_validate_json PROPERTIES LABELS "golden" PASS_REGULAR_EXPRESSION "\"numErrors\": 0")
+
+# The extension's JSON schemas (docs/extensions/FACET_talking_head/schema) accept the golden asset
+# and reject broken copies (python3-jsonschema; skipped when it is missing).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME golden.schema_accepts_golden
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_schema.py
+            ${PROJECT_SOURCE_DIR}/docs/extensions/FACET_talking_head/schema ${FACET_GOLDEN})
+  set_tests_properties(golden.schema_accepts_golden PROPERTIES LABELS "golden" SKIP_RETURN_CODE 77)
+endif()

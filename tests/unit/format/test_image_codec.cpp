@@ -106,3 +106,29 @@ TEST(ImageCodec, EncodeRejectsBadArguments) {
 
 }  // namespace
 }  // namespace facet::format
+
+namespace facet::format {
+namespace {
+
+// stb quotes an unknown PNG chunk's type bytes in its message; the message must stay printable
+// ASCII (it goes into JSON reports). Found by fuzz_read_glb (regressions/report_json_invalid_utf8.glb).
+TEST(ImageCodec, FailureMessagesArePrintable) {
+  std::vector<uint8_t> px(4 * 3 * 3, 100), png;
+  ASSERT_TRUE(encode_png(px.data(), 4, 3, 3, &png).ok());
+  // The first chunk after IHDR (at 8 + 25 = 33) gets a type of non-text bytes, upper-case first
+  // letter so that stb treats it as critical.
+  png[37] = 'T', png[38] = 0x15, png[39] = 0xF0, png[40] = 0x0A;
+  Image im;
+  im.mime_type = "image/png";
+  im.width_px = 4;
+  im.height_px = 3;
+  im.channels = 3;
+  im.encoded = png;
+  std::vector<uint8_t> out;
+  const Error e = decode_image(im, &out);
+  ASSERT_EQ(e.code, ErrorCode::kImageDecode) << e.to_string();
+  for (char c : e.message) EXPECT_TRUE(c >= 0x20 && c <= 0x7E) << "byte " << static_cast<int>(static_cast<unsigned char>(c)) << " in " << e.message;
+}
+
+}  // namespace
+}  // namespace facet::format

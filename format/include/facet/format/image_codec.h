@@ -26,12 +26,18 @@ namespace facet::format {
 constexpr uint32_t kMaxImageDimensionPx = 16384;
 // Largest width * height accepted (keeps one decoded image under 1 GiB).
 constexpr uint64_t kMaxImagePixels = 1ull << 28;
+// Largest ratio of decoded bytes to encoded bytes accepted (deflate tops out near 1032:1, baseline
+// and progressive JPEG below that), plus a constant allowance for tiny images: decode_image refuses
+// a file whose declared pixels need more, before allocating them.
+constexpr uint64_t kMaxCompressionRatio = 2048;
+constexpr uint64_t kCompressionSlackBytes = 1ull << 20;
 
 // Decodes `image.encoded` (PNG or JPEG; `image.mime_type` must say which) to 8-bit pixels with
 // exactly `image.channels` channels (1 grey, 3 RGB, 4 RGBA; converted when the file has another
 // count). `pixels` receives width_px * height_px * channels bytes, row-major, top row first.
 // Errors: kInvalidArgument (bad declaration or mime type), kImageDecode (not decodable),
-// kImageSize (the file's size differs from the declared one), kLimitExceeded (too large).
+// kImageSize (the file's size differs from the declared one), kLimitExceeded (too large, or more
+// pixels than kMaxCompressionRatio allows for the file's length).
 Error decode_image(const Image& image, std::vector<uint8_t>* pixels);
 
 // Reads only the header of a PNG / JPEG: its width, height and channel count in the file.

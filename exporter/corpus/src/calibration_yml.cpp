@@ -28,6 +28,13 @@ Error read_matrix(const cv::FileStorage& fs, const std::string& path, const char
                   cv::Mat* out, bool allow_4_or_8 = false) {
   cv::FileNode n = fs[key];
   if (n.empty()) return Error::make(ErrorCode::kMissingProperty, std::string("missing matrix '") + key + "'", path);
+  // Declared rows/cols are checked against the data before OpenCV allocates rows * cols
+  // elements (a one-character change of "cols" must not ask for gigabytes).
+  const cv::FileNode nr = n["rows"], nc = n["cols"], nd = n["data"];
+  if (!nr.isInt() || !nc.isInt() || !nd.isSeq() || static_cast<int>(nr) < 1 || static_cast<int>(nc) < 1 ||
+      static_cast<int>(nr) > 64 || static_cast<int>(nc) > 64 ||
+      nd.size() != static_cast<size_t>(static_cast<int>(nr)) * static_cast<size_t>(static_cast<int>(nc)))
+    return Error::make(ErrorCode::kInvalidValue, std::string("'") + key + "' is not an opencv-matrix with 1..64 rows and cols and rows * cols data values", path);
   cv::Mat m;
   try {
     n >> m;

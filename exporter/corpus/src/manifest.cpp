@@ -86,6 +86,8 @@ Error parse_manifest(const std::string& text, const std::string& file, CorpusMan
       if (text[i] == '\n') ++line;
     return Error::make(ErrorCode::kJsonParse, std::string("manifest is not valid JSON: ") + ex.what(),
                        file + ":" + std::to_string(line));
+  } catch (const json::exception& ex) {  // e.g. out_of_range.406: a number that overflows
+    return Error::make(ErrorCode::kJsonParse, std::string("manifest is not valid JSON: ") + ex.what(), file);
   }
   if (!j.is_object()) return Error::make(ErrorCode::kJsonParse, "manifest must be a JSON object", file);
   Error e;

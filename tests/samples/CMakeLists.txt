@@ -102,6 +102,12 @@ if(TARGET facet-view)
                      ${samples_bin}/view_extra egl)
     set_tests_properties(samples.view_vs_cpu_extra PROPERTIES LABELS samples TIMEOUT 240)
   endif()
+  # --context auto without a display: the screenshot goes through EGL by itself.
+  add_test(NAME samples.view_auto_headless
+           COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY
+                   $<TARGET_FILE:facet-view> ${samples_subject} --screenshot ${samples_bin}/auto.png)
+  set_tests_properties(samples.view_auto_headless PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                       PASS_REGULAR_EXPRESSION "EGL surfaceless.*wrote")
   # Clear errors: not a Facet asset; a parameter file of the wrong length.
   add_test(NAME samples.view_not_facet_asset
            COMMAND facet-view ${CMAKE_CURRENT_SOURCE_DIR}/mama_papa.lab --context egl --screenshot ${samples_bin}/x.png)

@@ -174,6 +174,80 @@ TEST(Evaluate, TriangleBehindAnotherIsHidden) {
   EXPECT_EQ(visible, (std::vector<uint8_t>{0, 0, 1, 1, 0, 0}));
 }
 
+// The occlusion test bins centroids into a screen grid; it must hide exactly the triangles that the
+// plain all-pairs test hides (centroid strictly inside a nearer front-facing triangle).
+std::vector<uint8_t> pairwise_visibility(const facet::Avatar& a, const std::vector<float>& cam,
+                                         const std::vector<float>& scr) {
+  const auto tris = a.triangles();
+  const uint32_t M = a.triangle_count();
+  std::vector<uint8_t> front(M), visible(M);
+  for (uint32_t t = 0; t < M; ++t) {
+    const float* A = &cam[3 * tris[3 * t]];
+    const float* B = &cam[3 * tris[3 * t + 1]];
+    const float* C = &cam[3 * tris[3 * t + 2]];
+    const float e1[3] = {B[0] - A[0], B[1] - A[1], B[2] - A[2]}, e2[3] = {C[0] - A[0], C[1] - A[1], C[2] - A[2]};
+    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    front[t] = (n[0] * A[0] + n[1] * A[1] + n[2] * A[2] < 0.0f && A[2] > 1e-4f && B[2] > 1e-4f && C[2] > 1e-4f) ? 1 : 0;
+  }
+  for (uint32_t t = 0; t < M; ++t) {
+    visible[t] = front[t];
+    if (!front[t]) continue;
+    const uint32_t* v = &tris[3 * t];
+    const float px = (scr[2 * v[0]] + scr[2 * v[1]] + scr[2 * v[2]]) * (1.0f / 3.0f);
+    const float py = (scr[2 * v[0] + 1] + scr[2 * v[1] + 1] + scr[2 * v[2] + 1]) * (1.0f / 3.0f);
+    const float wz = (1.0f / cam[3 * v[0] + 2] + 1.0f / cam[3 * v[1] + 2] + 1.0f / cam[3 * v[2] + 2]) * (1.0f / 3.0f);
+    for (uint32_t u = 0; u < M && visible[t]; ++u) {
+      if (u == t || !front[u]) continue;
+      const uint32_t* o = &tris[3 * u];
+      const float ax = scr[2 * o[0]], ay = scr[2 * o[0] + 1], bx = scr[2 * o[1]], by = scr[2 * o[1] + 1];
+      const float cx = scr[2 * o[2]], cy = scr[2 * o[2] + 1];
+      const float area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
+      if (std::fabs(area) < 1e-12f) continue;
+      const float inv = 1.0f / area;
+      const float w0 = ((bx - px) * (cy - py) - (by - py) * (cx - px)) * inv;
+      const float w1 = ((cx - px) * (ay - py) - (cy - py) * (ax - px)) * inv;
+      const float w2 = 1.0f - w0 - w1;
+      if (w0 < 1e-4f || w1 < 1e-4f || w2 < 1e-4f) continue;
+      const float wu = w0 / cam[3 * o[0] + 2] + w1 / cam[3 * o[1] + 2] + w2 / cam[3 * o[2] + 2];
+      if (wu > wz * (1.0f + 1e-5f)) visible[t] = 0;
+    }
+  }
+  return visible;
+}
+
+TEST(Evaluate, GridOcclusionEqualsThePairwiseTest) {
+  facet::format::SyntheticAssetOptions o = facet_test::small_options();
+  o.grid_columns = 13;
+  o.grid_rows = 9;
+  facet::Avatar a;
+  ASSERT_TRUE(facet::Avatar::create(facet::format::make_synthetic_asset(o), &a).ok());
+  facet::Workspace ws(a);
+  std::vector<float> s(a.shape_mode_count(), 0.0f), t(a.prototype_count(), 1.0f);
+  std::vector<float> cam(3 * a.vertex_count()), scr(2 * a.vertex_count());
+  std::vector<uint8_t> visible(a.triangle_count());
+  int hidden_total = 0, checked = 0;
+  for (int i = 0; i < 24; ++i) {
+    for (uint32_t k = 0; k < s.size(); ++k) s[k] = 1.5f * std::sin(0.7f * static_cast<float>(i + 3 * k));
+    facet::EvaluateJob job;
+    job.avatar = &a;
+    job.shape = s;
+    job.texture = t;
+    // Yaw far past the capture views folds the patch over itself.
+    job.pose = {-1.4f + 0.12f * static_cast<float>(i), 0.3f * std::sin(static_cast<float>(i)), 0.1f};
+    job.camera = a.capture_camera(static_cast<uint32_t>(i) % 2);
+    job.workspace = ws.bytes();
+    job.camera_vertices = cam;
+    job.screen_vertices = scr;
+    job.triangle_visible = visible;
+    ASSERT_EQ(job.Run(), facet::Status::kOk);
+    EXPECT_EQ(visible, pairwise_visibility(a, cam, scr)) << "pose " << i;
+    for (size_t k = 0; k < visible.size(); ++k) hidden_total += !visible[k];
+    ++checked;
+  }
+  EXPECT_EQ(checked, 24);
+  EXPECT_GT(hidden_total, 0);
+}
+
 TEST(Evaluate, BadInputsReturnTheRightStatus) {
   const facet::Avatar& a = small_avatar();
   facet::Workspace ws(a);

@@ -391,7 +391,7 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
         }
       vd.prototypes = pr;
       vd.reference = p.copy(task_pixels(v, N + 1).data(), task_pixels(v, N + 1).size());
-      p.place<uint8_t>(4);   // the samplers read 4 bytes at a 3-byte texel: one past the last one
+      p.place<uint8_t>(8);   // the samplers read 8 bytes at a texel pair: two past the last texel
       vd.reference_width_px = a.cameras[v].image_width_px;
       vd.reference_height_px = a.cameras[v].image_height_px;
     }

@@ -162,8 +162,8 @@ inline void bilinear(const Sampler& s, int32_t fu, int32_t fv, uint32_t out[C]) 
 #if FACET_SYNTH_AVX2
 // Eight bilinear RGB samples of the 3-channel image of `s` at fixed-point texel coordinates
 // (fu, fv) — bit for bit the scalar bilinear<3>: the same clamps, the same integer weights, the
-// same rounding. Channel c of the result is in out[c] (32-bit lanes, 0..255). Reads 4 bytes per
-// texel (one past the texel), which the images' padding allows.
+// same rounding. Channel c of the result is in out[c] (32-bit lanes, 0..255). Reads 8 bytes at a
+// texel (two past its right neighbour), which the images' padding allows.
 __attribute__((target("avx2"))) inline void bilinear8_rgb(const Sampler& s, __m256i fu, __m256i fv, __m256i out[3]) {
   fu = _mm256_min_epi32(_mm256_max_epi32(fu, _mm256_setzero_si256()), _mm256_set1_epi32(s.max_x));
   fv = _mm256_min_epi32(_mm256_max_epi32(fv, _mm256_setzero_si256()), _mm256_set1_epi32(s.max_y));
@@ -177,20 +177,37 @@ __attribute__((target("avx2"))) inline void bilinear8_rgb(const Sampler& s, __m2
   const __m256i wy0 = _mm256_sub_epi32(k256, fy);
   const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(y0, _mm256_set1_epi32(s.stride)),
                                        _mm256_add_epi32(x0, _mm256_add_epi32(x0, x0)));
-  const int* base = reinterpret_cast<const int*>(s.pixels);
-  const __m256i a = _mm256_i32gather_epi32(base, idx, 1);
-  const __m256i b = _mm256_i32gather_epi32(reinterpret_cast<const int*>(s.pixels + 3), idx, 1);
-  const __m256i c = _mm256_i32gather_epi32(reinterpret_cast<const int*>(s.pixels + s.stride), idx, 1);
-  const __m256i d = _mm256_i32gather_epi32(reinterpret_cast<const int*>(s.pixels + s.stride + 3), idx, 1);
-  const __m256i lo = _mm256_set1_epi32(0xFF);
+  // One 8-byte gather element holds a texel and its right neighbour (R G B R' G' B' . .), so a
+  // row of eight samples is two 4-element gathers. Indices in the order (0 1 4 5 | 2 3 6 7): then
+  // the per-lane byte shuffles and 64-bit unpacks below come out in pixel order again.
+  const __m256i order = _mm256_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7);
+  const __m256i idx_p = _mm256_permutevar8x32_epi32(idx, order);
+  const __m128i idx_a = _mm256_castsi256_si128(idx_p), idx_b = _mm256_extracti128_si256(idx_p, 1);
+  const long long* row0 = reinterpret_cast<const long long*>(s.pixels);
+  const long long* row1 = reinterpret_cast<const long long*>(s.pixels + s.stride);
+  const __m256i t0a = _mm256_i32gather_epi64(row0, idx_a, 1), t0b = _mm256_i32gather_epi64(row0, idx_b, 1);
+  const __m256i t1a = _mm256_i32gather_epi64(row1, idx_a, 1), t1b = _mm256_i32gather_epi64(row1, idx_b, 1);
+  // Per 128-bit lane (two texel pairs): dwords (left | right << 16) of channel 0 for both, then of
+  // channel 1; a second shuffle gives channel 2.
+  const __m256i sh01 = _mm256_setr_epi8(0, -1, 3, -1, 8, -1, 11, -1, 1, -1, 4, -1, 9, -1, 12, -1,
+                                        0, -1, 3, -1, 8, -1, 11, -1, 1, -1, 4, -1, 9, -1, 12, -1);
+  const __m256i sh2 = _mm256_setr_epi8(2, -1, 5, -1, 10, -1, 13, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+                                       2, -1, 5, -1, 10, -1, 13, -1, -1, -1, -1, -1, -1, -1, -1, -1);
+  __m256i pairs[2][3];
+  const __m256i* ta[2] = {&t0a, &t1a};
+  const __m256i* tb[2] = {&t0b, &t1b};
+  for (int r = 0; r < 2; ++r) {
+    const __m256i a01 = _mm256_shuffle_epi8(*ta[r], sh01), b01 = _mm256_shuffle_epi8(*tb[r], sh01);
+    const __m256i a2 = _mm256_shuffle_epi8(*ta[r], sh2), b2 = _mm256_shuffle_epi8(*tb[r], sh2);
+    pairs[r][0] = _mm256_unpacklo_epi64(a01, b01);
+    pairs[r][1] = _mm256_unpackhi_epi64(a01, b01);
+    pairs[r][2] = _mm256_unpacklo_epi64(a2, b2);
+  }
   const __m256i round = _mm256_set1_epi32(32768);
   for (int ch = 0; ch < 3; ++ch) {
-    const __m128i sh = _mm_cvtsi32_si128(8 * ch);
-    const __m256i ba = _mm256_and_si256(_mm256_srl_epi32(a, sh), lo), bb = _mm256_and_si256(_mm256_srl_epi32(b, sh), lo);
-    const __m256i bc = _mm256_and_si256(_mm256_srl_epi32(c, sh), lo), bd = _mm256_and_si256(_mm256_srl_epi32(d, sh), lo);
-    // (left | right << 16) per row, then madd with (256 - fx, fx): left (256 - fx) + right fx.
-    const __m256i top = _mm256_madd_epi16(_mm256_or_si256(ba, _mm256_slli_epi32(bb, 16)), wx);
-    const __m256i bot = _mm256_madd_epi16(_mm256_or_si256(bc, _mm256_slli_epi32(bd, 16)), wx);
+    // madd with (256 - fx, fx): left (256 - fx) + right fx, per row; then the rows by fy.
+    const __m256i top = _mm256_madd_epi16(pairs[0][ch], wx);
+    const __m256i bot = _mm256_madd_epi16(pairs[1][ch], wx);
     const __m256i v = _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(top, wy0), _mm256_mullo_epi32(bot, fy)), round);
     out[ch] = _mm256_srli_epi32(v, 16);
   }

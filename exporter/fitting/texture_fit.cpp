@@ -51,7 +51,8 @@ TextureBasis::TextureBasis(const std::array<std::vector<cv::Mat>, 2>& prototypes
     raw_[v].resize(w.size(), n_);
     for (int i = 0; i < n_; ++i) raw_[v].col(i) = flatten(prototypes[v][static_cast<size_t>(i)]);
     P_[v] = raw_[v].array().colwise() * sqrt_w_[v].array();
-    G_ += (P_[v].transpose() * P_[v]).cast<double>();
+    G_view_[v] = (P_[v].transpose() * P_[v]).cast<double>();
+    G_ += G_view_[v];
   }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(G_, Eigen::EigenvaluesOnly);
   lipschitz_ = std::max(1e-9, es.eigenvalues().maxCoeff());
@@ -67,7 +68,7 @@ double TextureBasis::solve(const std::array<cv::Mat, 2>& frames, const Eigen::Ve
     const Eigen::VectorXf f = flatten(frames[v]).cwiseProduct(sqrt_w_[v]);
     b += (P_[v].transpose() * f).cast<double>();
     ff += static_cast<double>(f.squaredNorm());
-    G += (P_[v].transpose() * P_[v]).cast<double>();
+    G += G_view_[v];
     wsum += weight_sum_[v];
   }
   double L = lipschitz_;

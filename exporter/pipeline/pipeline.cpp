@@ -319,10 +319,18 @@ Status Exporter::step_landmarks() {
   // Landmarks whose half-profile annotation is, over the corpus, no stereo correspondence of the
   // frontal one (median epipolar distance above the gate: contour points annotated on that view's
   // silhouette) are not used in view 2 at all, neither for the PDM nor for the fit.
+  // The face contour (iBUG 0-16) is by definition the outline of the face in the image, not a
+  // fixed surface point: a half-profile annotation puts it on that view's silhouette. Only the
+  // chin tip (8), on the symmetry plane, can be the same point in both views; the epipolar test
+  // below decides for it like for every other landmark.
   {
     std::vector<int> excluded;
     for (int id = 0; id < kLandmarkCount; ++id) {
       const size_t ii = static_cast<size_t>(id);
+      if (id <= 16 && id != 8) {
+        excluded.push_back(id);
+        continue;
+      }
       std::vector<double> d;
       for (uint32_t f : train_frames_) {
         const auto& l = lm_[f];
@@ -339,8 +347,8 @@ Status Exporter::step_landmarks() {
       }
       rep_->view2_excluded_landmarks = excluded;
       rep_->warnings.push_back("half-profile landmarks " + ids +
-                               " are not stereo correspondences of the frontal ones (median epipolar distance > " +
-                               cv::format("%.1f", kEpipolarGatePx) + " px) and are not used in view 2");
+                               " are not used in view 2 (face-contour points, or median epipolar distance > " +
+                               cv::format("%.1f", kEpipolarGatePx) + " px from the frontal point's epipolar line)");
       say("  half-profile landmarks without stereo correspondence (not used in view 2): " + ids);
     }
   }

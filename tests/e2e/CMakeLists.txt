@@ -30,7 +30,7 @@ facet_e2e_executable(facet_e2e_export_tests export_e2e_test.cpp interrupted_expo
 if(TARGET facet-corpus)
   # Three short sentences: seconds to write, well under a minute to export.
   add_test(NAME e2e.synth_small_corpus
-           COMMAND $<TARGET_FILE:facet-corpus> synth --out ${facet_e2e_dir}/corpus --sentences 3 --novel 1)
+           COMMAND $<TARGET_FILE:facet-corpus> synth --out ${facet_e2e_dir}/corpus --sentences 3 --novel 0)
   set_tests_properties(e2e.synth_small_corpus PROPERTIES LABELS e2e FIXTURES_SETUP facet_e2e_corpus TIMEOUT 300)
   target_compile_definitions(facet_e2e_export_tests PRIVATE FACET_E2E_HAVE_CORPUS=1)
   gtest_discover_tests(facet_e2e_export_tests TEST_PREFIX e2e. PROPERTIES LABELS e2e

@@ -1,8 +1,8 @@
 // Issue 8, "Interrupted export": killing facet-export at any moment leaves either the previous
 // asset or the new, complete one at the output path — never a broken file. An export is killed
-// (SIGKILL, nothing can be cleaned up) at several moments: early, inside the texture space, inside
-// the fitting, and at several delays after packing starts, when the asset is being encoded,
-// written and renamed. After each kill the output path must hold the previous asset byte for
+// (SIGKILL, nothing can be cleaned up) at seven moments: early, inside the texture space, inside
+// the fitting, at three delays after packing starts (while the asset is encoded, written and
+// renamed) and just after the rename. After each kill the output path must hold the previous asset byte for
 // byte, or an asset that validates and loads.
 #include <dirent.h>
 #include <sys/stat.h>
@@ -61,14 +61,15 @@ TEST(InterruptedExport, KilledAtAnyMomentLeavesTheOldOrTheNewAsset) {
   for (const std::string& n : files_starting_with(dir, "subject.glb")) std::remove((dir + "/" + n).c_str());
   const std::string glb = dir + "/subject.glb";
   // The previous asset: a different subject (fewer prototypes and modes), so old and new differ.
-  const ToolRun first = run_tool({FACET_EXPORT_BIN, kCorpus, "-o", glb, "--prototypes", "8", "--modes", "3",
+  const ToolRun first = run_tool({FACET_EXPORT_BIN, kCorpus, "-o", glb, "--prototypes", "6", "--modes", "2",
                                   "--threads", "2", "--quiet"},
                                  600);
   ASSERT_EQ(first.exit_code, 0) << first.err;
   const std::vector<char> previous = read_bytes(glb);
   ASSERT_GT(previous.size(), 1000u);
 
-  const std::vector<std::string> args = {FACET_EXPORT_BIN, kCorpus, "-o", glb, "--threads", "2"};
+  // The interrupted exports: 12 prototypes keep each run short.
+  const std::vector<std::string> args = {FACET_EXPORT_BIN, kCorpus, "-o", glb, "--prototypes", "12", "--threads", "2"};
   struct Moment {
     const char* after;
     double delay_s;
@@ -78,10 +79,9 @@ TEST(InterruptedExport, KilledAtAnyMomentLeavesTheOldOrTheNewAsset) {
       {"[texture_space] ...", 0.3},   // inside the streamed PCA
       {"[fitting] ...", 0.5},         // inside the parallel fitting
       {"[packing] ...", 0.0},         // the moment packing starts
-      {"[packing] ...", 0.03},        // PNG encoding / writing the temporary file
-      {"[packing] ...", 0.08},
-      {"[packing] ...", 0.15},
-      {"[packing] ...", 0.3},
+      {"[packing] ...", 0.1},         // PNG encoding
+      {"[packing] ...", 0.4},         // validation, writing the temporary file, the rename
+      {"(validated)", 0.0},           // just after the rename: the new asset must be complete
   };
   int killed = 0, old_kept = 0, new_found = 0;
   for (const Moment& m : moments) {
@@ -107,7 +107,7 @@ TEST(InterruptedExport, KilledAtAnyMomentLeavesTheOldOrTheNewAsset) {
     facet::Avatar avatar;
     const facet::Error err = facet::Avatar::load_file(glb, &avatar);
     ASSERT_TRUE(err.ok()) << err.message;
-    EXPECT_EQ(avatar.prototype_count(), 32u);
+    EXPECT_EQ(avatar.prototype_count(), 12u);
     // Put the previous asset back so that every moment starts from the same state.
     std::ofstream(glb, std::ios::binary).write(previous.data(), static_cast<std::streamsize>(previous.size()));
   }

@@ -46,6 +46,7 @@ class TextureBasis {
   std::array<Eigen::MatrixXf, 2> P_;       // per view: pixels*3 x N, each column pre-multiplied by sqrt(w)
   std::array<Eigen::VectorXf, 2> sqrt_w_;  // per view: pixels*3
   std::array<Eigen::MatrixXf, 2> raw_;     // per view: unweighted prototypes, pixels*3 x N
+  std::array<Eigen::MatrixXd, 2> G_view_;  // N x N Gram per view
   Eigen::MatrixXd G_;                      // N x N Gram over both views
   std::array<double, 2> weight_sum_{};
   double lipschitz_ = 1.0;

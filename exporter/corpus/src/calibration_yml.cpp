@@ -30,6 +30,7 @@ Error read_matrix(const cv::FileStorage& fs, const std::string& path, const char
   if (n.empty()) return Error::make(ErrorCode::kMissingProperty, std::string("missing matrix '") + key + "'", path);
   // Declared rows/cols are checked against the data before OpenCV allocates rows * cols
   // elements (a one-character change of "cols" must not ask for gigabytes).
+  if (!n.isMap()) return Error::make(ErrorCode::kInvalidValue, std::string("'") + key + "' is not an opencv-matrix", path);
   const cv::FileNode nr = n["rows"], nc = n["cols"], nd = n["data"];
   if (!nr.isInt() || !nc.isInt() || !nd.isSeq() || static_cast<int>(nr) < 1 || static_cast<int>(nc) < 1 ||
       static_cast<int>(nr) > 64 || static_cast<int>(nc) > 64 ||
@@ -87,7 +88,7 @@ Error check_intrinsics(const cv::Mat& K, const std::string& path, const char* ke
 
 }  // namespace
 
-Error parse_calibration_yml(const std::string& path, StereoCalibration* out) {
+static Error parse_calibration_yml_impl(const std::string& path, StereoCalibration* out) {
   *out = StereoCalibration{};
   cv::FileStorage fs;
   Error e = open_storage(path, &fs);
@@ -110,7 +111,7 @@ Error parse_calibration_yml(const std::string& path, StereoCalibration* out) {
   return Error{};
 }
 
-Error parse_truth_camera_yml(const std::string& path, TruthCamera* out) {
+static Error parse_truth_camera_yml_impl(const std::string& path, TruthCamera* out) {
   *out = TruthCamera{};
   cv::FileStorage fs;
   Error e = open_storage(path, &fs);
@@ -142,6 +143,26 @@ Error parse_truth_camera_yml(const std::string& path, TruthCamera* out) {
   for (int i = 0; i < 3; ++i) c.t[static_cast<size_t>(i)] = t.at<double>(i, 0);
   *out = tc;
   return Error{};
+}
+
+// OpenCV's FileNode accessors throw cv::Exception on nodes of an unexpected kind (a sequence
+// where a map is expected, ...); a hostile file must give an Error, not an exception.
+Error parse_calibration_yml(const std::string& path, StereoCalibration* out) {
+  try {
+    return parse_calibration_yml_impl(path, out);
+  } catch (const cv::Exception& ex) {
+    *out = StereoCalibration{};
+    return Error::make(ErrorCode::kInvalidValue, "not a valid calibration file: " + ex.err, path);
+  }
+}
+
+Error parse_truth_camera_yml(const std::string& path, TruthCamera* out) {
+  try {
+    return parse_truth_camera_yml_impl(path, out);
+  } catch (const cv::Exception& ex) {
+    *out = TruthCamera{};
+    return Error::make(ErrorCode::kInvalidValue, "not a valid camera file: " + ex.err, path);
+  }
 }
 
 }  // namespace facet::exporter

@@ -88,6 +88,7 @@ struct WorkspaceLayout {
   size_t occlusion_cell_of = 0;     // M uint32: grid cell of each centroid
   size_t occlusion_cell_start = 0;  // kOcclusionGridSide^2 + 1 uint32
   size_t occlusion_sorted = 0;      // M uint32: triangles ordered by cell
+  size_t occlusion_inv_z = 0;       // L float: 1/z of each vertex
   size_t total = 0;
 };
 

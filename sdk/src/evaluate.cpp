@@ -33,6 +33,8 @@ void occlusion_test(const Avatar::Data& d, const FrameGeometry& g, Span<std::byt
   uint32_t* cell_of = carve<uint32_t>(ws, wl.occlusion_cell_of);
   uint32_t* start = carve<uint32_t>(ws, wl.occlusion_cell_start);
   uint32_t* sorted = carve<uint32_t>(ws, wl.occlusion_sorted);
+  float* inv_z = carve<float>(ws, wl.occlusion_inv_z);   // per vertex: 1/z, affine in screen space
+  for (uint32_t i = 0; i < d.vertex_count; ++i) inv_z[i] = 1.0f / g.camera[3 * i + 2];
   float xmin = 1e30f, xmax = -1e30f, ymin = 1e30f, ymax = -1e30f;
   uint32_t front_count = 0;
   for (uint32_t t = 0; t < M; ++t) {
@@ -44,8 +46,7 @@ void occlusion_test(const Avatar::Data& d, const FrameGeometry& g, Span<std::byt
     // The screen centroid has barycentric (1/3, 1/3, 1/3) in t, so 1/z there is their mean.
     cen[3 * t] = px;
     cen[3 * t + 1] = py;
-    cen[3 * t + 2] = (1.0f / g.camera[3 * tri[0] + 2] + 1.0f / g.camera[3 * tri[1] + 2] +
-                      1.0f / g.camera[3 * tri[2] + 2]) * (1.0f / 3.0f);
+    cen[3 * t + 2] = (inv_z[tri[0]] + inv_z[tri[1]] + inv_z[tri[2]]) * (1.0f / 3.0f);
     xmin = std::min(xmin, px), xmax = std::max(xmax, px);
     ymin = std::min(ymin, py), ymax = std::max(ymax, py);
     ++front_count;
@@ -87,8 +88,7 @@ void occlusion_test(const Avatar::Data& d, const FrameGeometry& g, Span<std::byt
     const float area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
     if (std::fabs(area) < 1e-12f) continue;
     const float inv_area = 1.0f / area;
-    const float iza = 1.0f / g.camera[3 * o[0] + 2], izb = 1.0f / g.camera[3 * o[1] + 2];
-    const float izc = 1.0f / g.camera[3 * o[2] + 2];
+    const float iza = inv_z[o[0]], izb = inv_z[o[1]], izc = inv_z[o[2]];
     const uint32_t gx0 = cell_x(bx0), gx1 = cell_x(bx1), gy0 = cell_y(by0), gy1 = cell_y(by1);
     for (uint32_t gy = gy0; gy <= gy1; ++gy) {
       for (uint32_t k = start[gy * side + gx0]; k < start[gy * side + gx1 + 1]; ++k) {

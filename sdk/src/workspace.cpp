@@ -45,6 +45,7 @@ WorkspaceLayout workspace_layout(const Avatar::Data& d) {
   w.occlusion_cell_of = take(M * sizeof(uint32_t));
   w.occlusion_cell_start = take((size_t{kOcclusionGridSide} * kOcclusionGridSide + 1) * sizeof(uint32_t));
   w.occlusion_sorted = take(M * sizeof(uint32_t));
+  w.occlusion_inv_z = take(L * sizeof(float));
   w.total = align_up(off, kWorkspaceAlignment);
   return w;
 }

@@ -195,7 +195,8 @@ std::vector<uint8_t> pairwise_visibility(const facet::Avatar& a, const std::vect
     const uint32_t* v = &tris[3 * t];
     const float px = (scr[2 * v[0]] + scr[2 * v[1]] + scr[2 * v[2]]) * (1.0f / 3.0f);
     const float py = (scr[2 * v[0] + 1] + scr[2 * v[1] + 1] + scr[2 * v[2] + 1]) * (1.0f / 3.0f);
-    const float wz = (1.0f / cam[3 * v[0] + 2] + 1.0f / cam[3 * v[1] + 2] + 1.0f / cam[3 * v[2] + 2]) * (1.0f / 3.0f);
+    auto iz = [&cam](uint32_t i) { return 1.0f / cam[3 * i + 2]; };
+    const float wz = (iz(v[0]) + iz(v[1]) + iz(v[2])) * (1.0f / 3.0f);
     for (uint32_t u = 0; u < M && visible[t]; ++u) {
       if (u == t || !front[u]) continue;
       const uint32_t* o = &tris[3 * u];
@@ -208,7 +209,7 @@ std::vector<uint8_t> pairwise_visibility(const facet::Avatar& a, const std::vect
       const float w1 = ((cx - px) * (ay - py) - (cy - py) * (ax - px)) * inv;
       const float w2 = 1.0f - w0 - w1;
       if (w0 < 1e-4f || w1 < 1e-4f || w2 < 1e-4f) continue;
-      const float wu = w0 / cam[3 * o[0] + 2] + w1 / cam[3 * o[1] + 2] + w2 / cam[3 * o[2] + 2];
+      const float wu = w0 * iz(o[0]) + w1 * iz(o[1]) + w2 * iz(o[2]);
       if (wu > wz * (1.0f + 1e-5f)) visible[t] = 0;
     }
   }

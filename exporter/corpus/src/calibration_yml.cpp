@@ -1,6 +1,8 @@
 // calibration.yml and truth camera files (cv::FileStorage YAML), with OpenCV failures turned into
 // facet::format::Error at this boundary.
 #include <cmath>
+#include <exception>
+#include <string>
 
 #include <opencv2/core/persistence.hpp>
 
@@ -146,13 +148,17 @@ static Error parse_truth_camera_yml_impl(const std::string& path, TruthCamera* o
 }
 
 // OpenCV's FileNode accessors throw cv::Exception on nodes of an unexpected kind (a sequence
-// where a map is expected, ...); a hostile file must give an Error, not an exception.
+// where a map is expected, ...) and its YAML reader std::length_error on some damaged files; a
+// hostile file must give an Error, not an exception.
 Error parse_calibration_yml(const std::string& path, StereoCalibration* out) {
   try {
     return parse_calibration_yml_impl(path, out);
   } catch (const cv::Exception& ex) {
     *out = StereoCalibration{};
     return Error::make(ErrorCode::kInvalidValue, "not a valid calibration file: " + ex.err, path);
+  } catch (const std::exception& ex) {  // OpenCV's YAML reader can also throw std::length_error
+    *out = StereoCalibration{};
+    return Error::make(ErrorCode::kInvalidValue, std::string("not a valid calibration file: ") + ex.what(), path);
   }
 }
 
@@ -162,6 +168,9 @@ Error parse_truth_camera_yml(const std::string& path, TruthCamera* out) {
   } catch (const cv::Exception& ex) {
     *out = TruthCamera{};
     return Error::make(ErrorCode::kInvalidValue, "not a valid camera file: " + ex.err, path);
+  } catch (const std::exception& ex) {  // OpenCV's YAML reader can also throw std::length_error
+    *out = TruthCamera{};
+    return Error::make(ErrorCode::kInvalidValue, std::string("not a valid camera file: ") + ex.what(), path);
   }
 }
 

@@ -8,7 +8,9 @@ add_library(facet_eval
   src/image_metrics.cpp
   src/trajectory_baselines.cpp
   src/subject_fit.cpp
-  src/evaluation.cpp)
+  src/evaluation.cpp
+  src/report_markdown.cpp
+  src/layout_render.cpp)
 add_library(facet::eval ALIAS facet_eval)
 target_include_directories(facet_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(facet_eval

@@ -206,3 +206,20 @@ TEST(Evaluation, TargetsFollowTheIssue) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Baselines, ModelScaleIsTheClassMixtureSpread) {
+  Fixture fx;
+  const facet::Avatar& av = fx.avatar;
+  const std::vector<double> s = model_scale(av);
+  ASSERT_EQ(s.size(), av.parameter_count());
+  for (uint32_t d = 0; d < av.parameter_count(); ++d) {
+    // At least the smallest class standard deviation of that dimension.
+    double min_sd = 1e300;
+    for (uint32_t c = 0; c < av.phoneme_class_count(); ++c) min_sd = std::min(min_sd, std::sqrt(double(av.class_variance(c)[d])));
+    EXPECT_GE(s[d], min_sd * 0.999) << d;
+  }
+}
+
+}  // namespace

@@ -15,11 +15,13 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "facet/avatar.hpp"
 #include "facet/evaluate.hpp"
 #include "facet/eval/image_metrics.h"
+#include "facet/eval/layout_render.h"
 #include "facet/eval/subject_fit.h"
 #include "facet/eval/trajectory_baselines.h"
 #include "facet/exporter/camera_model.h"
@@ -157,6 +159,8 @@ const char* variant_name(Variant v) {
     case Variant::kPlanned: return "planned";
     case Variant::kStepBaseline: return "step_baseline";
     case Variant::kLinearBaseline: return "linear_baseline";
+    case Variant::kTrueTexture: return "true_texture_reference";
+    case Variant::kFittedBlendReference: return "fitted_blend_reference";
   }
   return "?";
 }
@@ -177,6 +181,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
     if (opt.progress) opt.progress(m);
   };
   *rep = EvalReport{};
+  cv::setNumThreads(1);   // the work is parallel over frames already; no nested OpenCV pools
   rep->subject = opt.subject_path;
   rep->corpus = opt.corpus_dir;
   if (opt.held_out == 0) return fail("--held-out must be at least 1");
@@ -335,7 +340,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
 
   // --- step 2: trajectories ---------------------------------------------------------------------------
   const uint32_t K = avatar.shape_mode_count(), D = avatar.parameter_count();
-  std::vector<std::array<ParameterTrack, kVariantCount>> tracks(held.size());
+  std::vector<std::array<ParameterTrack, kTrajectoryVariantCount>> tracks(held.size());
   {
     size_t i = 0;
     for (size_t h = 0; h < held.size(); ++h) {
@@ -353,11 +358,9 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       step_baseline(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kStepBaseline)]);
       linear_baseline(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kLinearBaseline)]);
     }
-    std::vector<const ParameterTrack*> fitted_tracks;
-    for (auto& t : tracks) fitted_tracks.push_back(&t[0]);
-    const std::vector<double> scale = dimension_scale(fitted_tracks);
-    std::array<ParameterTrack, kVariantCount> all;
-    for (int v = 0; v < kVariantCount; ++v) {
+    const std::vector<double> scale = model_scale(avatar);
+    std::array<ParameterTrack, kTrajectoryVariantCount> all;
+    for (int v = 0; v < kTrajectoryVariantCount; ++v) {
       all[static_cast<size_t>(v)].dims = D;
       for (auto& t : tracks) {
         all[static_cast<size_t>(v)].values.insert(all[static_cast<size_t>(v)].values.end(), t[static_cast<size_t>(v)].values.begin(),
@@ -369,13 +372,13 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       UtteranceScores us;
       us.id = utts[held[h]].id;
       us.frames = tracks[h][0].frames;
-      for (int v = 0; v < kVariantCount; ++v) {
+      for (int v = 0; v < kTrajectoryVariantCount; ++v) {
         const TrackError e = track_error(tracks[h][static_cast<size_t>(v)], tracks[h][0], K, scale);
         us.variants[v] = {e.rmse, e.shape_rmse, e.texture_rmse};
       }
       rep->utterances.push_back(us);
     }
-    for (int v = 0; v < kVariantCount; ++v) {
+    for (int v = 0; v < kTrajectoryVariantCount; ++v) {
       const TrackError e = track_error(all[static_cast<size_t>(v)], all[0], K, scale);
       rep->trajectory[v] = {e.rmse, e.shape_rmse, e.texture_rmse};
     }
@@ -409,6 +412,20 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
     const int id = asset.shape.landmark_ids[v];
     if (id >= 48 && id < 68) mouth_vertex_landmark[v] = id;
   }
+  std::array<std::vector<cv::Mat>, 2> prototypes;
+  std::array<cv::Mat, 2> masks;
+  std::array<std::vector<std::array<uint32_t, 3>>, 2> layout_tris;
+  for (uint32_t v = 0; v < 2; ++v) {
+    for (uint32_t p = 0; p < avatar.prototype_count(); ++p) {
+      const ImageView iv = avatar.prototype_image(v, p);
+      prototypes[v].push_back(cv::Mat(static_cast<int>(iv.height_px), static_cast<int>(iv.width_px), CV_8UC3,
+                                      const_cast<uint8_t*>(iv.pixels)));
+    }
+    const ImageView mv = avatar.mask_image(v);
+    masks[v] = cv::Mat(static_cast<int>(mv.height_px), static_cast<int>(mv.width_px), CV_8UC1, const_cast<uint8_t*>(mv.pixels));
+    const Span<const uint32_t> tri = avatar.layout_triangles(v);
+    for (size_t k = 0; k + 2 < tri.size; k += 3) layout_tris[v].push_back({tri[k], tri[k + 1], tri[k + 2]});
+  }
   done = 0;
   parallel(scored.size(), opt.threads, [&](uint32_t worker, size_t s) {
     const Item& it = all_frames[scored[s]];
@@ -417,6 +434,18 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
     const auto strip_col = std::find(strip_items.begin(), strip_items.end(), s);
     std::vector<uint8_t> pixels;
     std::vector<float> screen(2 * static_cast<size_t>(avatar.vertex_count()));
+    std::vector<float> cam_xyz(3 * static_cast<size_t>(avatar.vertex_count()));
+    std::vector<float> depth(avatar.vertex_count());
+    // Stage references: the true frames of both views in their layouts, and the fitted blend.
+    std::array<cv::Mat, 2> true_layout, blend_layout;
+    for (uint32_t v = 0; v < 2; ++v) {
+      cv::Mat bgr, rgb;
+      if (corpus.load_image(it.frame, v, &bgr).ok()) {
+        cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+        true_layout[v] = fitter.frame_to_layout(v, fit, rgb);
+      }
+      blend_layout[v] = blend_layouts(prototypes[v], fit.parameters.data() + K);
+    }
     for (size_t ti = 0; ti < targets.size(); ++ti) {
       const Target& tg = targets[ti];
       cv::Mat truth_bgr;
@@ -456,6 +485,44 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       cam.height_px = static_cast<uint32_t>(truth_rgb.rows);
       pixels.assign(3 * static_cast<size_t>(cam.width_px) * cam.height_px, 0);
       for (int v = 0; v < kVariantCount; ++v) {
+        if (v >= kTrajectoryVariantCount) {
+          // Stage references, drawn with the fitted geometry over the true frame (so only the
+          // non-rigid part differs): rho-mix of the two views as the SDK does (eq. 14).
+          const std::array<cv::Mat, 2>& lay = v == static_cast<int>(Variant::kTrueTexture) ? true_layout : blend_layout;
+          if (lay[0].empty() || lay[1].empty()) continue;
+          EvaluateJob ev;
+          ev.avatar = &avatar;
+          ev.shape = Span<const float>(fit.parameters.data(), K);
+          ev.texture = Span<const float>(fit.parameters.data() + K, D - K);
+          ev.camera = cam;
+          ev.workspace = workspaces[worker].bytes();
+          ev.screen_vertices = Span<float>(screen);
+          ev.camera_vertices = Span<float>(cam_xyz);
+          ViewBlend vb;
+          ev.view_blend = &vb;
+          if (ev.Run() != Status::kOk) continue;
+          for (size_t k = 0; k < depth.size(); ++k) depth[k] = cam_xyz[3 * k + 2];
+          cv::Mat mixed = cv::Mat::zeros(truth_rgb.size(), CV_32FC3);
+          for (uint32_t view = 0; view < 2; ++view) {
+            if (vb.rho[view] <= 0) continue;
+            cv::Mat canvas = truth_rgb.clone();
+            render_layout(lay[view], masks[view], avatar.layout_vertices(view).data, layout_tris[view], screen.data(),
+                          depth.data(), 1.0, &canvas);
+            cv::Mat f;
+            canvas.convertTo(f, CV_32FC3);
+            mixed += vb.rho[view] * f;
+          }
+          cv::Mat ref;
+          mixed.convertTo(ref, CV_8UC3);
+          FrameScore& fs = scores[(s * targets.size() + ti) * kVariantCount + static_cast<size_t>(v)];
+          fs.v[0] = masked_psnr(truth_rgb, ref, mouth);
+          fs.v[1] = masked_ssim(truth_rgb, ref, mouth);
+          fs.v[2] = masked_psnr(truth_rgb, ref, face);
+          fs.v[3] = masked_ssim(truth_rgb, ref, face);
+          fs.v[4] = std::numeric_limits<double>::quiet_NaN();
+          fs.valid = std::isfinite(fs.v[0]);
+          continue;
+        }
         const ParameterTrack& tr = tracks[it.utt][static_cast<size_t>(v)];
         const float* row = tr.row(std::min(it.index, tr.frames - 1));
         SynthesizeJob job;
@@ -593,6 +660,11 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
     out << report_json(*rep) << "\n";
     if (!out) return fail(opt.json_path + ": cannot write the report");
   }
+  if (!opt.markdown_path.empty()) {
+    std::ofstream out(opt.markdown_path, std::ios::binary | std::ios::trunc);
+    out << report_markdown(*rep, opt.markdown_image_dir, opt.command);
+    if (!out) return fail(opt.markdown_path + ": cannot write the markdown");
+  }
   return true;
 }
 
@@ -668,6 +740,10 @@ std::string report_json(const EvalReport& rep) {
     // fitted parameters, then planning.
     json stages;
     if (t.capture_view) stages["texture_space_layout_psnr_db"] = json_num(t.layout_fit_psnr_db);
+    stages["true_texture_mouth_psnr_db"] = json_num(t.variants[4].mouth_psnr_db);
+    stages["fitted_blend_reference_mouth_psnr_db"] = json_num(t.variants[5].mouth_psnr_db);
+    stages["texture_space_loss_db"] = json_num(t.variants[4].mouth_psnr_db - t.variants[5].mouth_psnr_db);
+    stages["sdk_synthesis_loss_db"] = json_num(t.variants[5].mouth_psnr_db - t.variants[0].mouth_psnr_db);
     stages["reconstruction_mouth_psnr_db"] = json_num(t.variants[0].mouth_psnr_db);
     stages["planning_loss_db"] = json_num(t.variants[0].mouth_psnr_db - t.variants[1].mouth_psnr_db);
     stages["reconstruction_landmark_error_px"] = json_num(t.variants[0].landmark_error_px);
@@ -677,16 +753,17 @@ std::string report_json(const EvalReport& rep) {
   }
   j["views"] = views;
   json traj;
-  for (int k = 1; k < kVariantCount; ++k)
+  for (int k = 1; k < kTrajectoryVariantCount; ++k)
     traj[variant_name(static_cast<Variant>(k))] = {{"rmse", json_num(rep.trajectory[k].rmse)},
                                                    {"shape_rmse_sd", json_num(rep.trajectory[k].shape_rmse)},
                                                    {"texture_rmse", json_num(rep.trajectory[k].texture_rmse)}};
-  traj["units"] = "rmse: each dimension divided by its standard deviation over the fitted held-out frames; "
+  traj["units"] = "rmse: each dimension divided by its standard deviation under the subject's trajectory model "
+                  "(the mixture of its class Gaussians); "
                   "shape_rmse_sd: PDM standard deviations; texture_rmse: raw weights";
   json per = json::array();
   for (const UtteranceScores& u : rep.utterances) {
     json e{{"id", u.id}, {"frames", u.frames}};
-    for (int k = 1; k < kVariantCount; ++k) e[std::string(variant_name(static_cast<Variant>(k))) + "_rmse"] = json_num(u.variants[k].rmse);
+    for (int k = 1; k < kTrajectoryVariantCount; ++k) e[std::string(variant_name(static_cast<Variant>(k))) + "_rmse"] = json_num(u.variants[k].rmse);
     per.push_back(e);
   }
   traj["utterances"] = per;

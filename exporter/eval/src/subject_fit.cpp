@@ -163,7 +163,12 @@ bool SubjectFitter::fit(const exporter::FrameLandmarks& view0, const exporter::F
                         const cv::Mat& rgb0, const cv::Mat& rgb1, FrameFit* out, std::string* error) const {
   const Impl& m = *impl_;
   exporter::ShapeFit shape;
-  const exporter::Status st = m.shape->fit(view_landmarks(view0), view_landmarks(view1), nullptr, &shape);
+  // The outer jaw contour of the half-profile view is a silhouette, not the points the frontal view
+  // marks (the exporter finds them off the epipolar lines too): the rigid contour points are left
+  // out of view 2.
+  exporter::ViewLandmarks lm1 = view_landmarks(view1);
+  for (int id : {0, 1, 2, 3, 13, 14, 15, 16}) lm1.visible[static_cast<size_t>(id)] = 0;
+  const exporter::Status st = m.shape->fit(view_landmarks(view0), lm1, nullptr, &shape);
   if (!st.ok()) {
     if (error) *error = st.to_string();
     return false;
@@ -211,6 +216,10 @@ bool SubjectFitter::fit(const exporter::FrameLandmarks& view0, const exporter::F
     out->layout_psnr_db[static_cast<size_t>(v)] = mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : 100.0;
   }
   return true;
+}
+
+cv::Mat SubjectFitter::frame_to_layout(uint32_t view, const FrameFit& fit, const cv::Mat& rgb) const {
+  return exporter::warp_to_layout(impl_->layouts[view], rgb, project_vertices(view, fit));
 }
 
 std::vector<cv::Point2d> SubjectFitter::project_vertices(uint32_t view, const FrameFit& fit) const {

@@ -130,6 +130,24 @@ TrackError track_error(const ParameterTrack& a, const ParameterTrack& ref, uint3
   return e;
 }
 
+std::vector<double> model_scale(const Avatar& avatar, double floor) {
+  const uint32_t D = avatar.parameter_count(), C = avatar.phoneme_class_count();
+  std::vector<double> scale(D, 1.0);
+  if (C == 0) return scale;
+  for (uint32_t d = 0; d < D; ++d) {
+    double mean = 0;
+    for (uint32_t c = 0; c < C; ++c) mean += avatar.class_mean(c)[d];
+    mean /= C;
+    double var = 0;
+    for (uint32_t c = 0; c < C; ++c) {
+      const double dm = avatar.class_mean(c)[d] - mean;
+      var += avatar.class_variance(c)[d] + dm * dm;
+    }
+    scale[d] = std::max(floor, std::sqrt(var / C));
+  }
+  return scale;
+}
+
 std::vector<double> dimension_scale(const std::vector<const ParameterTrack*>& tracks, double floor) {
   uint32_t D = 0;
   for (const ParameterTrack* t : tracks) D = std::max(D, t->dims);

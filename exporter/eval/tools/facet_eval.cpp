@@ -13,6 +13,7 @@ namespace {
 void usage(FILE* f) {
   std::fprintf(f,
                "usage: facet-eval SUBJECT.glb CORPUS --held-out N [--json report.json] [--figures DIR]\n"
+               "                  [--markdown FILE [--markdown-images DIR] [--command TEXT]]\n"
                "                  [--threads N] [--frame-step K] [--strip-frames N] [--require-targets] [--quiet]\n"
                "Fits, plans and synthesizes the last N utterances of CORPUS (those facet-export --hold-out N\n"
                "left out) at view 1, view 2 and every novel yaw of truth/, and scores them against the truth.\n"
@@ -63,6 +64,12 @@ int main(int argc, char** argv) {
       opt.json_path = value("--json");
     } else if (a == "--figures") {
       opt.figures_dir = value("--figures");
+    } else if (a == "--markdown") {
+      opt.markdown_path = value("--markdown");
+    } else if (a == "--markdown-images") {
+      opt.markdown_image_dir = value("--markdown-images");
+    } else if (a == "--command") {
+      opt.command = value("--command");
     } else if (a == "--threads") {
       number("--threads", &opt.threads);
     } else if (a == "--frame-step") {

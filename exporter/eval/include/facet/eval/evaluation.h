@@ -32,10 +32,24 @@
 
 namespace facet::eval {
 
-// The variants synthesized and scored, in report order.
-enum class Variant : int { kReconstruction = 0, kPlanned = 1, kStepBaseline = 2, kLinearBaseline = 3 };
-constexpr int kVariantCount = 4;
-const char* variant_name(Variant v);   // "reconstruction", "planned", "step_baseline", "linear_baseline"
+// The variants synthesized and scored, in report order. The first four are parameter trajectories
+// synthesized by the SDK; the last two are references of the stage analysis drawn by
+// layout_render.h with the fitted geometry: the true frames' own texture (warped into the layout
+// through the fitted mesh and back: the ceiling of any texture model on this mesh) and the fitted
+// prototype blend (the same parameters as the reconstruction, without the SDK's synthesis).
+enum class Variant : int {
+  kReconstruction = 0,
+  kPlanned = 1,
+  kStepBaseline = 2,
+  kLinearBaseline = 3,
+  kTrueTexture = 4,
+  kFittedBlendReference = 5,
+};
+constexpr int kTrajectoryVariantCount = 4;
+constexpr int kVariantCount = 6;
+// "reconstruction", "planned", "step_baseline", "linear_baseline", "true_texture_reference",
+// "fitted_blend_reference".
+const char* variant_name(Variant v);
 
 struct EvalOptions {
   std::string subject_path;
@@ -43,6 +57,9 @@ struct EvalOptions {
   uint32_t held_out = 0;          // the last N utterances (>= 1)
   std::string json_path;          // empty: not written
   std::string figures_dir;        // empty: no strips
+  std::string markdown_path;      // empty: not written (docs/quality.md, see report_markdown)
+  std::string markdown_image_dir = "images";   // the strips' folder as the markdown links it
+  std::string command;            // the command line quoted in the markdown
   uint32_t threads = 2;
   uint32_t frame_step = 1;        // score every k-th frame of each utterance (trajectories use all)
   uint32_t strip_frames = 4;      // columns of each strip
@@ -101,6 +118,11 @@ bool run_evaluation(const EvalOptions& options, EvalReport* report, std::string*
 
 // report.json text.
 std::string report_json(const EvalReport& report);
+
+// docs/quality.md: the method, the targets, the table per view and yaw with the baselines, the
+// trajectory scores, where the quality goes, and the strips (`image_dir` is the strips' folder
+// relative to the markdown file, e.g. "images"). `command` is the line that regenerates it.
+std::string report_markdown(const EvalReport& report, const std::string& image_dir, const std::string& command);
 
 // The targets applied to a report's scores (fills report->checks).
 void check_targets(EvalReport* report);

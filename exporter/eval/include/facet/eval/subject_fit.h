@@ -57,6 +57,10 @@ class SubjectFitter {
   bool fit(const exporter::FrameLandmarks& view0, const exporter::FrameLandmarks& view1,
            const cv::Mat& rgb0, const cv::Mat& rgb1, FrameFit* out, std::string* error) const;
 
+  // The frame `rgb` of capture view `view` warped into that view's full-size layout through the
+  // fitted mesh (what a perfect texture model would have to reproduce; diagnostics).
+  cv::Mat frame_to_layout(uint32_t view, const FrameFit& fit, const cv::Mat& rgb) const;
+
   // Capture pixels of the mesh vertices in `view` under a fitted pose and shape (diagnostics).
   std::vector<cv::Point2d> project_vertices(uint32_t view, const FrameFit& fit) const;
 

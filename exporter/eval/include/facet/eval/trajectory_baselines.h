@@ -71,6 +71,12 @@ struct TrackError {
 TrackError track_error(const ParameterTrack& a, const ParameterTrack& reference, uint32_t shape_modes,
                        const std::vector<double>& scale);
 
+// Per-dimension standard deviation of the asset's trajectory model: of the mixture of its class
+// Gaussians with equal class weights, sqrt(mean_c(var_c + (mu_c - mean mu)^2)), floored at `floor`.
+// The scale of TrackError::rmse in facet-eval: a property of the trained subject, not of the test
+// frames, so a dimension that happens to be constant on the held-out frames does not blow up.
+std::vector<double> model_scale(const Avatar& avatar, double floor = 1e-6);
+
 // Per-dimension standard deviation over all frames of `tracks` (floored at `floor`): the scale
 // that makes shape and texture dimensions weigh alike in TrackError::rmse.
 std::vector<double> dimension_scale(const std::vector<const ParameterTrack*>& tracks, double floor = 1e-6);

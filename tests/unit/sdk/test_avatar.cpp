@@ -111,6 +111,30 @@ TEST(Avatar, RefusesAnInvalidAssetWithTheValidatorsMessage) {
   EXPECT_EQ(e.status, facet::Status::kInvalidAsset);
 }
 
+// The loader decodes the images itself (in parallel) and reports a bad one the way the validator
+// would: its code and JSON pointer.
+TEST(Avatar, RefusesABrokenImageWithTheValidatorsCodeAndPointer) {
+  facet::format::Asset bad = small_asset();
+  auto& enc = bad.views[1].prototypes[2].encoded;
+  enc.resize(enc.size() / 2);   // truncated PNG
+  facet::Avatar a;
+  facet::Error e = facet::Avatar::create(bad, &a);
+  EXPECT_EQ(e.status, facet::Status::kInvalidAsset);
+  EXPECT_NE(e.message.find("FACET_IMAGE_UNDECODABLE"), std::string::npos) << e.message;
+  EXPECT_NE(e.message.find("/extensions/FACET_talking_head/views/1/prototypes/2"), std::string::npos) << e.message;
+  EXPECT_FALSE(a.loaded());
+
+  // An image that decodes, but to another size than declared.
+  facet::format::Asset other = small_asset();
+  const facet::format::Image& mask = other.views[0].mask;
+  std::vector<uint8_t> px(size_t{mask.width_px - 1} * mask.height_px, 200);
+  ASSERT_TRUE(facet::format::encode_png(px.data(), mask.width_px - 1, mask.height_px, 1, &other.views[0].mask.encoded).ok());
+  e = facet::Avatar::create(other, &a);
+  EXPECT_EQ(e.status, facet::Status::kInvalidAsset);
+  EXPECT_NE(e.message.find("FACET_IMAGE_SIZE_MISMATCH"), std::string::npos) << e.message;
+  EXPECT_NE(e.message.find("/views/0/mask"), std::string::npos) << e.message;
+}
+
 TEST(Avatar, IsMovable) {
   facet::Avatar a;
   ASSERT_TRUE(facet::Avatar::create(small_asset(), &a).ok());

@@ -555,13 +555,19 @@ void fill_background(const ViewData& v, const Output& o) {
       std::memcpy(dst, src_row, static_cast<size_t>(rw) * 3);
       continue;
     }
+    // Nearest source column sx = floor((2x + 1) rw / (2 W)), stepped without a division per pixel.
+    const int64_t den = 2 * static_cast<int64_t>(o.width), step = 2 * static_cast<int64_t>(rw);
+    int64_t sx = rw / den, rem = rw % den;
+    const int64_t step_q = step / den, step_r = step % den;
     for (int x = 0; x < o.width; ++x) {
-      const int sx = rw == o.width ? x : static_cast<int>((static_cast<int64_t>(2 * x + 1) * rw) / (2 * o.width));
       const uint8_t* s = src_row + sx * 3;
       dst[C * x] = s[0];
       dst[C * x + 1] = s[1];
       dst[C * x + 2] = s[2];
       if (C == 4) dst[C * x + 3] = 255;
+      sx += step_q;
+      rem += step_r;
+      if (rem >= den) rem -= den, ++sx;
     }
   }
 }

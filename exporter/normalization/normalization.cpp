@@ -4,6 +4,10 @@
 // which had only 8 degrees of freedom"; masks of the non-rigid and rigid parts (Fig. 1).
 #include "facet/exporter/normalization.h"
 
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -43,6 +47,27 @@ Status head_motion_homography(const ViewLandmarks& frame, const ViewLandmarks& r
   }
   const cv::Mat h = cv::getPerspectiveTransform(src, dst);
   *H = cv::Matx33d(h.ptr<double>());
+  return Status::success();
+}
+
+Status head_motion_homography_least_squares(const ViewLandmarks& frame, const ViewLandmarks& reference,
+                                            const std::vector<int>& ids, cv::Matx33d* H) {
+  std::vector<cv::Point2f> src, dst;
+  if (frame.present && reference.present)
+    for (int id : ids) {
+      const size_t i = static_cast<size_t>(id);
+      if (!frame.visible[i] || !reference.visible[i]) continue;
+      src.emplace_back(frame.points[i]);
+      dst.emplace_back(reference.points[i]);
+    }
+  if (src.size() < 6)
+    return Status::error(kStep, "only " + std::to_string(src.size()) +
+                                    " rigid landmarks are visible in both the frame and the reference (need 6)");
+  const cv::Mat h = cv::findHomography(src, dst, 0);
+  if (h.empty()) return Status::error(kStep, "degenerate least-squares homography");
+  *H = cv::Matx33d(h.ptr<double>());
+  if (!std::isfinite(cv::determinant(*H)) || std::abs(cv::determinant(*H)) < 1e-9)
+    return Status::error(kStep, "degenerate least-squares homography");
   return Status::success();
 }
 

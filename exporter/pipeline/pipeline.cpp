@@ -419,6 +419,9 @@ Status Exporter::step_texture_space() {
   const int dim = static_cast<int>(idx.size());
   if (dim < 30) return Status::error("texture_space", "the non-rigid mask is nearly empty (check the reference landmarks)");
   rep_->texture_dimension = dim;
+  // Fallback landmarks of the normalization: brows, nose and eyes (rigid, not on the contour).
+  std::vector<int> stable_rigid;
+  for (int id = 17; id < 48; ++id) stable_rigid.push_back(id);
   StreamingPca pca(dim);
   const long n = static_cast<long>(train_frames_.size());
   constexpr long kChunk = 64;
@@ -434,7 +437,8 @@ Status Exporter::step_texture_space() {
       if (!s.ok()) return s;
       cv::Matx33d H = cv::Matx33d::eye();
       slot_no_h[static_cast<size_t>(k)] = 0;
-      if (f != reference_frame_ && !head_motion_homography(lm_[f][0], ref, &H).ok()) {
+      if (f != reference_frame_ && !head_motion_homography(lm_[f][0], ref, &H).ok() &&
+          !head_motion_homography_least_squares(lm_[f][0], ref, stable_rigid, &H).ok()) {
         H = cv::Matx33d::eye();
         slot_no_h[static_cast<size_t>(k)] = 1;
       }
@@ -454,7 +458,7 @@ Status Exporter::step_texture_space() {
   }
   if (no_homography > 0)
     rep_->warnings.push_back(std::to_string(no_homography) +
-                             " frames had no usable normalization landmarks; sampled without head-motion normalization");
+                             " frames had neither the 4 normalization landmarks nor 6 other rigid ones; sampled without head-motion normalization");
   PcaModel model;
   Status st = pca.finish(opt_.variance_kept, opt_.max_texture_components, &model);
   if (!st.ok()) return st;

@@ -28,6 +28,12 @@ namespace facet::exporter {
 Status head_motion_homography(const ViewLandmarks& frame, const ViewLandmarks& reference,
                               cv::Matx33d* H);
 
+// The fallback when a normalization landmark is hidden: the least-squares homography over every
+// landmark of `ids` visible in both (at least 6 needed, so the fit is over-determined). Errors:
+// too few common landmarks, or a degenerate fit.
+Status head_motion_homography_least_squares(const ViewLandmarks& frame, const ViewLandmarks& reference,
+                                            const std::vector<int>& ids, cv::Matx33d* H);
+
 // Masks in reference-frame pixels (CV_8UC1, 255 inside).
 struct FaceMasks {
   cv::Mat non_rigid;      // convex hull of the non-rigid landmarks, grown by 4 % of the eye distance

@@ -14,6 +14,7 @@ add_library(facet_synth
   src/scene.cpp
   src/sentences.cpp
   src/skin_texture.cpp
+  src/speech.cpp
   src/synth.cpp)
 add_library(facet::synth ALIAS facet_synth)
 target_include_directories(facet_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -14,7 +14,7 @@ enum Ch { kJaw = 0, kRound, kSpread, kClosure, kTongueHeight, kTongueProtrusion,
 ArticulatoryTarget vowel(float jaw, float round, float spread, float tongue = 0.1f) {
   ArticulatoryTarget t;
   const float v[kChannels] = {jaw, round, spread, 0.0f, tongue, 0.0f, 0.0f};
-  const float d[kChannels] = {1.0f, 1.0f, 1.0f, 0.5f, 0.5f, 0.6f, 0.5f};
+  const float d[kChannels] = {1.0f, 1.0f, 1.0f, 1.2f, 0.5f, 0.6f, 0.5f};
   std::copy(v, v + kChannels, t.value);
   std::copy(d, d + kChannels, t.dominance);
   return t;
@@ -22,11 +22,13 @@ ArticulatoryTarget vowel(float jaw, float round, float spread, float tongue = 0.
 
 // Consonant: the channels it defines get high dominance, the rest low (the neighbours' vowels show
 // through: that is the coarticulation).
-ArticulatoryTarget consonant(std::initializer_list<std::pair<Ch, float>> defined, float jaw = 0.15f) {
+ArticulatoryTarget consonant(std::initializer_list<std::pair<Ch, float>> defined, float jaw = 0.15f,
+                             float jaw_dominance = 0.35f) {
   ArticulatoryTarget t;
   const float low[kChannels] = {0.35f, 0.25f, 0.25f, 0.3f, 0.3f, 0.4f, 0.3f};
   std::copy(low, low + kChannels, t.dominance);
   t.value[kJaw] = jaw;
+  t.dominance[kJaw] = jaw_dominance;
   for (const auto& [ch, value] : defined) {
     t.value[ch] = value;
     t.dominance[ch] = ch == kClosure ? 4.0f : 2.5f;
@@ -89,12 +91,13 @@ const std::map<std::string, std::vector<ArticulatoryTarget>>& table() {
     m["y@"] = {yy, schwa};
     m["ong"] = {uh, vowel(0.25f, 0.4f, 0.0f)};
     // Consonants.
-    for (const char* s : {"p", "b", "m", "ph", "m-"}) m[s] = {consonant({{kClosure, 1.0f}}, 0.08f)};
-    for (const char* s : {"f", "v"}) m[s] = {consonant({{kTeeth, 0.9f}, {kClosure, 0.35f}}, 0.1f)};
+    // Bilabials and labiodentals raise the jaw as well (the lips meet / touch the upper teeth).
+    for (const char* s : {"p", "b", "m", "ph", "m-"}) m[s] = {consonant({{kClosure, 1.0f}}, 0.08f, 1.0f)};
+    for (const char* s : {"f", "v"}) m[s] = {consonant({{kTeeth, 0.9f}, {kClosure, 0.35f}}, 0.1f, 0.9f)};
     for (const char* s : {"T", "D"}) m[s] = {consonant({{kTongueProtrusion, 1.0f}, {kTeeth, 0.5f}}, 0.22f)};
     for (const char* s : {"t", "d", "n", "l", "t#", "th", "n-", "l-"}) m[s] = {consonant({{kTongueHeight, 1.0f}}, 0.15f)};
     for (const char* s : {"s", "z", "ts", "tsh"})
-      m[s] = {consonant({{kTongueHeight, 0.9f}, {kTeeth, 0.6f}, {kSpread, 0.3f}}, 0.08f)};
+      m[s] = {consonant({{kTongueHeight, 0.9f}, {kTeeth, 0.6f}}, 0.08f, 0.8f)};
     for (const char* s : {"S", "Z", "tS", "dZ", "S;", "tS;", "tS;h", "s.", "ts.", "ts.h", "z."})
       m[s] = {consonant({{kRound, 0.55f}, {kTeeth, 0.6f}, {kTongueHeight, 0.6f}}, 0.12f)};
     for (const char* s : {"k", "g", "N", "x", "X", "kh"}) m[s] = {consonant({{kTongueHeight, 0.1f}}, 0.25f)};
@@ -106,7 +109,7 @@ const std::map<std::string, std::vector<ArticulatoryTarget>>& table() {
     // Silence: mouth closed and relaxed.
     ArticulatoryTarget sil;
     const float sv[kChannels] = {0.02f, 0.0f, 0.0f, 0.6f, 0.0f, 0.0f, 0.0f};
-    const float sd[kChannels] = {0.8f, 0.6f, 0.6f, 0.8f, 0.6f, 0.6f, 0.6f};
+    const float sd[kChannels] = {1.5f, 1.2f, 1.2f, 1.5f, 1.2f, 1.2f, 1.2f};
     std::copy(sv, sv + kChannels, sil.value);
     std::copy(sd, sd + kChannels, sil.dominance);
     m[kSilenceSymbol] = {sil};
@@ -135,13 +138,19 @@ ArticulationTrack::ArticulationTrack(const std::vector<TimedPhoneme>& phonemes, 
     const std::vector<ArticulatoryTarget> targets = phoneme_targets(p.symbol);
     const double dur = std::max(1e-3, p.end_s - p.start_s);
     const double part = dur / static_cast<double>(targets.size());
+    const bool pause = p.symbol == kSilenceSymbol;
     for (size_t k = 0; k < targets.size(); ++k) {
       Segment s;
       s.centre = p.start_s + part * (static_cast<double>(k) + 0.5);
-      s.plateau = 0.3 * part;
-      s.rate_before = 1.0 / (0.5 * part + 0.035);
-      s.rate_after = 1.0 / (0.45 * part + 0.03);
+      // A pause holds its posture over its whole interval (less 60 ms for the transitions).
+      s.plateau = pause ? std::max(0.3 * part, 0.5 * part - 0.06) : 0.3 * part;
+      // Anticipation reaches a little further than carry-over; both scale with the phone's length.
+      s.rate_before = 1.0 / (0.25 * part + 0.02);
+      s.rate_after = 1.0 / (0.22 * part + 0.018);
       s.target = targets[k];
+      // A strongly dominant channel (a consonant's constriction) falls off faster: it is reached
+      // and released quickly, and does not drag its neighbours towards it.
+      for (int c = 0; c < kChannels; ++c) s.rate_scale[c] = s.target.dominance[c] >= 2.0f ? 1.8 : 1.0;
       segments_.push_back(s);
     }
   }
@@ -154,9 +163,8 @@ Articulation ArticulationTrack::at(double t) const {
     const double far = std::max(0.0, std::abs(tau) - s.plateau);
     const double rate = tau < 0 ? s.rate_before : s.rate_after;
     if (far * rate > 12.0) continue;
-    const double e = std::exp(-rate * far);
     for (int c = 0; c < kChannels; ++c) {
-      const double d = s.target.dominance[c] * e;
+      const double d = s.target.dominance[c] * std::exp(-rate * s.rate_scale[c] * far);
       num[c] += d * s.target.value[c];
       den[c] += d;
     }

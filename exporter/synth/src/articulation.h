@@ -36,6 +36,7 @@ class ArticulationTrack {
  private:
   struct Segment {
     double centre, plateau, rate_before, rate_after;
+    double rate_scale[kChannels];
     ArticulatoryTarget target;
   };
   std::vector<Segment> segments_;

@@ -117,6 +117,13 @@ double HeadModel::rest_radius(double theta, double phi) const {
       r -= 0.0035 * q * q * std::pow(1.0 - x * x, 0.35);
     }
   }
+  // Under the jaw the surface turns in towards the neck, so that the jaw line is an occluding
+  // contour from the front and from the side (the jaw outline of the landmarks), as on a real head.
+  {
+    const double jaw_line = -1.06 + 0.50 * smoothstep(0.15, 1.35, at) - 0.30 * smoothstep(1.5, 2.6, at);
+    const double under = smoothstep(jaw_line, jaw_line - 0.24, phi);
+    r += (0.060 - r) * 0.85 * under;
+  }
   // A little volume where the hair is.
   r += 0.005 * smoothstep(hairline_phi(at) - 0.02, hairline_phi(at) + 0.08, phi);
   return r;
@@ -378,7 +385,7 @@ void HeadModel::build_mouth_interior() {
       double ys[3];
       float vs[3];
       if (!jaw) {
-        ys[0] = ym + 0.0135; ys[1] = ym + 0.0085; ys[2] = ym - 0.0015 + 0.002 * s * s;
+        ys[0] = ym + 0.0135; ys[1] = ym + 0.0075; ys[2] = ym - 0.0028 + 0.003 * s * s;
       } else {
         ys[0] = ym + 0.0002 - 0.0015 * s * s; ys[1] = ym - 0.0085; ys[2] = ym - 0.0135;
       }
@@ -424,15 +431,16 @@ void HeadModel::build_mouth_interior() {
       for (int k = 0; k < kSegments; ++k)
         open_.insert(open_.end(), {id(r, k), id(r + 1, k), id(r, k + 1), id(r, k + 1), id(r + 1, k), id(r + 1, k + 1)});
   }
-  // The cavity: a dark ellipsoid behind the teeth; its lower half opens with the jaw.
+  // The cavity: a dark bowl round the teeth and tongue; its lower half opens with the jaw.
   {
     constexpr int kLat = 16, kLon = 32;
     const Vec3 centre(0, ym - 0.003, zf - 0.030);
-    const double rx = 0.026, ry = 0.016, rz = 0.028;
+    const double rx = 0.030, ry = 0.016, rz = 0.030;
     const uint32_t first = static_cast<uint32_t>(rest_.size());
     for (int i = 0; i <= kLat; ++i)
       for (int k = 0; k <= kLon; ++k) {
-        const double la = -kPi / 2 + kPi * i / kLat, lo = 2 * kPi * k / kLon;
+        // A bowl open towards the lips (longitude 0.3 pi .. 1.7 pi), so teeth and tongue show.
+        const double la = -kPi / 2 + kPi * i / kLat, lo = kPi * (0.3 + 1.4 * k / kLon);
         const Vec3 p = centre + Vec3(rx * std::cos(la) * std::sin(lo), ry * std::sin(la), rz * std::cos(la) * std::cos(lo));
         DeformCoefficients c;
         c.jaw = static_cast<float>(smoothstep(centre.y + 0.004, centre.y - 0.004, p.y));

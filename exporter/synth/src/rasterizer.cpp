@@ -120,55 +120,55 @@ void Rasterizer::draw(const std::vector<RasterVertex>& v, const std::vector<uint
 
 void Rasterizer::draw_triangle(const RasterVertex& a, const RasterVertex& b, const RasterVertex& c,
                                const Texture* texture) {
-  // Output-pixel coordinates relative to the target rectangle.
+  // Vertices in fixed point (1/256 pixel) relative to the target rectangle: the coverage tests
+  // below are exact integer arithmetic, so a sample on an edge shared by two triangles belongs to
+  // exactly one of them (top-left rule) and meshes are watertight.
+  constexpr int64_t kSub = 256;
   const float ox = static_cast<float>(rect_.x0), oy = static_cast<float>(rect_.y0);
-  const float x0 = a.x - ox, y0 = a.y - oy;
-  const float x1 = b.x - ox, y1 = b.y - oy;
-  const float x2 = c.x - ox, y2 = c.y - oy;
-  int minx = static_cast<int>(std::floor(std::min({x0, x1, x2})));
-  int maxx = static_cast<int>(std::floor(std::max({x0, x1, x2})));
-  int miny = static_cast<int>(std::floor(std::min({y0, y1, y2})));
-  int maxy = static_cast<int>(std::floor(std::max({y0, y1, y2})));
+  auto fix = [](float v) { return static_cast<int64_t>(std::llround(static_cast<double>(v) * kSub)); };
+  const int64_t X0 = fix(a.x - ox), Y0 = fix(a.y - oy);
+  const int64_t X1 = fix(b.x - ox), Y1 = fix(b.y - oy);
+  const int64_t X2 = fix(c.x - ox), Y2 = fix(c.y - oy);
+  // draw() orders the vertices so that the area is negative (counter-clockwise on a y-down screen);
+  // a sliver that snapping turned over or flattened covers no sample.
+  const int64_t area = (X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0);
+  if (area >= 0) return;
+  auto floor_div = [](int64_t v) { return static_cast<int>(v >= 0 ? v / kSub : -((-v + kSub - 1) / kSub)); };
+  int minx = floor_div(std::min({X0, X1, X2})), maxx = floor_div(std::max({X0, X1, X2}));
+  int miny = floor_div(std::min({Y0, Y1, Y2})), maxy = floor_div(std::max({Y0, Y1, Y2}));
   minx = std::max(minx, 0);
   miny = std::max(miny, 0);
   maxx = std::min(maxx, rw_ - 1);
   maxy = std::min(maxy, rh_ - 1);
   if (minx > maxx || miny > maxy) return;
-  // draw() orders the vertices so that area < 0 (counter-clockwise on a y-down screen).
-  const float area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0);
-  if (area >= 0) return;
-  const float inv_total = -1.0f / area;   // barycentric l_i = E_i * inv_total
-  // Inside-positive edge functions E_i(x, y) = dx_i * x + dy_i * y + c_i; E0 is opposite vertex a
-  // (edge b->c), E1 opposite b (c->a), E2 opposite c (a->b).
-  const float dx[3] = {y2 - y1, y0 - y2, y1 - y0};
-  const float dy[3] = {-(x2 - x1), -(x0 - x2), -(x1 - x0)};
-  const float cc[3] = {-(dx[0] * x1 + dy[0] * y1), -(dx[1] * x2 + dy[1] * y2), -(dx[2] * x0 + dy[2] * y0)};
-  // Top-left rule via a tie-break bias: a sample exactly on a shared edge belongs to one triangle.
-  float bias[3];
+  // Inside-positive edge functions E_i(X, Y) = DX_i X + DY_i Y + C_i; E0 is opposite vertex a (edge
+  // b->c), E1 opposite b (c->a), E2 opposite c (a->b); E0 + E1 + E2 = -area everywhere.
+  const int64_t DX[3] = {Y2 - Y1, Y0 - Y2, Y1 - Y0};
+  const int64_t DY[3] = {-(X2 - X1), -(X0 - X2), -(X1 - X0)};
+  const int64_t C[3] = {-(DX[0] * X1 + DY[0] * Y1), -(DX[1] * X2 + DY[1] * Y2), -(DX[2] * X0 + DY[2] * Y0)};
+  // Samples of the 2x2 grid at (1/4, 1/4), (3/4, 1/4), (1/4, 3/4), (3/4, 3/4) of the pixel.
+  static constexpr int64_t kSx[4] = {kSub / 4, 3 * kSub / 4, kSub / 4, 3 * kSub / 4};
+  static constexpr int64_t kSy[4] = {kSub / 4, kSub / 4, 3 * kSub / 4, 3 * kSub / 4};
+  int64_t off[3][4], off_max[3];
   for (int i = 0; i < 3; ++i) {
-    // Edge direction (ex, ey) = (-dy, dx).
-    const float ex = -dy[i], ey = dx[i];
-    const bool top_left = (ey > 0) || (ey == 0 && ex < 0);
-    bias[i] = top_left ? 0.0f : -1e-7f;
-  }
-  // Sample offsets within a pixel (the 2x2 grid) and at the centre.
-  static constexpr float kSx[4] = {0.25f, 0.75f, 0.25f, 0.75f};
-  static constexpr float kSy[4] = {0.25f, 0.25f, 0.75f, 0.75f};
-  float off[3][4], off_max[3];
-  for (int i = 0; i < 3; ++i) {
-    off_max[i] = -1e30f;
+    // Top-left rule: samples exactly on an edge count only for top and left edges.
+    const int64_t ex = -DY[i], ey = DX[i];
+    const int64_t bias = ((ey > 0) || (ey == 0 && ex < 0)) ? 0 : -1;
+    off_max[i] = std::numeric_limits<int64_t>::min();
     for (int k = 0; k < 4; ++k) {
-      off[i][k] = dx[i] * kSx[k] + dy[i] * kSy[k] + bias[i];
+      off[i][k] = DX[i] * kSx[k] + DY[i] * kSy[k] + bias;
       off_max[i] = std::max(off_max[i], off[i][k]);
     }
   }
-  // 1/w as a plane: iw(x, y) = iw_dx * x + iw_dy * y + iw_c.
-  const float wa = a.inv_w, wb = b.inv_w, wc = c.inv_w;
-  const float iw_dx = (dx[0] * wa + dx[1] * wb + dx[2] * wc) * inv_total;
-  const float iw_dy = (dy[0] * wa + dy[1] * wb + dy[2] * wc) * inv_total;
-  const float iw_c = (cc[0] * wa + cc[1] * wb + cc[2] * wc) * inv_total;
+  const double inv_total = -1.0 / static_cast<double>(area);   // barycentric l_i = E_i * inv_total
+  // 1/w as a plane in pixel units (relative to the rectangle): iw = iw_dx x + iw_dy y + iw_c.
+  const double wa = a.inv_w, wb = b.inv_w, wc = c.inv_w;
+  const float iw_dx = static_cast<float>((DX[0] * wa + DX[1] * wb + DX[2] * wc) * kSub * inv_total);
+  const float iw_dy = static_cast<float>((DY[0] * wa + DY[1] * wb + DY[2] * wc) * kSub * inv_total);
+  const float iw_c = static_cast<float>((C[0] * wa + C[1] * wb + C[2] * wc) * inv_total);
   float iw_off[4];
-  for (int k = 0; k < 4; ++k) iw_off[k] = iw_dx * kSx[k] + iw_dy * kSy[k];
+  for (int k = 0; k < 4; ++k)
+    iw_off[k] = (iw_dx * static_cast<float>(kSx[k]) + iw_dy * static_cast<float>(kSy[k])) / static_cast<float>(kSub);
   // Attributes premultiplied by inv_w.
   constexpr int kAttr = 8;
   float A[3][kAttr];
@@ -188,48 +188,50 @@ void Rasterizer::draw_triangle(const RasterVertex& a, const RasterVertex& b, con
   if (texture) {
     const float tw = static_cast<float>(texture->width), th = static_cast<float>(texture->height);
     const float uv_area = std::abs((b.u - a.u) * (c.v - a.v) - (b.v - a.v) * (c.u - a.u)) * tw * th;
-    const float px_area = -area;
+    const float px_area = static_cast<float>(-static_cast<double>(area) / (kSub * kSub));
     if (uv_area > 0 && px_area > 0) lod = std::max(0.0f, 0.5f * std::log2(uv_area / px_area));
   }
   for (int py = miny; py <= maxy; ++py) {
+    int64_t e[3];
+    for (int i = 0; i < 3; ++i) e[i] = DX[i] * (minx * kSub) + DY[i] * (py * kSub) + C[i];
+    const int64_t step[3] = {DX[0] * kSub, DX[1] * kSub, DX[2] * kSub};
     const float fy = static_cast<float>(py);
-    float e[3];
-    for (int i = 0; i < 3; ++i) e[i] = dx[i] * static_cast<float>(minx) + dy[i] * fy + cc[i];
-    float iw_row = iw_dx * static_cast<float>(minx) + iw_dy * fy + iw_c;
     float* z0 = &inv_w_[static_cast<size_t>(2 * py) * sw_];
     float* z1 = z0 + sw_;
     uint8_t* c0 = &rgb_[static_cast<size_t>(2 * py) * sw_ * 3];
     uint8_t* c1 = c0 + static_cast<size_t>(sw_) * 3;
     bool entered = false;
-    for (int px = minx; px <= maxx;
-         ++px, e[0] += dx[0], e[1] += dx[1], e[2] += dx[2], iw_row += iw_dx) {
+    for (int px = minx; px <= maxx; ++px, e[0] += step[0], e[1] += step[1], e[2] += step[2]) {
       // No sample of this pixel can be inside: skip it; past the triangle (it is convex): next row.
       if (e[0] + off_max[0] < 0 || e[1] + off_max[1] < 0 || e[2] + off_max[2] < 0) {
         if (entered) break;
         continue;
       }
       entered = true;
+      const float iw_pixel = iw_dx * static_cast<float>(px) + iw_dy * fy + iw_c;
       float* zs[4] = {z0 + 2 * px, z0 + 2 * px + 1, z1 + 2 * px, z1 + 2 * px + 1};
       unsigned mask = 0;
       float iws[4] = {0, 0, 0, 0};
       for (int k = 0; k < 4; ++k) {
         if (e[0] + off[0][k] < 0 || e[1] + off[1][k] < 0 || e[2] + off[2][k] < 0) continue;
-        iws[k] = iw_row + iw_off[k];
+        iws[k] = iw_pixel + iw_off[k];
         if (iws[k] > *zs[k]) mask |= 1u << k;
       }
       if (!mask) continue;
       // Shading point: the pixel centre when inside, else the first visible sample.
-      float sx = 0.5f, sy = 0.5f;
-      if (e[0] + dx[0] * 0.5f + dy[0] * 0.5f < 0 || e[1] + dx[1] * 0.5f + dy[1] * 0.5f < 0 ||
-          e[2] + dx[2] * 0.5f + dy[2] * 0.5f < 0) {
-        int k = 0;
-        while (!(mask & (1u << k))) ++k;
-        sx = kSx[k];
-        sy = kSy[k];
-      }
+      int64_t sx = kSub / 2, sy = kSub / 2;
+      for (int i = 0; i < 3; ++i)
+        if (e[i] + DX[i] * sx + DY[i] * sy < 0) {
+          int k = 0;
+          while (!(mask & (1u << k))) ++k;
+          sx = kSx[k];
+          sy = kSy[k];
+          break;
+        }
       float l[3];
-      for (int i = 0; i < 3; ++i) l[i] = std::max(0.0f, (e[i] + dx[i] * sx + dy[i] * sy) * inv_total);
-      const float iw = l[0] * wa + l[1] * wb + l[2] * wc;
+      for (int i = 0; i < 3; ++i)
+        l[i] = static_cast<float>(std::max<int64_t>(0, e[i] + DX[i] * sx + DY[i] * sy) * inv_total);
+      const float iw = l[0] * a.inv_w + l[1] * b.inv_w + l[2] * c.inv_w;
       const float w = iw > 0 ? 1.0f / iw : 0.0f;
       float attr[kAttr];
       for (int k = 0; k < kAttr; ++k) attr[k] = (l[0] * A[0][k] + l[1] * A[1][k] + l[2] * A[2][k]) * w;
@@ -287,3 +289,15 @@ float Rasterizer::depth_at(float x_px, float y_px) const {
 
 }  // namespace facet::exporter::synth
 
+
+namespace facet::exporter::synth {
+
+float Rasterizer::sample_depth_at(float x_px, float y_px) const {
+  const int sx = static_cast<int>(std::floor((x_px - static_cast<float>(rect_.x0)) * kSupersample));
+  const int sy = static_cast<int>(std::floor((y_px - static_cast<float>(rect_.y0)) * kSupersample));
+  if (sx < 0 || sy < 0 || sx >= sw_ || sy >= sh_) return std::numeric_limits<float>::infinity();
+  const float iw = inv_w_[static_cast<size_t>(sy) * sw_ + sx];
+  return iw > 0 ? 1.0f / iw : std::numeric_limits<float>::infinity();
+}
+
+}  // namespace facet::exporter::synth

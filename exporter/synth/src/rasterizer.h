@@ -65,6 +65,8 @@ class Rasterizer {
   // Camera depth (metres) of the nearest surface at output pixel (x, y) (the minimum over its
   // samples), or +infinity where nothing was drawn.
   float depth_at(float x_px, float y_px) const;
+  // Camera depth of the sample nearest to (x, y) (no minimum over the pixel), +infinity if empty.
+  float sample_depth_at(float x_px, float y_px) const;
   const PixelRect& rect() const { return rect_; }
   // Number of samples written by draw() since begin() (for tests).
   uint64_t samples_written() const { return samples_written_; }

@@ -57,8 +57,8 @@ class ViewRenderer {
   // `bgr` (width * height * 3, BGR).
   void render(const std::vector<Vec3>& world, const std::vector<Vec3>& normals, const PinholeCamera& camera,
               const std::vector<uint8_t>& backdrop, std::vector<uint8_t>* bgr);
-  // Depth (camera z, metres) of the nearest rendered surface at output pixel (x, y); +inf if none.
-  float depth_at(float x_px, float y_px) const { return raster_.depth_at(x_px, y_px); }
+  // Depth (camera z, metres) of the rendered surface at the sample nearest (x, y); +inf if none.
+  float depth_at(float x_px, float y_px) const { return raster_.sample_depth_at(x_px, y_px); }
 
  private:
   const HeadModel& model_;

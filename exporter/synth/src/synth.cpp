@@ -27,6 +27,7 @@
 #include "random.h"
 #include "scene.h"
 #include "sentences.h"
+#include "speech.h"
 #include "skin_texture.h"
 
 namespace facet::exporter {
@@ -38,7 +39,8 @@ using synth::Vec3;
 namespace fs = std::filesystem;
 
 constexpr double kHalfProfileYawDeg = 45.0;
-constexpr double kVisibilityTolerance_m = 0.004;
+constexpr double kVisibilityTolerance_m = 0.005;
+constexpr double kGrazingTolerance_m = 0.012;
 const std::vector<int> kPngParams = {cv::IMWRITE_PNG_COMPRESSION, 1};
 const std::vector<int> kJpegParams = {cv::IMWRITE_JPEG_QUALITY, 95};
 
@@ -185,8 +187,12 @@ class Worker {
         synth::project(cam, w, &x, &y, &z);
         lm->px[2 * k] = x;
         lm->px[2 * k + 1] = y;
+        // Points on an occluding contour (the jaw outline) or an edge (the inner lip rims) are
+        // grazed by their viewing ray, so the surface beside them is legitimately a little
+        // nearer: they are hidden only when something clearly in front covers them.
+        const bool grazing = k <= 16 || k >= 60;
         const float zb = renderer_.depth_at(static_cast<float>(x), static_cast<float>(y));
-        lm->visible[k] = !(z > zb + kVisibilityTolerance_m);
+        lm->visible[k] = !(z > zb + (grazing ? kGrazingTolerance_m : kVisibilityTolerance_m));
       }
       if (model_landmarks) *model_landmarks = L;
     }
@@ -316,9 +322,9 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
     for (size_t i = pool.size(); i > 1; --i) std::swap(pool[i - 1], pool[static_cast<size_t>(rng.next() % i)]);
   }
   std::vector<Plan> plans(opt.sentences);
-  uint32_t frame = 0;
   synth::SplitMix vary(opt.seed * 0x2545F4914F6CDD1Dull + 7);
-  double speech_s = 0;
+  std::vector<std::string> texts;
+  std::vector<text::SpeakOptions> speak_options;
   for (uint32_t u = 0; u < opt.sentences; ++u) {
     Plan& p = plans[u];
     char id[32];
@@ -329,11 +335,21 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
     so.rate_wpm = 150 + static_cast<int>(vary.next() % 26);
     so.pitch = 40 + static_cast<int>(vary.next() % 21);
     p.jaw_scale = 0.9 + 0.2 * vary.uniform();
-    Error e = text::speak(p.text, mandarin ? text::kVoiceMandarin : text::kVoiceEnglish, &p.speech, so);
-    if (!e.ok()) {
-      atlas_thread.join();
-      return Error::make(ErrorCode::kInternal, "espeak-ng failed on utterance " + p.id + ": " + e.message);
-    }
+    texts.push_back(p.text);
+    speak_options.push_back(so);
+  }
+  std::vector<text::Speech> speech;
+  const Error spoken = synth::speak_fresh(texts, mandarin ? text::kVoiceMandarin : text::kVoiceEnglish, speak_options,
+                                          opt.progress, &speech);
+  if (!spoken.ok()) {
+    atlas_thread.join();
+    return Error::make(ErrorCode::kInternal, "espeak-ng failed: " + spoken.message);
+  }
+  uint32_t frame = 0;
+  double speech_s = 0;
+  for (uint32_t u = 0; u < opt.sentences; ++u) {
+    Plan& p = plans[u];
+    p.speech = std::move(speech[u]);
     // Frames: round the duration to whole frames; the audio is cut or padded to exactly that.
     const uint32_t n = std::max<uint32_t>(1, static_cast<uint32_t>(std::lround(p.speech.duration_s() * opt.frame_rate_hz)));
     const double dur = n / opt.frame_rate_hz;
@@ -350,9 +366,7 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
     p.audio = "audio/" + p.id + ".wav";
     frame += n;
     speech_s += dur;
-    say("\rsynth: spoke %u/%u sentences", u + 1, opt.sentences);
   }
-  say("\n");
   atlas_thread.join();
   const uint32_t frame_count = frame;
   const double fps = opt.frame_rate_hz;

@@ -55,6 +55,49 @@ TEST(Triangulation, RecoversKnownPointsAndFillsBySymmetry) {
   EXPECT_FALSE(fe::triangulate_landmarks(t.rig, v1, v2, &s).ok());
 }
 
+// The recovery rules beyond the paper: a half-profile annotation off its epipolar line is no
+// correspondence; a point hidden in both views but annotated consistently is triangulated from the
+// annotations; a point with no usable second view and no usable partner lies on its frontal ray
+// at the depth of the nearest recovered landmark.
+TEST(Triangulation, EpipolarGateOccludedAndEstimatedPoints) {
+  const ft::TestRig t = ft::test_rig();
+  const auto X = ft::face_landmarks(0.3, 0.0);
+  fe::ViewLandmarks v1 = ft::observe(t.cameras[0], X, 0.0);
+  fe::ViewLandmarks v2 = ft::observe(t.cameras[1], X, 0.0);
+  // 56 (lower lip, partner 58): view-2 annotation moved 12 px vertically, far off the (nearly
+  // horizontal) epipolar line -> gated out, then filled by symmetry from 58.
+  v2.points[56].y += 12.0;
+  EXPECT_GT(fe::epipolar_distance_px(t.rig, v1.points[56], v2.points[56]), fe::kEpipolarGatePx);
+  EXPECT_LT(fe::epipolar_distance_px(t.rig, v1.points[50], v2.points[50]), 1e-6);
+  // 62 (inner upper lip): hidden in both views, annotated at the true projections.
+  v1.visible[62] = 0;
+  v2.visible[62] = 0;
+  // 5 and its partner 11: frontal only, and the view-2 positions are wrong (off the epipolar line).
+  for (int id : {5, 11}) {
+    v2.visible[static_cast<size_t>(id)] = 0;
+    v2.points[static_cast<size_t>(id)].y -= 30.0;
+  }
+  fe::Shape3D s;
+  ASSERT_TRUE(fe::triangulate_landmarks(t.rig, v1, v2, &s).ok());
+  EXPECT_EQ(s.source[56], fe::PointSource::kSymmetry);
+  EXPECT_LT(cv::norm(s.points[56] - to_cam1(t, X[56])), 1e-5);
+  EXPECT_EQ(s.source[62], fe::PointSource::kOccluded);
+  EXPECT_LT(cv::norm(s.points[62] - to_cam1(t, X[62])), 1e-5);
+  for (int id : {5, 11}) {
+    const size_t ii = static_cast<size_t>(id);
+    EXPECT_EQ(s.source[ii], fe::PointSource::kEstimated) << id;
+    // On the frontal ray: reprojects exactly into view 1.
+    double uv[2];
+    fe::project_camera_point(t.rig.views[0], s.points[ii].val, uv);
+    EXPECT_NEAR(uv[0], v1.points[ii].x, 1e-6);
+    EXPECT_NEAR(uv[1], v1.points[ii].y, 1e-6);
+    EXPECT_GT(s.points[ii][2], 0.3);
+  }
+  EXPECT_EQ(s.count(fe::PointSource::kMissing), 0);
+  // The gated view-2 annotation does not count in the reprojection error.
+  EXPECT_LT(fe::reprojection_rms(t.rig, s, v1, v2), 1e-3);
+}
+
 TEST(Procrustes, RecoversRigidMotion) {
   const auto X = ft::face_landmarks(0, 0);
   cv::Matx33d R;

@@ -193,9 +193,10 @@ void decode_all(std::vector<DecodeTask>* tasks) {
 
 // format::validate without its image pass: the images are decoded (and so checked) by the
 // loader itself, in parallel, and their failures are added to the report under the validator's
-// codes and pointers. The copy keeps every image's declaration and drops only its bytes, so the
-// validator's own image messages are then exactly "undecodable" ones, which are dropped.
-format::ValidationReport validate_without_image_pass(const format::Asset& a) {
+// codes and pointers. The validator sees a copy whose image bytes are dropped (declarations kept);
+// its messages about those images (undecodable / size) are then dropped, since the loader's own
+// decode reports both, at the same JSON pointers.
+format::ValidationReport validate_without_image_pass(const format::Asset& a, const std::vector<DecodeTask>& tasks) {
   format::Asset copy = a;   // the encoded bytes are a few MB; copying them costs well under 1 ms
   for (auto& v : copy.views) {
     for (auto& im : v.prototypes) std::vector<uint8_t>().swap(im.encoded);
@@ -204,8 +205,12 @@ format::ValidationReport validate_without_image_pass(const format::Asset& a) {
   }
   format::ValidationReport r = format::validate(copy);
   format::ValidationReport out;
-  for (auto& m : r.messages)
-    if (m.code != "FACET_IMAGE_UNDECODABLE") out.messages.push_back(std::move(m));
+  for (auto& m : r.messages) {
+    const bool image_code = m.code == "FACET_IMAGE_UNDECODABLE" || m.code == "FACET_IMAGE_SIZE_MISMATCH";
+    bool ours = false;
+    for (const DecodeTask& t : tasks) ours = ours || (image_code && m.pointer == t.pointer);
+    if (!ours) out.messages.push_back(std::move(m));
+  }
   return out;
 }
 
@@ -271,7 +276,7 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
                      vp + "/referenceFrame", "reference frame", {}, {}});
   }
   decode_all(&tasks);
-  format::ValidationReport report = validate_without_image_pass(a);
+  format::ValidationReport report = validate_without_image_pass(a, tasks);
   for (const DecodeTask& t : tasks) {
     if (t.error.ok()) continue;
     const bool size = t.error.code == format::ErrorCode::kImageSize;

@@ -1,18 +1,28 @@
 # Quality tests (issue 7, docs/quality.md):
 # - facet_quality_unit_tests (label unit): facet-eval's measures on made-up images and trajectories;
-# - quality_e2e (label e2e): a small synthetic corpus -> facet-export --hold-out -> facet-eval,
-#   asserting the issue's targets and printing the scores (run_quality_e2e.sh).
+# - quality_e2e_chain (label e2e): a small synthetic corpus -> facet-export --hold-out -> facet-eval
+#   (run_quality_e2e.sh), the fixture of
+# - facet_quality_e2e_checks (label e2e): QualityChain.* (the chain is sound) and QualityTargets.*
+#   (the issue's targets on that corpus), printing the scores.
 if(NOT TARGET facet::eval)
   return()
 endif()
+find_package(nlohmann_json REQUIRED)
 add_executable(facet_quality_unit_tests test_image_metrics.cpp test_baselines.cpp)
 target_link_libraries(facet_quality_unit_tests PRIVATE facet::eval GTest::gtest_main)
 facet_set_warnings(facet_quality_unit_tests)
 gtest_discover_tests(facet_quality_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 if(TARGET facet-corpus AND TARGET facet-export)
-  add_test(NAME quality_e2e
+  set(quality_work ${CMAKE_CURRENT_BINARY_DIR}/e2e)
+  add_test(NAME quality_e2e_chain
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_quality_e2e.sh $<TARGET_FILE:facet-corpus>
-                   $<TARGET_FILE:facet-export> $<TARGET_FILE:facet-eval> ${CMAKE_CURRENT_BINARY_DIR}/e2e)
-  set_tests_properties(quality_e2e PROPERTIES LABELS e2e TIMEOUT 600)
+                   $<TARGET_FILE:facet-export> $<TARGET_FILE:facet-eval> ${quality_work})
+  set_tests_properties(quality_e2e_chain PROPERTIES LABELS e2e TIMEOUT 900 FIXTURES_SETUP quality_report)
+  add_executable(facet_quality_e2e_checks check_quality_report.cpp)
+  target_link_libraries(facet_quality_e2e_checks PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+  facet_set_warnings(facet_quality_e2e_checks)
+  gtest_discover_tests(facet_quality_e2e_checks DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS e2e FIXTURES_REQUIRED quality_report
+                                  ENVIRONMENT FACET_QUALITY_REPORT=${quality_work}/report.json)
 endif()

@@ -402,6 +402,9 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
   const bool strips = !opt.figures_dir.empty() && !strip_items.empty();
   std::vector<std::vector<StripCell>> cells(targets.size(), std::vector<StripCell>(strip_items.size()));
   std::vector<FrameScore> scores(scored.size() * targets.size() * kVariantCount);
+  std::vector<double> coverage(scored.size() * targets.size(), std::numeric_limits<double>::quiet_NaN());
+  rep->mesh_triangles = avatar.triangle_count();
+  for (uint32_t v = 0; v < 2; ++v) rep->layout_triangles[v] = avatar.layout(v).triangle_count;
   std::vector<double> truth_check_sum(scored.size(), 0.0);
   std::vector<long> truth_check_n(scored.size(), 0);
   std::vector<std::string> synth_errors(scored.size());
@@ -484,6 +487,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       cam.width_px = static_cast<uint32_t>(truth_rgb.cols);
       cam.height_px = static_cast<uint32_t>(truth_rgb.rows);
       pixels.assign(3 * static_cast<size_t>(cam.width_px) * cam.height_px, 0);
+      cv::Mat recon_rgb;
       for (int v = 0; v < kVariantCount; ++v) {
         if (v >= kTrajectoryVariantCount) {
           // Stage references, drawn with the fitted geometry over the true frame (so only the
@@ -502,18 +506,27 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
           ev.view_blend = &vb;
           if (ev.Run() != Status::kOk) continue;
           for (size_t k = 0; k < depth.size(); ++k) depth[k] = cam_xyz[3 * k + 2];
+          if (recon_rgb.empty()) continue;
           cv::Mat mixed = cv::Mat::zeros(truth_rgb.size(), CV_32FC3);
+          cv::Mat covered = cv::Mat::zeros(truth_rgb.size(), CV_8U);
           for (uint32_t view = 0; view < 2; ++view) {
             if (vb.rho[view] <= 0) continue;
-            cv::Mat canvas = truth_rgb.clone();
+            // Painted over the SDK's reconstruction, so only the texels of the view's layout
+            // triangles differ from it (the rest: rigid part, background, other triangles, alike).
+            cv::Mat canvas = recon_rgb.clone();
             render_layout(lay[view], masks[view], avatar.layout_vertices(view).data, layout_tris[view], screen.data(),
-                          depth.data(), 1.0, &canvas);
+                          depth.data(), 1.0, &canvas, &covered);
             cv::Mat f;
             canvas.convertTo(f, CV_32FC3);
             mixed += vb.rho[view] * f;
           }
           cv::Mat ref;
           mixed.convertTo(ref, CV_8UC3);
+          if (v == static_cast<int>(Variant::kTrueTexture)) {
+            cv::Mat inside;
+            cv::bitwise_and(covered, mouth, inside);
+            coverage[s * targets.size() + ti] = static_cast<double>(cv::countNonZero(inside)) / std::max(1, cv::countNonZero(mouth));
+          }
           FrameScore& fs = scores[(s * targets.size() + ti) * kVariantCount + static_cast<size_t>(v)];
           fs.v[0] = masked_psnr(truth_rgb, ref, mouth);
           fs.v[1] = masked_ssim(truth_rgb, ref, mouth);
@@ -553,6 +566,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
             ++lm_n;
           }
         const cv::Mat synth(static_cast<int>(cam.height_px), static_cast<int>(cam.width_px), CV_8UC3, pixels.data());
+        if (v == 0) recon_rgb = synth.clone();
         FrameScore& fs = scores[(s * targets.size() + ti) * kVariantCount + static_cast<size_t>(v)];
         fs.v[0] = masked_psnr(truth_rgb, synth, mouth);
         fs.v[1] = masked_ssim(truth_rgb, synth, mouth);
@@ -617,6 +631,13 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       is.face_ssim = n ? acc[3] / n : nan;
       is.landmark_error_px = n_lm ? acc[4] / n_lm : nan;
     }
+    {
+      double sum = 0;
+      long n = 0;
+      for (size_t s = 0; s < scored.size(); ++s)
+        if (std::isfinite(coverage[s * targets.size() + ti])) sum += coverage[s * targets.size() + ti], ++n;
+      ts.mouth_layout_coverage = n ? sum / n : -1;
+    }
     if (ts.capture_view) {
       double sum = 0;
       long n = 0;
@@ -646,7 +667,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
         cols.push_back("frame " + std::to_string(all_frames[scored[strip_items[c]]].frame));
       }
       if (rows[0].empty()) continue;
-      const cv::Mat strip = tile_strip(rows, {"truth", "fitted", "|diff| x4", "planned", "|diff| x4"}, cols, cv::Size(128, 96));
+      const cv::Mat strip = tile_strip(rows, {"truth", "fitted", "|diff| x4", "planned", "|diff| x4"}, cols, cv::Size(112, 84));
       const std::string name = "quality-" + targets[ti].name + ".png";
       const std::string path = (std::filesystem::path(opt.figures_dir) / name).string();
       if (!cv::imwrite(path, strip, {cv::IMWRITE_PNG_COMPRESSION, 9})) return fail(path + ": cannot write the strip");
@@ -723,6 +744,8 @@ std::string report_json(const EvalReport& rep) {
   j["fit"] = {{"landmark_rms_median_px", json_num(rep.fit_landmark_rms_median_px)},
               {"texture_rms_median", json_num(rep.fit_texture_rms_median)},
               {"truth_check_px", json_num(rep.truth_check_px)}};
+  j["mesh"] = {{"triangles", rep.mesh_triangles},
+               {"layout_triangles", {rep.layout_triangles[0], rep.layout_triangles[1]}}};
   json views = json::array();
   for (const TargetScores& t : rep.targets) {
     json v;
@@ -740,6 +763,7 @@ std::string report_json(const EvalReport& rep) {
     // fitted parameters, then planning.
     json stages;
     if (t.capture_view) stages["texture_space_layout_psnr_db"] = json_num(t.layout_fit_psnr_db);
+    stages["mouth_layout_coverage"] = json_num(t.mouth_layout_coverage);
     stages["true_texture_mouth_psnr_db"] = json_num(t.variants[4].mouth_psnr_db);
     stages["fitted_blend_reference_mouth_psnr_db"] = json_num(t.variants[5].mouth_psnr_db);
     stages["texture_space_loss_db"] = json_num(t.variants[4].mouth_psnr_db - t.variants[5].mouth_psnr_db);

@@ -28,7 +28,7 @@ void sample(const cv::Mat& img, double u, double v, double* out) {
 
 void render_layout(const cv::Mat& layout_rgb, const cv::Mat& layout_mask, const float* lay,
                    const std::vector<std::array<uint32_t, 3>>& tris, const float* tgt, const float* depth,
-                   double weight, cv::Mat* canvas) {
+                   double weight, cv::Mat* canvas, cv::Mat* coverage) {
   std::vector<size_t> order(tris.size());
   std::iota(order.begin(), order.end(), size_t{0});
   auto mean_depth = [&](size_t t) { return depth[tris[t][0]] + depth[tris[t][1]] + depth[tris[t][2]]; };
@@ -49,6 +49,7 @@ void render_layout(const cv::Mat& layout_rgb, const cv::Mat& layout_mask, const 
         const cv::Point2d p(x + 0.5, y + 0.5);
         const double wa = (b - p).cross(c - p) / d, wb = (c - p).cross(a - p) / d, wc = 1 - wa - wb;
         if (wa < 0 || wb < 0 || wc < 0) continue;
+        if (coverage) coverage->at<uint8_t>(y, x) = 255;
         const double u = wa * lay[2 * tr[0]] + wb * lay[2 * tr[1]] + wc * lay[2 * tr[2]];
         const double v = wa * lay[2 * tr[0] + 1] + wb * lay[2 * tr[1] + 1] + wc * lay[2 * tr[2] + 1];
         double col[3], m;

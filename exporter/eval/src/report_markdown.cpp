@@ -97,7 +97,8 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
   md << "\n## Where the quality goes\n\n"
      << "Mouth-region PSNR stage by stage, each stage adding one source of loss:\n\n"
      << "1. *true texture* — the true frame warped into the subject's layout through the fitted mesh and back "
-        "(reference renderer of facet-eval, both views mixed by the SDK's rho): the loss of the geometry "
+        "(reference renderer of facet-eval, both views mixed by the SDK's rho, painted over the SDK's own frame so that "
+        "only the texels of the layout triangles differ from it): the loss of the geometry "
         "(landmark mesh, PDM shape, fitted pose, resampling) alone; the ceiling of any texture model on this mesh.\n"
      << "2. *fitted blend* — the same, with the fitted blend of the prototypes instead of the true texture: adds "
         "the loss of the texture space (32 prototypes per view). In the layout itself the best blend reaches the "
@@ -105,12 +106,18 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
      << "3. *reconstruction* — the same parameters synthesized by the SDK: adds the SDK's synthesis (its warp, "
         "occlusion, compositing over the rigid part and the background from the reference frames).\n"
      << "4. *planned* — adds planning from phonemes.\n\n"
-     << "| view | layout (best blend) dB | 1 true texture dB | 2 fitted blend dB | 3 reconstruction dB | 4 planned dB | "
-        "texture-space loss (1-2) | SDK synthesis loss (2-3) | planning loss (3-4) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+     << "The subject's non-rigid mesh has " << rep.mesh_triangles << " triangles; the layouts hold "
+     << rep.layout_triangles[0] << " (view 1) and " << rep.layout_triangles[1] << " (view 2) of them (those "
+        "visible in the mean shape). *Coverage* is the fraction of the mouth region that those layout triangles "
+        "cover under the fitted geometry; the rest (for instance the inside of an open mouth when its triangles "
+        "are degenerate in the mean shape) the SDK fills from triangles outside the layouts, the rigid part or the "
+        "background.\n\n"
+     << "| view | coverage | layout (best blend) dB | 1 true texture dB | 2 fitted blend dB | 3 reconstruction dB | 4 planned dB | "
+        "texture-space loss (1-2) | SDK synthesis loss (2-3) | planning loss (3-4) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const TargetScores& t : rep.targets) {
     const double a1 = t.variants[4].mouth_psnr_db, a2 = t.variants[5].mouth_psnr_db, a3 = t.variants[R].mouth_psnr_db,
                  a4 = t.variants[P].mouth_psnr_db;
-    md << "| " << t.name << " | " << (t.capture_view ? num(t.layout_fit_psnr_db, 2) : std::string("–")) << " | " << num(a1, 2)
+    md << "| " << t.name << " | " << num(t.mouth_layout_coverage, 3) << " | " << (t.capture_view ? num(t.layout_fit_psnr_db, 2) : std::string("–")) << " | " << num(a1, 2)
        << " | " << num(a2, 2) << " | " << num(a3, 2) << " | " << num(a4, 2) << " | " << num(a1 - a2, 2) << " | "
        << num(a2 - a3, 2) << " | " << num(a3 - a4, 2) << " |\n";
   }
@@ -125,6 +132,18 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
       md << "### " << name << "\n\n![" << name << "](" << image_dir << "/" << s << ")\n\n";
     }
   }
+  md << "## Decisions\n\n"
+     << "- Fitted parameters of held-out frames come from the exporter's fitting step, rebuilt from the asset "
+        "(cameras, PDM, rigid landmarks, prototypes, masks, layouts) through the exporter's public headers; the "
+        "rigid jaw-contour points of view 2 (iBUG 0-3, 13-16) are left out of the fit, as the exporter leaves "
+        "them out for not being stereo correspondences.\n"
+     << "- Every variant uses the frame's fitted head pose (folded into the camera), so only S and T differ between "
+        "them; an application supplies its own pose.\n"
+     << "- Regions come from the truth, never from the synthesized frame, so a variant cannot shrink its own region.\n"
+     << "- The stage references use an independent reference renderer painted over the SDK's own frame, so the "
+        "rigid part, the background and any triangle outside a view's layout are the same as the SDK's.\n"
+     << "- Trajectory RMSE is scaled by the trained model's own spread per dimension (not by the test frames), so "
+        "a texture weight that is zero on the held-out frames does not dominate.\n\n";
   if (!rep.warnings.empty()) {
     md << "## Warnings of this run\n\n";
     for (const std::string& w : rep.warnings) md << "- " << w << "\n";

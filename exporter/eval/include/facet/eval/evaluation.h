@@ -36,7 +36,8 @@ namespace facet::eval {
 // synthesized by the SDK; the last two are references of the stage analysis drawn by
 // layout_render.h with the fitted geometry: the true frames' own texture (warped into the layout
 // through the fitted mesh and back: the ceiling of any texture model on this mesh) and the fitted
-// prototype blend (the same parameters as the reconstruction, without the SDK's synthesis).
+// prototype blend (the same parameters as the reconstruction, without the SDK's synthesis); both are
+// painted over the SDK's reconstruction, so only the texels of the layout triangles differ.
 enum class Variant : int {
   kReconstruction = 0,
   kPlanned = 1,
@@ -80,6 +81,10 @@ struct TargetScores {
   bool capture_view = false;
   ImageScores variants[kVariantCount];
   double layout_fit_psnr_db = -1; // capture views: best prototype blend vs frame in the layout
+  // Fraction of the mouth region that the layout triangles of the views in use cover under the
+  // fitted geometry; the rest the SDK fills from triangles outside the layouts, the rigid part or
+  // the background.
+  double mouth_layout_coverage = -1;
 };
 
 struct TrajectoryScores {
@@ -104,6 +109,8 @@ struct EvalReport {
   uint32_t frames = 0, scored_frames = 0;
   double fit_landmark_rms_median_px = 0, fit_texture_rms_median = 0;
   double truth_check_px = -1;     // mean |projected true landmark - .pts landmark|, capture views
+  uint32_t mesh_triangles = 0;    // non-rigid 3-D triangles of the subject
+  uint32_t layout_triangles[2] = {0, 0};   // of them, in each view's layout
   std::vector<TargetScores> targets;
   TrajectoryScores trajectory[kVariantCount];
   std::vector<UtteranceScores> utterances;

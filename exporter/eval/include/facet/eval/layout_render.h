@@ -26,7 +26,8 @@ namespace facet::eval {
 // corresponding layout point. `layout_px` and `target_px` hold 2 floats per vertex, `depth` one.
 void render_layout(const cv::Mat& layout_rgb, const cv::Mat& layout_mask, const float* layout_px,
                    const std::vector<std::array<uint32_t, 3>>& triangles, const float* target_px,
-                   const float* depth, double weight, cv::Mat* canvas);
+                   const float* depth, double weight, cv::Mat* canvas, cv::Mat* coverage = nullptr);
+// `coverage` (optional, 8-bit, canvas-sized): set to 255 where a triangle was drawn.
 
 // sum_i t_i P_i of 8-bit RGB layout images, as 8-bit RGB (weights used as given).
 cv::Mat blend_layouts(const std::vector<cv::Mat>& prototypes, const float* weights);

@@ -1,0 +1,97 @@
+// Checks the report.json that the quality_e2e_chain test writes (small synthetic corpus ->
+// facet-export --hold-out -> facet-eval), and prints its scores (labels: e2e).
+// - QualityChain.*: the chain is sound (every view and yaw scored, finite numbers, the truth read
+//   right, the stages ordered as they must be);
+// - QualityTargets.*: the targets of issue 7, one test each.
+// The report path comes from the environment variable FACET_QUALITY_REPORT.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using nlohmann::json;
+
+const json& report() {
+  static json j = [] {
+    const char* path = std::getenv("FACET_QUALITY_REPORT");
+    json r;
+    if (!path) return r;
+    std::ifstream in(path);
+    if (!in) return r;
+    try {
+      in >> r;
+    } catch (const std::exception&) {
+      r = json();
+    }
+    return r;
+  }();
+  return j;
+}
+
+const json* view(const std::string& name) {
+  if (!report().contains("views")) return nullptr;
+  for (const json& v : report()["views"])
+    if (v.value("name", "") == name) return &v;
+  return nullptr;
+}
+
+double num(const json& j, const char* variant, const char* key) {
+  if (!j.contains(variant) || !j[variant].contains(key) || !j[variant][key].is_number()) return NAN;
+  return j[variant][key].get<double>();
+}
+
+TEST(QualityChain, ReportHasEveryViewAndYaw) {
+  ASSERT_TRUE(report().is_object()) << "no readable report at $FACET_QUALITY_REPORT";
+  for (const char* name : {"view1", "view2", "yaw15", "yaw30", "yaw60"}) {
+    const json* v = view(name);
+    ASSERT_NE(v, nullptr) << name;
+    for (const char* variant : {"reconstruction", "planned", "step_baseline", "linear_baseline"}) {
+      EXPECT_GT((*v)[variant].value("frames", 0), 0) << name << " " << variant;
+      EXPECT_TRUE(std::isfinite(num(*v, variant, "mouth_psnr_db"))) << name << " " << variant;
+      EXPECT_TRUE(std::isfinite(num(*v, variant, "face_ssim"))) << name << " " << variant;
+    }
+    std::printf("%-6s mouth PSNR dB: reconstruction %.2f planned %.2f step %.2f linear %.2f | SSIM rec %.4f | "
+                "true texture %.2f fitted blend %.2f | landmark err rec %.2f px\n",
+                name, num(*v, "reconstruction", "mouth_psnr_db"), num(*v, "planned", "mouth_psnr_db"),
+                num(*v, "step_baseline", "mouth_psnr_db"), num(*v, "linear_baseline", "mouth_psnr_db"),
+                num(*v, "reconstruction", "mouth_ssim"), num(*v, "true_texture_reference", "mouth_psnr_db"),
+                num(*v, "fitted_blend_reference", "mouth_psnr_db"), num(*v, "reconstruction", "landmark_error_px"));
+  }
+}
+
+TEST(QualityChain, TruthAndFitAreSound) {
+  ASSERT_TRUE(report().contains("fit"));
+  const json& fit = report()["fit"];
+  // The projected true landmarks agree with the .pts (noise sigma 0.7 px): the truth is read right.
+  EXPECT_LT(fit.value("truth_check_px", 99.0), 1.5);
+  EXPECT_LT(fit.value("landmark_rms_median_px", 99.0), 5.0);
+  for (const char* name : {"view1", "view2"}) {
+    const json* v = view(name);
+    ASSERT_NE(v, nullptr);
+    // The fitted shape's mouth lies within 2 px of the true landmarks, planned ones further away.
+    EXPECT_LT(num(*v, "reconstruction", "landmark_error_px"), 2.0) << name;
+    EXPECT_LT(num(*v, "reconstruction", "landmark_error_px"), num(*v, "planned", "landmark_error_px")) << name;
+    // Stages: the true texture through the fitted mesh bounds the fitted blend, which the fitted
+    // parameters beat planned ones.
+    EXPECT_GT(num(*v, "true_texture_reference", "mouth_psnr_db"), num(*v, "fitted_blend_reference", "mouth_psnr_db")) << name;
+    EXPECT_GT(num(*v, "reconstruction", "mouth_psnr_db"), num(*v, "planned", "mouth_psnr_db")) << name;
+  }
+}
+
+TEST(QualityTargets, EachTargetOfIssue7) {
+  ASSERT_TRUE(report().contains("targets"));
+  ASSERT_GE(report()["targets"].size(), 13u);
+  for (const json& t : report()["targets"]) {
+    const double value = t["value"].is_number() ? t["value"].get<double>() : NAN;
+    std::printf("[%s] %s: %.4f\n", t.value("met", false) ? "met" : "MISSED", t.value("target", "?").c_str(), value);
+    EXPECT_TRUE(t.value("met", false)) << t.value("target", "?") << ": " << value;
+  }
+}
+
+}  // namespace

@@ -64,6 +64,13 @@ struct PriorResidual {
 
 }  // namespace
 
+std::vector<int> default_view2_ignored_landmarks() {
+  std::vector<int> ids;
+  for (int id = 0; id <= 16; ++id)
+    if (id != 8) ids.push_back(id);
+  return ids;
+}
+
 cv::Vec3d apply_pose(const std::array<double, 6>& pose, const cv::Vec3d& X) {
   double out[3];
   ceres::AngleAxisRotatePoint(pose.data(), X.val, out);
@@ -113,15 +120,17 @@ Status ShapeFitter::fit(const ViewLandmarks& view0, const ViewLandmarks& view1,
   std::vector<double> s(f.s.data(), f.s.data() + K);
   std::vector<LandmarkResidual> functors;
   int observations = 0;
-  std::vector<uint8_t> is_rigid(kLandmarkCount, 0);
+  std::vector<uint8_t> is_rigid(kLandmarkCount, 0), ignored2(kLandmarkCount, 0);
   for (int id : model_.rigid_ids) is_rigid[static_cast<size_t>(id)] = 1;
+  for (int id : model_.view2_ignored)
+    if (id >= 0 && id < kLandmarkCount) ignored2[static_cast<size_t>(id)] = 1;
   for (int view = 0; view < 2; ++view) {
     const ViewLandmarks& lm = view == 0 ? view0 : view1;
     if (!lm.present) continue;
     const ModelCamera& cam = model_.cameras[static_cast<size_t>(view)];
     for (int id = 0; id < kLandmarkCount; ++id) {
       const size_t ii = static_cast<size_t>(id);
-      if (!lm.visible[ii]) continue;
+      if (!lm.visible[ii] || (view == 1 && ignored2[ii])) continue;
       const int vtx = vertex_of_landmark_[ii];
       LandmarkResidual r{&cam.intrinsics, cam.R, cam.t, {}, nullptr, K, lm.points[ii]};
       if (vtx >= 0 && K > 0) {
@@ -182,7 +191,7 @@ Status ShapeFitter::fit(const ViewLandmarks& view0, const ViewLandmarks& view1,
     const std::vector<cv::Point2d> px = project_vertices(view, f.pose, f.s);
     for (int id = 0; id < kLandmarkCount; ++id) {
       const size_t ii = static_cast<size_t>(id);
-      if (!lm.visible[ii]) continue;
+      if (!lm.visible[ii] || (view == 1 && ignored2[ii])) continue;
       cv::Point2d p;
       if (vertex_of_landmark_[ii] >= 0) {
         p = px[static_cast<size_t>(vertex_of_landmark_[ii])];

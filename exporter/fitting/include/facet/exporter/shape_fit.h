@@ -28,12 +28,19 @@
 
 namespace facet::exporter {
 
+// iBUG face-contour landmarks that are no stereo correspondence in a half-profile view: 0-7, 9-16
+// (the chin tip 8 is on the symmetry plane and kept).
+std::vector<int> default_view2_ignored_landmarks();
+
 struct ShapeFitModel {
   std::array<ModelCamera, 2> cameras;
   PointDistributionModel pdm;                       // over the mesh vertices (3 x vertex count)
   MeshTopology topology;                            // which vertex is which landmark
   std::array<cv::Vec3d, kLandmarkCount> rigid_model{};  // model-space landmark positions (reference)
   std::vector<int> rigid_ids;                       // landmarks fitted at rigid_model positions
+  // Landmarks never fitted in view 2 (the half-profile): by default the face contour 0-7, 9-16,
+  // which a half-profile annotation puts on that view's silhouette (docs/exporter.md).
+  std::vector<int> view2_ignored = default_view2_ignored_landmarks();
   double prior_weight = 0.1;                        // residual weight per standard deviation (px)
   double huber_px = 3.0;
   int max_iterations = 50;

@@ -355,7 +355,9 @@ void HeadModel::build_neck() {
       const double al = -kPi + 2 * kPi * k / kSegments;
       const Vec3 p(rx * std::sin(al), y, cz + rz * std::cos(al));
       const float u = static_cast<float>((al + kPi) / (2 * kPi));
-      const float v = static_cast<float>((kPhiTop - (-1.45)) / (kPhiTop - kPhiBottom)) * skin_v;
+      // The skin band below the jaw, stretched down the neck (so the neck has skin detail too).
+      const double phi_skin = -1.15 - 0.35 * i / kRows;
+      const float v = static_cast<float>((kPhiTop - phi_skin) / (kPhiTop - kPhiBottom)) * skin_v;
       add_vertex(p, u, v, static_cast<float>(0.55 + 0.45 * smoothstep(-0.085, -0.17, y)), DeformCoefficients{}, true);
     }
   for (int i = 0; i < kRows; ++i)
@@ -406,8 +408,9 @@ void HeadModel::build_mouth_interior() {
   // Tongue: a dome on the jaw whose front rises (tongue height) and moves forward (protrusion).
   {
     constexpr int kRings = 12, kSegments = 32;
-    const Vec3 centre(0, ym - 0.012, zf - 0.029);
-    const double rx = 0.020, ry = 0.008, rz = 0.025;
+    // Its back rests low, its top reaches the biting edge of the lower incisors at rest.
+    const Vec3 centre(0, ym - 0.0095, zf - 0.027);
+    const double rx = 0.020, ry = 0.0095, rz = 0.025;
     const uint32_t first = static_cast<uint32_t>(rest_.size());
     for (int r = 0; r <= kRings; ++r)
       for (int k = 0; k < (r == 0 ? 1 : kSegments); ++k) {

@@ -156,8 +156,8 @@ Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
     s.points[ii] = X;
     s.source[ii] = PointSource::kOccluded;
   }
-  // Depth of a view-1-only point: that of the nearest recovered landmark in the view-1 image
-  // (a point of the same surface patch), on the point's own view-1 ray.
+  // Depth of a view-1-only point, on its own view-1 ray: that of the nearest recovered landmark in
+  // the view-1 image (a point of the same surface patch), averaged with the silhouette depth below.
   const Shape3D recovered = s;
   for (int i = 0; i < kLandmarkCount; ++i) {
     const size_t ii = static_cast<size_t>(i);
@@ -175,7 +175,21 @@ Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
     }
     if (nearest < 0) continue;
     const cv::Point2d n = undistort_to_normalized(rig.views[0], v1.points[ii]);
-    const double z = recovered.points[static_cast<size_t>(nearest)][2];
+    double z = recovered.points[static_cast<size_t>(nearest)][2];
+    // With a view-2 annotation (a silhouette point there, not the same 3-D point), the point of
+    // the frontal ray closest to the view-2 ray is a second coarse depth, biased the other way
+    // (the nearest landmark lies on the front of the face); their mean scored best in facet-eval
+    // on the synthetic subject (docs/exporter-decisions.md).
+    if (v2.present) {
+      const Ray r1 = view_ray(rig, 0, v1.points[ii]), r2 = view_ray(rig, 1, v2.points[ii]);
+      const cv::Vec3d w = r1.origin - r2.origin;
+      const double b = r1.dir.dot(r2.dir), dd = r1.dir.dot(w), e = r2.dir.dot(w);
+      const double den = 1 - b * b;
+      if (den > 1e-9) {
+        const cv::Vec3d X = r1.origin + ((b * e - dd) / den) * r1.dir;
+        if (X[2] > 0 && (rig.R * X + rig.T)[2] > 0) z = 0.5 * (z + X[2]);
+      }
+    }
     s.points[ii] = cv::Vec3d(n.x * z, n.y * z, z);
     s.source[ii] = PointSource::kEstimated;
   }

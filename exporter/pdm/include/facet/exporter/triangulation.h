@@ -32,7 +32,7 @@ enum class PointSource : uint8_t {
   kOccluded = 3,      // marked occluded in both views: triangulated from the annotated (guessed)
                       // positions, which agree with the epipolar geometry (counted in the report)
   kEstimated = 4,     // seen in view 1 only, no usable partner or correspondence: on the view-1
-                      // ray at the depth of the nearest recovered landmark (counted in the report)
+                      // ray at a coarse depth (counted in the report)
 };
 
 // A pair farther than this from its epipolar line is not a correspondence (paper section 2.2.2:
@@ -59,7 +59,8 @@ cv::Vec3d triangulate_point(const StereoRig& rig, const cv::Point2d& px_view1,
 // fills those visible in one view by symmetry; a landmark still missing whose annotated positions
 // (a guess, or the projection of the hidden point) pass the gate is triangulated from them
 // (kOccluded); any other landmark with a view-1 position is put on its view-1 ray at the depth of
-// the nearest recovered landmark in the view-1 image (kEstimated). Errors: a view without landmarks, or fewer than 8 landmarks seen in both views, or
+// the nearest recovered landmark in the view-1 image, averaged (when view 2 has a position for it)
+// with the depth where that ray passes closest to the view-2 ray (kEstimated). Errors: a view without landmarks, or fewer than 8 landmarks seen in both views, or
 // the pupils not recoverable (needed for the symmetry plane when a fill is needed).
 Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& view1,
                              const ViewLandmarks& view2, Shape3D* out);

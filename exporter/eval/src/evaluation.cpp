@@ -379,8 +379,19 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       rep->utterances.push_back(us);
     }
     for (int v = 0; v < kTrajectoryVariantCount; ++v) {
-      const TrackError e = track_error(all[static_cast<size_t>(v)], all[0], K, scale);
-      rep->trajectory[v] = {e.rmse, e.shape_rmse, e.texture_rmse};
+      const ParameterTrack& tr = all[static_cast<size_t>(v)];
+      const TrackError e = track_error(tr, all[0], K, scale);
+      double eff = 0;
+      for (uint32_t i = 0; i < tr.frames; ++i) {
+        double sum = 0, sq = 0;
+        for (uint32_t d = K; d < D; ++d) sum += std::max(0.0f, tr.row(i)[d]);
+        for (uint32_t d = K; d < D && sum > 0; ++d) {
+          const double w = std::max(0.0f, tr.row(i)[d]) / sum;
+          sq += w * w;
+        }
+        eff += sq > 0 ? 1.0 / sq : 1.0;
+      }
+      rep->trajectory[v] = {e.rmse, e.shape_rmse, e.texture_rmse, tr.frames ? eff / tr.frames : 0.0};
     }
   }
 
@@ -777,10 +788,12 @@ std::string report_json(const EvalReport& rep) {
   }
   j["views"] = views;
   json traj;
-  for (int k = 1; k < kTrajectoryVariantCount; ++k)
-    traj[variant_name(static_cast<Variant>(k))] = {{"rmse", json_num(rep.trajectory[k].rmse)},
-                                                   {"shape_rmse_sd", json_num(rep.trajectory[k].shape_rmse)},
-                                                   {"texture_rmse", json_num(rep.trajectory[k].texture_rmse)}};
+  for (int k = 0; k < kTrajectoryVariantCount; ++k)
+    traj[k == 0 ? "fitted" : variant_name(static_cast<Variant>(k))] = {
+        {"rmse", json_num(rep.trajectory[k].rmse)},
+        {"shape_rmse_sd", json_num(rep.trajectory[k].shape_rmse)},
+        {"texture_rmse", json_num(rep.trajectory[k].texture_rmse)},
+        {"effective_prototypes", json_num(rep.trajectory[k].effective_prototypes)}};
   traj["units"] = "rmse: each dimension divided by its standard deviation under the subject's trajectory model "
                   "(the mixture of its class Gaussians); "
                   "shape_rmse_sd: PDM standard deviations; texture_rmse: raw weights";

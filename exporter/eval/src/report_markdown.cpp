@@ -86,10 +86,16 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
        << num(t.variants[P].face_psnr_db, 2) << " | " << num(t.variants[P].face_ssim, 4) << " | "
        << num(t.variants[R].landmark_error_px, 2) << " | " << num(t.variants[P].landmark_error_px, 2) << " | "
        << num(t.variants[S].landmark_error_px, 2) << " | " << num(t.variants[L].landmark_error_px, 2) << " |\n";
-  md << "\n## Trajectory model\n\n| trajectory | parameter RMSE (normalized) | shape RMSE (sd) | texture RMSE |\n|---|---:|---:|---:|\n";
-  for (int k = 1; k < kTrajectoryVariantCount; ++k)
-    md << "| " << variant_name(static_cast<Variant>(k)) << " | " << num(rep.trajectory[k].rmse, 4) << " | "
-       << num(rep.trajectory[k].shape_rmse, 4) << " | " << num(rep.trajectory[k].texture_rmse, 4) << " |\n";
+  md << "\n## Trajectory model\n\n*Effective prototypes* is the mean of 1 / Σ t² over the frames: how many "
+        "prototypes a frame blends in effect.\n\n"
+     << "| trajectory | parameter RMSE (normalized) | shape RMSE (sd) | texture RMSE | effective prototypes |\n"
+        "|---|---:|---:|---:|---:|\n";
+  for (int k = 0; k < kTrajectoryVariantCount; ++k)
+    md << "| " << (k == 0 ? "fitted (reference)" : variant_name(static_cast<Variant>(k))) << " | "
+       << (k == 0 ? std::string("0") : num(rep.trajectory[k].rmse, 4)) << " | "
+       << (k == 0 ? std::string("0") : num(rep.trajectory[k].shape_rmse, 4)) << " | "
+       << (k == 0 ? std::string("0") : num(rep.trajectory[k].texture_rmse, 4)) << " | "
+       << num(rep.trajectory[k].effective_prototypes, 2) << " |\n";
   md << "\nPer utterance (normalized RMSE):\n\n| utterance | frames | planned | step | linear |\n|---|---:|---:|---:|---:|\n";
   for (const UtteranceScores& u : rep.utterances)
     md << "| " << u.id << " | " << u.frames << " | " << num(u.variants[P].rmse, 4) << " | " << num(u.variants[S].rmse, 4)

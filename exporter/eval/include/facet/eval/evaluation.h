@@ -89,6 +89,9 @@ struct TargetScores {
 
 struct TrajectoryScores {
   double rmse = 0, shape_rmse = 0, texture_rmse = 0;
+  // Mean over frames of 1 / sum_i t_i^2 (T clamped >= 0, renormalized): how many prototypes a frame
+  // blends in effect (1 = one prototype; a class mean of many frames blends many, hence blurs).
+  double effective_prototypes = 0;
 };
 
 struct UtteranceScores {

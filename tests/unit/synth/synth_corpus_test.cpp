@@ -80,24 +80,17 @@ const std::string& corpus_dir(const std::string& which) {
   return dirs[which] = o.out_dir;
 }
 
-class SynthCorpus : public ::testing::Test {
- public:
-  static void TearDownTestSuite() {
-    for (const char* w : {"main", "exact", "mandarin"}) {
-      std::error_code ec;
-      fs::remove_all(temp_dir(w), ec);
-    }
-  }
-};
-
-TEST_F(SynthCorpus, CheckerAcceptsIt) {
-  for (const char* which : {"main", "exact", "mandarin"}) {
-    std::vector<CorpusProblem> problems;
-    EXPECT_EQ(check_corpus(corpus_dir(which), CheckOptions{}, &problems), 0) << which << "\n" << problems_text(problems);
-  }
+void remove_corpus(const char* which) {
+  std::error_code ec;
+  fs::remove_all(temp_dir(which), ec);
 }
 
-TEST_F(SynthCorpus, ReaderReadsItBack) {
+void checker_accepts(const char* which) {
+  std::vector<CorpusProblem> problems;
+  EXPECT_EQ(check_corpus(corpus_dir(which), CheckOptions{}, &problems), 0) << which << "\n" << problems_text(problems);
+}
+
+void reader_reads_it_back() {
   Corpus c;
   const format::Error e = Corpus::open(corpus_dir("main"), &c);
   ASSERT_TRUE(e.ok()) << e.to_string();
@@ -129,8 +122,8 @@ TEST_F(SynthCorpus, ReaderReadsItBack) {
   EXPECT_EQ(c.chessboard_pairs().size(), 6u);
 }
 
-TEST_F(SynthCorpus, ProjectedTruthAgreesWithTheLandmarksWithinTheNoise) {
-  for (const char* which : {"exact", "main"}) {
+void projected_truth_agrees_with_the_landmarks(const char* which) {
+  {
     Corpus c;
     ASSERT_TRUE(Corpus::open(corpus_dir(which), &c).ok());
     std::array<TruthCamera, 2> cams;
@@ -173,7 +166,7 @@ TEST_F(SynthCorpus, ProjectedTruthAgreesWithTheLandmarksWithinTheNoise) {
   }
 }
 
-TEST_F(SynthCorpus, CalibrationMatchesTheTrueCameras) {
+void calibration_matches_the_true_cameras() {
   Corpus c;
   ASSERT_TRUE(Corpus::open(corpus_dir("main"), &c).ok());
   StereoCalibration cal;
@@ -195,7 +188,7 @@ TEST_F(SynthCorpus, CalibrationMatchesTheTrueCameras) {
   EXPECT_NEAR(cal.K2.at<double>(1, 1), cams[1].camera.fy_px, 1e-12);
 }
 
-TEST_F(SynthCorpus, ChessboardsAreFoundAndReprojectWithTheTrueCalibration) {
+void chessboards_reproject_with_the_true_calibration() {
   Corpus c;
   ASSERT_TRUE(Corpus::open(corpus_dir("main"), &c).ok());
   const ChessboardSpec& spec = c.manifest().chessboard;
@@ -238,7 +231,7 @@ TEST_F(SynthCorpus, ChessboardsAreFoundAndReprojectWithTheTrueCalibration) {
   EXPECT_GE(found_pairs, 4);
 }
 
-TEST_F(SynthCorpus, LandmarksLieOnTheRenderedFeatures) {
+void landmarks_lie_on_the_rendered_features() {
   Corpus c;
   ASSERT_TRUE(Corpus::open(corpus_dir("exact"), &c).ok());
   std::vector<TruthFrame> truth;
@@ -276,6 +269,28 @@ TEST_F(SynthCorpus, LandmarksLieOnTheRenderedFeatures) {
   const cv::Vec3b corner = img.at<cv::Vec3b>(2, 2);
   const cv::Point nose(static_cast<int>(lm.points[30].x_px), static_cast<int>(lm.points[30].y_px));
   EXPECT_GT(cv::norm(cv::Vec3d(img.at<cv::Vec3b>(nose)) - cv::Vec3d(corner)), 40.0);
+}
+
+// One test per corpus, so that each is written once (ctest runs every test in its own process).
+TEST(SynthCorpus, TwoSentencesWithEveryPart) {
+  checker_accepts("main");
+  reader_reads_it_back();
+  projected_truth_agrees_with_the_landmarks("main");
+  calibration_matches_the_true_cameras();
+  chessboards_reproject_with_the_true_calibration();
+  remove_corpus("main");
+}
+
+TEST(SynthCorpus, ExactLandmarksOnLosslessFrames) {
+  checker_accepts("exact");
+  projected_truth_agrees_with_the_landmarks("exact");
+  landmarks_lie_on_the_rendered_features();
+  remove_corpus("exact");
+}
+
+TEST(SynthCorpus, Mandarin) {
+  checker_accepts("mandarin");
+  remove_corpus("mandarin");
 }
 
 std::map<std::string, std::string> read_tree(const std::string& dir) {

@@ -136,10 +136,65 @@ PhonemeClassTable mandarin_phoneme_classes() {
       false);
 }
 
+void add_cross_language_symbols(const PhonemeClassTable& from,
+                                const std::vector<std::pair<const char*, const char*>>& class_map,
+                                PhonemeClassTable* to) {
+  for (const auto& [symbol, from_class] : from.inventory) {
+    const bool present = std::any_of(to->inventory.begin(), to->inventory.end(),
+                                     [&](const auto& e) { return e.first == symbol; });
+    if (present) continue;
+    const std::string& name = from.class_names[from_class];
+    for (const auto& [src, dst] : class_map) {
+      if (name != src) continue;
+      const int c = to->class_index(dst);
+      if (c >= 0) to->inventory.emplace_back(symbol, static_cast<uint32_t>(c));
+      break;
+    }
+  }
+}
+
+PhonemeClassTable english_with_mandarin_symbols(bool arpabet) {
+  PhonemeClassTable t = english_phoneme_classes(arpabet);
+  // Each Mandarin class -> the English class of the most similar mouth shape, so that a subject
+  // recorded speaking English can say Mandarin (docs/exporter-decisions.md). Symbols the English
+  // table already has keep their English class.
+  add_cross_language_symbols(mandarin_phoneme_classes(),
+                             {{"b_p_m", "bilabial"},
+                              {"f", "labiodental"},
+                              {"d_t", "alveolar"},
+                              {"n_l", "alveolar"},
+                              {"g_k_h", "velar"},
+                              {"j_q_x", "postalveolar"},
+                              {"zh_ch_sh_r", "postalveolar"},
+                              {"z_c_s", "sibilant"},
+                              {"a", "vowel_open"},
+                              {"o", "vowel_back_rounded"},
+                              {"e", "vowel_mid_central"},
+                              {"i", "vowel_close_front"},
+                              {"u", "vowel_close_rounded"},
+                              {"v", "vowel_close_rounded"},
+                              {"ai", "vowel_open"},
+                              {"ei", "vowel_mid_front"},
+                              {"ao", "vowel_open"},
+                              {"ou", "vowel_back_rounded"},
+                              {"an", "vowel_open"},
+                              {"en", "vowel_mid_central"},
+                              {"ang", "vowel_open"},
+                              {"eng_ng", "velar"},
+                              {"ong", "vowel_back_rounded"},
+                              {"er", "rhotic"},
+                              {"i_medial", "approximant_j"},
+                              {"u_medial", "approximant_w"},
+                              {"v_medial", "vowel_close_rounded"},
+                              {"apical_i", "vowel_close_front"}},
+                             &t);
+  return t;
+}
+
 PhonemeClassTable phoneme_classes_for_language(const std::string& language, bool arpabet) {
   if (language == "cmn" || language == "zh" || language.rfind("cmn", 0) == 0 || language.rfind("zh", 0) == 0)
     return mandarin_phoneme_classes();
-  return english_phoneme_classes(arpabet);
+  return english_with_mandarin_symbols(arpabet);
 }
 
 }  // namespace facet::exporter

@@ -41,7 +41,11 @@ struct PhonemeClassTable {
 // different sounds alike ("S" is /s/ in ARPAbet, /sh/ in espeak-ng; "V" /v/ vs the vowel of "cup").
 PhonemeClassTable english_phoneme_classes(bool arpabet_first = false);
 PhonemeClassTable mandarin_phoneme_classes();
-// "cmn", "zh", "cmn-latn-pinyin" -> Mandarin; everything else English (ARPAbet-first if `arpabet`).
+// The English classes plus every symbol of the Mandarin table that the English one lacks, mapped
+// to the English class of the most similar mouth shape (an English-trained subject speaks Mandarin).
+PhonemeClassTable english_with_mandarin_symbols(bool arpabet_first = false);
+// "cmn", "zh", "cmn-latn-pinyin" -> Mandarin; everything else English with the Mandarin symbols
+// mapped in (english_with_mandarin_symbols; ARPAbet-first if `arpabet`).
 PhonemeClassTable phoneme_classes_for_language(const std::string& language, bool arpabet = false);
 
 }  // namespace facet::exporter

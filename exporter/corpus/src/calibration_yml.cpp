@@ -15,8 +15,32 @@ namespace {
 using format::Error;
 using format::ErrorCode;
 
+// OpenCV 4.6's YAML reader loops forever on some damaged files (found by fuzzing: an indented
+// mapping line followed by a line that starts with ':', tests/fuzz/regressions/calibration_yml/
+// hang_empty_key.yml). A calibration file never needs a mapping entry without a key, so such a
+// line is refused here, before OpenCV sees the text; so is a file too large to be a calibration.
+Error prescan_yaml(const std::string& path) {
+  std::string text;
+  if (!read_text_file(path, &text)) return Error::make(ErrorCode::kIoError, "cannot read file", path);
+  constexpr size_t kMaxBytes = 1 << 20;
+  if (text.size() > kMaxBytes)
+    return Error::make(ErrorCode::kInvalidValue, "larger than 1 MiB: not a calibration file", path);
+  uint32_t line = 1;
+  for (size_t i = 0; i < text.size(); ++line) {
+    size_t j = i;
+    while (j < text.size() && (text[j] == ' ' || text[j] == '\t')) ++j;
+    if (j < text.size() && text[j] == ':')
+      return Error::make(ErrorCode::kInvalidValue, "a mapping entry without a key", path + ":" + std::to_string(line));
+    const size_t nl = text.find('\n', i);
+    if (nl == std::string::npos) break;
+    i = nl + 1;
+  }
+  return Error{};
+}
+
 Error open_storage(const std::string& path, cv::FileStorage* fs) {
   if (!file_exists(path)) return Error::make(ErrorCode::kIoError, "cannot open file", path);
+  if (Error e = prescan_yaml(path); !e.ok()) return e;
   try {
     if (!fs->open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
       return Error::make(ErrorCode::kInvalidValue, "not a cv::FileStorage YAML file", path);

@@ -15,25 +15,90 @@ namespace {
 using format::Error;
 using format::ErrorCode;
 
-// OpenCV 4.6's YAML reader loops forever on some damaged files (found by fuzzing: an indented
-// mapping line followed by a line that starts with ':', tests/fuzz/regressions/calibration_yml/
-// hang_empty_key.yml). A calibration file never needs a mapping entry without a key, so such a
-// line is refused here, before OpenCV sees the text; so is a file too large to be a calibration.
+// OpenCV 4.6's YAML reader loops forever on some damaged files (found by fuzzing, e.g.
+// tests/fuzz/regressions/calibration_yml/hang_*.yml). So the text is first held to the subset of
+// YAML that cv::FileStorage writes for a calibration, line by line, before OpenCV sees it:
+//   %YAML:1.0 (first line only), ---, ..., # comments, blank lines,
+//   top-level "key: value" at column 0 (a value may be a one-line [ ... ] or start one that
+//   continues on number-only lines), indented "key: value" only inside a "key: !!opencv-matrix",
+//   and an unquoted value holds no ": ".
+// A file larger than 1 MiB is not a calibration either.
+bool is_key_char(char c, bool first) {
+  return c == '_' || (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (!first && c >= '0' && c <= '9');
+}
+
+bool is_flow_continuation(const std::string& s) {
+  for (char c : s)
+    if (!((c >= '0' && c <= '9') || c == '+' || c == '-' || c == '.' || c == ',' || c == ' ' || c == ']' ||
+          c == 'e' || c == 'E' || c == 'n' || c == 'N' || c == 'a' || c == 'i' || c == 'I' || c == 'f'))
+      return false;
+  return true;
+}
+
 Error prescan_yaml(const std::string& path) {
   std::string text;
   if (!read_text_file(path, &text)) return Error::make(ErrorCode::kIoError, "cannot read file", path);
   constexpr size_t kMaxBytes = 1 << 20;
   if (text.size() > kMaxBytes)
     return Error::make(ErrorCode::kInvalidValue, "larger than 1 MiB: not a calibration file", path);
-  uint32_t line = 1;
-  for (size_t i = 0; i < text.size(); ++line) {
-    size_t j = i;
-    while (j < text.size() && (text[j] == ' ' || text[j] == '\t')) ++j;
-    if (j < text.size() && text[j] == ':')
-      return Error::make(ErrorCode::kInvalidValue, "a mapping entry without a key", path + ":" + std::to_string(line));
-    const size_t nl = text.find('\n', i);
-    if (nl == std::string::npos) break;
-    i = nl + 1;
+  bool in_matrix = false;
+  int open_brackets = 0;
+  uint32_t line_no = 0;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) nl = text.size();
+    std::string line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    auto refuse = [&](const char* why) {
+      return Error::make(ErrorCode::kInvalidValue, std::string("not a cv::FileStorage calibration line: ") + why,
+                         path + ":" + std::to_string(line_no));
+    };
+    size_t indent = 0;
+    while (indent < line.size() && line[indent] == ' ') ++indent;
+    const std::string body = line.substr(indent);
+    if (body.find('\t') != std::string::npos && body.find('"') == std::string::npos) return refuse("a tab");
+    if (open_brackets > 0) {
+      if (!is_flow_continuation(body)) return refuse("a [ ... ] list continues with something else than numbers");
+      for (char c : body) open_brackets -= c == ']';
+      if (open_brackets < 0) return refuse("unbalanced ]");
+      continue;
+    }
+    if (body.empty() || body[0] == '#') continue;
+    if (body[0] == '%') {
+      if (line_no != 1 || indent != 0 || (body != "%YAML:1.0" && body != "%YAML 1.0" && body != "%YAML:1.2" && body != "%YAML 1.2"))
+        return refuse("a directive other than %YAML:1.0 on the first line");
+      continue;
+    }
+    if (body == "---" || body == "...") {
+      if (indent != 0) return refuse("an indented document marker");
+      in_matrix = false;
+      continue;
+    }
+    size_t k = 0;
+    while (k < body.size() && is_key_char(body[k], k == 0)) ++k;
+    if (k == 0 || k >= body.size() || body[k] != ':' || (k + 1 < body.size() && body[k + 1] != ' '))
+      return refuse("expected \"key: value\"");
+    std::string value = body.substr(k + 1);
+    while (!value.empty() && value.front() == ' ') value.erase(value.begin());
+    if (indent == 0) {
+      in_matrix = value.rfind("!!opencv-matrix", 0) == 0;
+      if (in_matrix && value != "!!opencv-matrix") return refuse("text after !!opencv-matrix");
+    } else if (!in_matrix) {
+      return refuse("an indented key outside an opencv-matrix");
+    }
+    if (!value.empty() && value[0] == '"') {
+      if (value.size() < 2 || value.back() != '"') return refuse("an unterminated string");
+      continue;
+    }
+    if (value.find(": ") != std::string::npos) return refuse("\": \" inside a value");
+    for (char c : value) {
+      if (c == '[') ++open_brackets;
+      if (c == ']') --open_brackets;
+      if (open_brackets < 0 || open_brackets > 1) return refuse("unbalanced or nested [ ]");
+    }
   }
   return Error{};
 }

@@ -61,20 +61,6 @@ struct StripCell {
   cv::Mat synth[2];                   // reconstruction, planned
 };
 
-exporter::ModelCamera model_camera(const format::Camera& c) {
-  exporter::ModelCamera m;
-  m.intrinsics.width_px = static_cast<int>(c.image_width_px);
-  m.intrinsics.height_px = static_cast<int>(c.image_height_px);
-  m.intrinsics.fx_px = c.fx_px;
-  m.intrinsics.fy_px = c.fy_px;
-  m.intrinsics.cx_px = c.cx_px;
-  m.intrinsics.cy_px = c.cy_px;
-  m.intrinsics.distortion = c.distortion;
-  m.R = cv::Matx33d(c.R.data());
-  m.t = cv::Vec3d(c.t[0], c.t[1], c.t[2]);
-  return m;
-}
-
 // X' = Ry(yaw) Rx(pitch) Rz(roll) X + translation (the truth's head motion, corpus.h).
 cv::Matx33d head_rotation(double yaw, double pitch, double roll) {
   const double cy = std::cos(yaw), sy = std::sin(yaw), cp = std::cos(pitch), sp = std::sin(pitch),

@@ -22,20 +22,6 @@ namespace {
 
 constexpr int kTextureFitStep = 2;   // the exporter's default texture_fit_step
 
-exporter::ModelCamera model_camera(const format::Camera& c) {
-  exporter::ModelCamera m;
-  m.intrinsics.width_px = static_cast<int>(c.image_width_px);
-  m.intrinsics.height_px = static_cast<int>(c.image_height_px);
-  m.intrinsics.fx_px = c.fx_px;
-  m.intrinsics.fy_px = c.fy_px;
-  m.intrinsics.cx_px = c.cx_px;
-  m.intrinsics.cy_px = c.cy_px;
-  m.intrinsics.distortion = c.distortion;
-  m.R = cv::Matx33d(c.R.data());
-  m.t = cv::Vec3d(c.t[0], c.t[1], c.t[2]);
-  return m;
-}
-
 exporter::ViewLandmarks view_landmarks(const exporter::FrameLandmarks& lm) {
   exporter::ViewLandmarks v;
   v.present = lm.points.size() == exporter::kIbugLandmarkCount;
@@ -238,6 +224,20 @@ Camera posed_camera(const Camera& cam, const std::array<double, 6>& pose) {
   for (int i = 0; i < 9; ++i) out.R[static_cast<size_t>(i)] = R.val[i];
   for (int i = 0; i < 3; ++i) out.t[static_cast<size_t>(i)] = t[i];
   return out;
+}
+
+exporter::ModelCamera model_camera(const format::Camera& c) {
+  exporter::ModelCamera m;
+  m.intrinsics.width_px = static_cast<int>(c.image_width_px);
+  m.intrinsics.height_px = static_cast<int>(c.image_height_px);
+  m.intrinsics.fx_px = c.fx_px;
+  m.intrinsics.fy_px = c.fy_px;
+  m.intrinsics.cx_px = c.cx_px;
+  m.intrinsics.cy_px = c.cy_px;
+  m.intrinsics.distortion = c.distortion;
+  m.R = cv::Matx33d(c.R.data());
+  m.t = cv::Vec3d(c.t[0], c.t[1], c.t[2]);
+  return m;
 }
 
 Camera sdk_camera(const format::Camera& c) {

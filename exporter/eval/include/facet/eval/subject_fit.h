@@ -27,6 +27,7 @@
 #include <opencv2/core.hpp>
 
 #include "facet/avatar.hpp"
+#include "facet/exporter/camera_model.h"
 #include "facet/exporter/corpus.h"
 #include "facet/format/asset.h"
 
@@ -75,5 +76,7 @@ Camera posed_camera(const Camera& cam, const std::array<double, 6>& pose);
 
 // An SDK camera from a format camera (distortion dropped: the runtime renders ideal pinholes).
 Camera sdk_camera(const format::Camera& cam);
+// The same camera as the exporter's ModelCamera (intrinsics with distortion, model -> camera).
+exporter::ModelCamera model_camera(const format::Camera& cam);
 
 }  // namespace facet::eval

@@ -139,7 +139,9 @@ PhonemeClassTable mandarin_phoneme_classes() {
 void add_cross_language_symbols(const PhonemeClassTable& from,
                                 const std::vector<std::pair<const char*, const char*>>& class_map,
                                 PhonemeClassTable* to) {
-  for (const auto& [symbol, from_class] : from.inventory) {
+  for (const auto& entry : from.inventory) {
+    const std::string& symbol = entry.first;
+    const uint32_t from_class = entry.second;
     const bool present = std::any_of(to->inventory.begin(), to->inventory.end(),
                                      [&](const auto& e) { return e.first == symbol; });
     if (present) continue;

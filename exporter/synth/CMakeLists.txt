@@ -25,3 +25,9 @@ add_executable(facet-corpus tools/facet_corpus.cpp)
 target_link_libraries(facet-corpus PRIVATE facet::synth facet::corpus)
 facet_set_warnings(facet-corpus)
 install(TARGETS facet-corpus RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# facet-synth-bench: per-image render time of the synthetic subject, stage by stage.
+add_executable(facet-synth-bench tools/synth_bench.cpp)
+target_include_directories(facet-synth-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(facet-synth-bench PRIVATE facet::synth opencv_core opencv_imgcodecs)
+facet_set_warnings(facet-synth-bench)

@@ -31,6 +31,8 @@ struct Texture {
   void sample(float u, float v, float out[3]) const;
   // Bilinear sample of the level nearest to `lod` (0 = this image, 1 = half size, ...).
   void sample_lod(float u, float v, float lod, float out[3]) const;
+  // The level sample_lod(., ., lod) reads.
+  const Texture& level(float lod) const;
   void build_mips();
 };
 
@@ -54,7 +56,8 @@ struct PixelRect {
 class Rasterizer {
  public:
   // Starts a frame of width x height output pixels. Only `rect` (clipped to the image) is
-  // cleared and drawn; `background` (the output-size RGB background, may be null: black) fills it.
+  // cleared and drawn; `background` (the output-size RGB background, may be null: black) shows
+  // where nothing is drawn. It must stay alive until resolve().
   void begin(int width, int height, const std::vector<uint8_t>* background_rgb, PixelRect rect);
   // Draws indexed triangles (3 indices each). Counter-clockwise on screen (y down) is front.
   void draw(const std::vector<RasterVertex>& vertices, const std::vector<uint32_t>& indices,
@@ -79,7 +82,8 @@ class Rasterizer {
   PixelRect rect_;
   int sw_ = 0, sh_ = 0;            // supersampled target size (rect size * kSupersample)
   std::vector<float> inv_w_;       // supersampled z-buffer (0 = empty)
-  std::vector<uint8_t> rgb_;       // supersampled colour
+  std::vector<uint8_t> rgb_;       // supersampled colour (valid where inv_w_ > 0)
+  const std::vector<uint8_t>* background_ = nullptr;   // RGB, output size; null: black
   uint64_t samples_written_ = 0;
 };
 

@@ -165,7 +165,9 @@ void ViewRenderer::render(const std::vector<Vec3>& world, const std::vector<Vec3
       diffuse[2] += L.rgb[2] * wb * (0.35 + 0.65 * occ);
       if (k == 0 && d > 0) {
         const Vec3 h = normalize(L.direction + to_eye);
-        spec = std::pow(std::max(0.0, dot(nn, h)), skin[i] ? 28.0 : 60.0) * occ;
+        // max(0, n.h)^28 on skin, ^60 elsewhere, by squaring.
+        const double c1 = std::max(0.0, dot(nn, h)), c2 = c1 * c1, c4 = c2 * c2, c8 = c4 * c4, c16 = c8 * c8;
+        spec = (skin[i] ? c16 * c8 * c4 : c16 * c16 * c16 * c8 * c4) * occ;
       }
     }
     const double ks = skin[i] ? 0.10 : 0.22;
@@ -175,11 +177,6 @@ void ViewRenderer::render(const std::vector<Vec3>& world, const std::vector<Vec3
     }
   }
   const int w = cam.width, h = cam.height;
-  for (size_t i = 0, m = static_cast<size_t>(w) * h; i < m; ++i) {
-    (*bgr)[i * 3] = backdrop[i * 3 + 2];
-    (*bgr)[i * 3 + 1] = backdrop[i * 3 + 1];
-    (*bgr)[i * 3 + 2] = backdrop[i * 3];
-  }
   PixelRect rect;
   if (maxx >= minx) {
     rect.x0 = static_cast<int>(std::floor(minx)) - 2;
@@ -188,6 +185,25 @@ void ViewRenderer::render(const std::vector<Vec3>& world, const std::vector<Vec3
     rect.y1 = static_cast<int>(std::ceil(maxy)) + 2;
   }
   raster_.begin(w, h, &backdrop, rect);
+  // The backdrop, as BGR, outside the rectangle that resolve() writes.
+  const PixelRect& r = raster_.rect();
+  auto copy = [&](int y, int x0, int x1) {
+    const uint8_t* src = &backdrop[(static_cast<size_t>(y) * w + x0) * 3];
+    uint8_t* dst = &(*bgr)[(static_cast<size_t>(y) * w + x0) * 3];
+    for (int x = x0; x < x1; ++x, src += 3, dst += 3) {
+      dst[0] = src[2];
+      dst[1] = src[1];
+      dst[2] = src[0];
+    }
+  };
+  for (int y = 0; y < h; ++y) {
+    if (y < r.y0 || y >= r.y1 || r.x0 >= r.x1) {
+      copy(y, 0, w);
+    } else {
+      copy(y, 0, r.x0);
+      copy(y, r.x1, w);
+    }
+  }
   raster_.draw(vertices_, model_.closed_triangles(), &atlas_, CullMode::kBack);
   raster_.draw(vertices_, model_.open_triangles(), &atlas_, CullMode::kNone);
   raster_.resolve(bgr->data());

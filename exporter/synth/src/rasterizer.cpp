@@ -123,7 +123,6 @@ namespace {
 
 // Four 32-bit lanes (the 2x2 samples of a pixel, or four attributes); GCC/Clang vector extensions,
 // SSE2 on x86-64, plain code elsewhere.
-typedef int32_t I4 __attribute__((vector_size(16)));
 typedef float F4 __attribute__((vector_size(16)));
 
 // Round to nearest (ties to even) without a library call; |v| is far below 2^62 here.
@@ -288,15 +287,21 @@ void Rasterizer::draw_triangle(const RasterVertex& a, const RasterVertex& b, con
   static constexpr float kSampleY[5] = {0.25f, 0.25f, 0.75f, 0.75f, 0.5f};
   auto scan = [&](auto lane_tag) {
     using T = decltype(lane_tag);
-    typedef T V4 __attribute__((vector_size(4 * sizeof(T))));
     const T step[3] = {static_cast<T>(DX[0] * kSub), static_cast<T>(DX[1] * kSub), static_cast<T>(DX[2] * kSub)};
-    V4 off4[3];
+    T off4[3][4];
     T omax[3], ocen[3];
     for (int i = 0; i < 3; ++i) {
       for (int k = 0; k < 4; ++k) off4[i][k] = static_cast<T>(off[i][k]);
       omax[i] = static_cast<T>(off_max[i]);
       ocen[i] = static_cast<T>(off_centre[i]);
     }
+    // Bit k set when sample k is inside all three edges (the scalar form of the SSE2 test).
+    auto covered = [&off4](const T* ev) {
+      unsigned bits = 0;
+      for (int k = 0; k < 4; ++k)
+        if (ev[0] + off4[0][k] >= 0 && ev[1] + off4[1][k] >= 0 && ev[2] + off4[2][k] >= 0) bits |= 1u << k;
+      return bits;
+    };
 #if defined(__SSE2__)
     alignas(16) int32_t off32[3][4];
     for (int i = 0; i < 3; ++i)
@@ -337,24 +342,22 @@ void Rasterizer::draw_triangle(const RasterVertex& a, const RasterVertex& b, con
           pass = _mm_andnot_ps(_mm_castsi128_ps(_mm_srai_epi32(any_negative, 31)), _mm_cmpgt_ps(iws, old));
           mask = static_cast<unsigned>(_mm_movemask_ps(pass));
         } else {
-          const V4 inside = ((e[0] + off4[0]) | (e[1] + off4[1]) | (e[2] + off4[2])) >= 0;
+          const unsigned inside = covered(e);
           iws = _mm_add_ps(_mm_set1_ps(iw_pixel), iw_off_sse);
           old = _mm_loadh_pi(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(z0 + 2 * px))),
                              reinterpret_cast<const __m64*>(z1 + 2 * px));
           const unsigned nearer = static_cast<unsigned>(_mm_movemask_ps(_mm_cmpgt_ps(iws, old)));
-          mask = 0;
-          for (int k = 0; k < 4; ++k) mask |= (inside[k] ? 1u : 0u) << k;
-          mask &= nearer;
+          mask = inside & nearer;
           pass = _mm_castsi128_ps(_mm_set_epi32(mask & 8 ? -1 : 0, mask & 4 ? -1 : 0, mask & 2 ? -1 : 0, mask & 1 ? -1 : 0));
         }
         if (!mask) continue;
 #else
-        const V4 inside = ((e[0] + off4[0]) | (e[1] + off4[1]) | (e[2] + off4[2])) >= 0;
+        const unsigned inside = covered(e);
         const F4 iws = iw_pixel + iw_off;
-        const F4 old = {z0[2 * px], z0[2 * px + 1], z1[2 * px], z1[2 * px + 1]};
-        const I4 nearer = iws > old;
+        const float old[4] = {z0[2 * px], z0[2 * px + 1], z1[2 * px], z1[2 * px + 1]};
         unsigned mask = 0;
-        for (int k = 0; k < 4; ++k) mask |= (inside[k] & nearer[k] & 1u) << k;
+        for (int k = 0; k < 4; ++k)
+          if ((inside >> k & 1u) && iws[k] > old[k]) mask |= 1u << k;
         if (!mask) continue;
 #endif
         // Shading point: the pixel centre when inside, else the first visible sample.

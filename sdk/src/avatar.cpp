@@ -63,19 +63,6 @@ size_t prototype_stride_bytes(uint32_t width_px, uint32_t height_px) {
   return s;
 }
 
-Camera to_camera(const format::Camera& c) {
-  Camera out;
-  out.width_px = c.image_width_px;
-  out.height_px = c.image_height_px;
-  out.fx_px = c.fx_px;
-  out.fy_px = c.fy_px;
-  out.cx_px = c.cx_px;
-  out.cy_px = c.cy_px;
-  out.R = c.R;
-  out.t = c.t;
-  return out;
-}
-
 // Yaw (atan2(x, z)) of the camera centre C = -R^T t in model space.
 float camera_yaw(const Camera& c) {
   const double x = -(c.R[0] * c.t[0] + c.R[3] * c.t[1] + c.R[6] * c.t[2]);
@@ -215,6 +202,19 @@ format::ValidationReport validate_without_image_pass(const format::Asset& a, con
 }
 
 }  // namespace
+
+Camera to_camera(const format::Camera& c) {
+  Camera out;
+  out.width_px = c.image_width_px;
+  out.height_px = c.image_height_px;
+  out.fx_px = c.fx_px;
+  out.fy_px = c.fy_px;
+  out.cx_px = c.cx_px;
+  out.cy_px = c.cy_px;
+  out.R = c.R;
+  out.t = c.t;
+  return out;
+}
 
 bool normalize_phoneme_key(const char* symbol, char* out, size_t cap) {
   size_t n = 0;

@@ -91,7 +91,7 @@ Camera camera_in_asset_space(const format::Camera& truth, const format::Camera& 
   const cv::Vec3d t(truth.t.data()), tt0(truth0.t.data()), ta0(asset0.t.data());
   const cv::Matx33d Rn = R * Rt0.t() * Ra0;
   const cv::Vec3d tn = R * (Rt0.t() * (ta0 - tt0)) + t;
-  Camera c = sdk_camera(truth);
+  Camera c = facet::to_camera(truth);
   for (int i = 0; i < 9; ++i) c.R[static_cast<size_t>(i)] = Rn.val[i];
   for (int i = 0; i < 3; ++i) c.t[static_cast<size_t>(i)] = tn[i];
   return c;

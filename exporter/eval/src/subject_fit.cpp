@@ -240,17 +240,4 @@ exporter::ModelCamera model_camera(const format::Camera& c) {
   return m;
 }
 
-Camera sdk_camera(const format::Camera& c) {
-  Camera out;
-  out.width_px = c.image_width_px;
-  out.height_px = c.image_height_px;
-  out.fx_px = c.fx_px;
-  out.fy_px = c.fy_px;
-  out.cx_px = c.cx_px;
-  out.cy_px = c.cy_px;
-  out.R = c.R;
-  out.t = c.t;
-  return out;
-}
-
 }  // namespace facet::eval

@@ -52,6 +52,12 @@ struct Camera {
   std::array<double, 3> t{};                            // metres
 };
 
+namespace format {
+struct Camera;
+}
+// The runtime camera of an asset's format::Camera (same convention; its distortion is dropped).
+Camera to_camera(const format::Camera& c);
+
 // Head pose in radians: rotates the model about its origin (the head's rotation centre) before
 // the camera, X' = Ry(yaw) * Rx(pitch) * Rz(roll) * X. Yaw positive turns the face towards +X.
 struct Pose {

@@ -74,8 +74,6 @@ class SubjectFitter {
 // Xc = R_cam X' + t_cam = (R_cam R(pose)) X + (R_cam t(pose) + t_cam).
 Camera posed_camera(const Camera& cam, const std::array<double, 6>& pose);
 
-// An SDK camera from a format camera (distortion dropped: the runtime renders ideal pinholes).
-Camera sdk_camera(const format::Camera& cam);
 // The same camera as the exporter's ModelCamera (intrinsics with distortion, model -> camera).
 exporter::ModelCamera model_camera(const format::Camera& cam);
 

@@ -15,33 +15,6 @@
 
 namespace facet::exporter::synth {
 
-namespace {
-
-// Bilinear lookup with clamped coordinates (Texture::sample; inlined into the triangle loop).
-inline void bilinear(const Texture& t, float u, float v, float out[3]) {
-  float fx = u * static_cast<float>(t.width) - 0.5f;
-  float fy = v * static_cast<float>(t.height) - 0.5f;
-  fx = std::min(std::max(fx, 0.0f), static_cast<float>(t.width - 1));
-  fy = std::min(std::max(fy, 0.0f), static_cast<float>(t.height - 1));
-  const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
-  const int dx = x0 + 1 < t.width ? 3 : 0;
-  const size_t dy = y0 + 1 < t.height ? static_cast<size_t>(t.width) * 3 : 0;
-  const float tx = fx - static_cast<float>(x0), ty = fy - static_cast<float>(y0);
-  const uint8_t* p00 = &t.rgb[(static_cast<size_t>(y0) * t.width + x0) * 3];
-  const uint8_t* p01 = p00 + dx;
-  const uint8_t* p10 = p00 + dy;
-  const uint8_t* p11 = p10 + dx;
-  for (int c = 0; c < 3; ++c) {
-    const float top = p00[c] + (p01[c] - p00[c]) * tx;
-    const float bottom = p10[c] + (p11[c] - p10[c]) * tx;
-    out[c] = (top + (bottom - top) * ty) * (1.0f / 255.0f);
-  }
-}
-
-}  // namespace
-
-void Texture::sample(float u, float v, float out[3]) const { bilinear(*this, u, v, out); }
-
 void Texture::build_mips() {
   mips.clear();
   const Texture* src = this;
@@ -70,14 +43,10 @@ void Texture::build_mips() {
   mips = std::move(levels);
 }
 
-const Texture& Texture::level(float lod) const {
-  // The nearest level (the level of detail is constant over a triangle, and triangles are a few
-  // pixels large: one bilinear lookup per shaded pixel).
-  const int level = std::min(static_cast<int>(lod + 0.5f), static_cast<int>(mips.size()));
+const Texture& Texture::level(int level) const {
+  level = std::min(level, static_cast<int>(mips.size()));
   return level <= 0 ? *this : mips[static_cast<size_t>(level - 1)];
 }
-
-void Texture::sample_lod(float u, float v, float lod, float out[3]) const { bilinear(level(lod), u, v, out); }
 
 void Rasterizer::begin(int width, int height, const std::vector<uint8_t>* background, PixelRect rect) {
   width_ = width;
@@ -186,6 +155,20 @@ inline __m128 bilinear_sse(const Texture& t, float fx, float fy) {
 
 }  // namespace
 
+void Texture::sample(float u, float v, float out[3]) const {
+  const float fx = std::min(std::max(u * static_cast<float>(width) - 0.5f, 0.0f), static_cast<float>(width - 1));
+  const float fy = std::min(std::max(v * static_cast<float>(height) - 0.5f, 0.0f), static_cast<float>(height - 1));
+  int32_t t[3];
+  bilinear_fixed(*this, fx, fy, t);
+  for (int c = 0; c < 3; ++c) out[c] = static_cast<float>(t[c]) * (1.0f / (255.0f * 65536.0f));
+}
+
+void Texture::sample_lod(float u, float v, float lod, float out[3]) const {
+  // The nearest level (the level of detail is constant over a triangle, and triangles are a few
+  // pixels large: one bilinear lookup per shaded pixel).
+  level(static_cast<int>(lod + 0.5f)).sample(u, v, out);
+}
+
 void Rasterizer::draw_triangle(const RasterVertex& a, const RasterVertex& b, const RasterVertex& c,
                                const Texture* texture) {
   // Vertices in fixed point (1/256 pixel) relative to the target rectangle: the coverage tests
@@ -271,12 +254,12 @@ void Rasterizer::draw_triangle(const RasterVertex& a, const RasterVertex& b, con
   }
   // Level of detail for the whole triangle: texels per pixel from the areas in both spaces.
   const Texture* level = nullptr;
-  float tex_w = 0, tex_h = 0, tex_max_x = 0, tex_max_y = 0;
+  [[maybe_unused]] float tex_w = 0, tex_h = 0, tex_max_x = 0, tex_max_y = 0;   // the SSE2 path clamps with these
   if (texture) {
     const double tw = texture->width, th = texture->height;
     const double uv_area = std::abs((b.u - a.u) * (c.v - a.v) - (b.v - a.v) * (c.u - a.u)) * tw * th;
     const double px_area = -static_cast<double>(area) / (kSub * kSub);
-    level = &texture->level(static_cast<float>(mip_level(uv_area / px_area, static_cast<int>(texture->mips.size()))));
+    level = &texture->level(mip_level(uv_area / px_area, static_cast<int>(texture->mips.size())));
     tex_w = static_cast<float>(level->width);
     tex_h = static_cast<float>(level->height);
     tex_max_x = static_cast<float>(level->width - 1);
@@ -385,13 +368,7 @@ void Rasterizer::draw_triangle(const RasterVertex& a, const RasterVertex& b, con
         const uint8_t rgb[3] = {static_cast<uint8_t>(q[0]), static_cast<uint8_t>(q[1]), static_cast<uint8_t>(q[2])};
 #else
         float texel[3] = {1, 1, 1};
-        if (level) {
-          const float tx = std::min(std::max(g0[0] * tex_w - 0.5f, 0.0f), tex_max_x);
-          const float ty = std::min(std::max(g0[1] * tex_h - 0.5f, 0.0f), tex_max_y);
-          int32_t t[3];
-          bilinear_fixed(*level, tx, ty, t);
-          for (int ch = 0; ch < 3; ++ch) texel[ch] = static_cast<float>(t[ch]) * (1.0f / (255.0f * 65536.0f));
-        }
+        if (level) level->sample(g0[0], g0[1], texel);
         const float mul[3] = {g0[2], g0[3], g1[0]};
         const float add[3] = {g1[1], g1[2], g1[3]};
         uint8_t rgb[3];

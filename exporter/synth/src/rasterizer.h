@@ -21,8 +21,9 @@ namespace facet::exporter::synth {
 
 constexpr int kSupersample = 2;
 
-// An 8-bit RGB image sampled bilinearly with clamped coordinates; u, v in [0, 1] span the image
-// from the left edge of the first texel to the right edge of the last.
+// An 8-bit RGB image sampled bilinearly (8-bit fixed-point weights, as the renderer samples it) with
+// clamped coordinates; u, v in [0, 1] span the image from the left edge of the first texel to the
+// right edge of the last.
 struct Texture {
   int width = 0, height = 0;
   std::vector<uint8_t> rgb;   // width * height * 3
@@ -31,8 +32,8 @@ struct Texture {
   void sample(float u, float v, float out[3]) const;
   // Bilinear sample of the level nearest to `lod` (0 = this image, 1 = half size, ...).
   void sample_lod(float u, float v, float lod, float out[3]) const;
-  // The level sample_lod(., ., lod) reads.
-  const Texture& level(float lod) const;
+  // Level `level` (0 = this image), clamped to the levels there are.
+  const Texture& level(int level) const;
   void build_mips();
 };
 

@@ -213,20 +213,28 @@ __attribute__((target("avx2"))) inline void bilinear8_rgb(const Sampler& s, __m2
   }
 }
 
-// Rigid-part pixels of one span, eight at a time (the last group partly): the views' samples mixed
-// by q (of 256), written as RGB or RGBA, the same values as the scalar loop. Returns count.
-template <int C>
-__attribute__((target("avx2"))) int rigid_span_avx2(const Sampler* const samplers[2], int nv, const uint32_t q[2],
-                                                    const int32_t fu[2], const int32_t fv[2], const int32_t du[2],
-                                                    const int32_t dv[2], int count, uint8_t* dst) {
+// Texel coordinates of the first eight pixels of a span for each of the nv views (u, v: fu + lane
+// du, fv + lane dv) and the step to the next eight (su, sv).
+__attribute__((target("avx2"))) inline void span_lanes(int nv, const int32_t fu[2], const int32_t fv[2],
+                                                       const int32_t du[2], const int32_t dv[2], __m256i u[2],
+                                                       __m256i v[2], __m256i su[2], __m256i sv[2]) {
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  __m256i u[2], v[2], su[2], sv[2];
   for (int i = 0; i < nv; ++i) {
     u[i] = _mm256_add_epi32(_mm256_set1_epi32(fu[i]), _mm256_mullo_epi32(lane, _mm256_set1_epi32(du[i])));
     v[i] = _mm256_add_epi32(_mm256_set1_epi32(fv[i]), _mm256_mullo_epi32(lane, _mm256_set1_epi32(dv[i])));
     su[i] = _mm256_set1_epi32(8 * du[i]);
     sv[i] = _mm256_set1_epi32(8 * dv[i]);
   }
+}
+
+// Rigid-part pixels of one span, eight at a time (the last group partly): the views' samples mixed
+// by q (of 256), written as RGB or RGBA, the same values as the scalar loop. Returns count.
+template <int C>
+__attribute__((target("avx2"))) int rigid_span_avx2(const Sampler* const samplers[2], int nv, const uint32_t q[2],
+                                                    const int32_t fu[2], const int32_t fv[2], const int32_t du[2],
+                                                    const int32_t dv[2], int count, uint8_t* dst) {
+  __m256i u[2], v[2], su[2], sv[2];
+  span_lanes(nv, fu, fv, du, dv, u, v, su, sv);
   const __m256i q0 = _mm256_set1_epi32(static_cast<int>(q[0])), q1 = _mm256_set1_epi32(static_cast<int>(q[1]));
   const __m256i r128 = _mm256_set1_epi32(128);
   // Packs the low byte of lanes 0, 1, 2 of each pixel (after OR-ing channels) to 12 bytes per half.
@@ -299,14 +307,8 @@ __attribute__((target("avx2"))) int face_span_avx2(const Sampler* const colour[2
                                                    int nv, const uint32_t q[2], const int32_t fu[2],
                                                    const int32_t fv[2], const int32_t du[2], const int32_t dv[2],
                                                    int count, uint8_t* dst) {
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   __m256i u[2], v[2], su[2], sv[2];
-  for (int i = 0; i < nv; ++i) {
-    u[i] = _mm256_add_epi32(_mm256_set1_epi32(fu[i]), _mm256_mullo_epi32(lane, _mm256_set1_epi32(du[i])));
-    v[i] = _mm256_add_epi32(_mm256_set1_epi32(fv[i]), _mm256_mullo_epi32(lane, _mm256_set1_epi32(dv[i])));
-    su[i] = _mm256_set1_epi32(8 * du[i]);
-    sv[i] = _mm256_set1_epi32(8 * dv[i]);
-  }
+  span_lanes(nv, fu, fv, du, dv, u, v, su, sv);
   const __m256i q0 = _mm256_set1_epi32(static_cast<int>(q[0])), q1 = _mm256_set1_epi32(static_cast<int>(q[1]));
   const __m256i r128 = _mm256_set1_epi32(128), b255 = _mm256_set1_epi32(255), r127 = _mm256_set1_epi32(127);
   const __m256i one = _mm256_set1_epi32(1);

@@ -119,6 +119,12 @@ Status pack_asset(const TrainedSubject& s, format::Asset* out) {
     }
   pm.smoothness = static_cast<float>(tm.smoothness);
   pm.smoothness_order = tm.order;
+  if (tm.smoothness_weights.size() > 0) {
+    if (tm.smoothness_weights.size() != static_cast<Eigen::Index>(K + N))
+      return Status::error(kStep, "trajectory model has the wrong number of smoothness weights");
+    for (Eigen::Index d = 0; d < tm.smoothness_weights.size(); ++d)
+      pm.smoothness_weights.push_back(static_cast<float>(tm.smoothness_weights[d]));
+  }
   *out = std::move(a);
   return Status::success();
 }

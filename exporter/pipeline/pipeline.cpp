@@ -40,6 +40,11 @@ constexpr double kCalibrationYmlPixelShift = kOpenCvPixelShift;
 
 const cv::Matx33d kGltfFromCv(1, 0, 0, 0, -1, 0, 0, 0, -1);
 
+// A phoneme symbol with at least this many training frames gets a trajectory class of its own
+// (docs/exporter-decisions.md): about a second of speech, enough for a stable mean and variance
+// of every parameter.
+constexpr uint32_t kMinSymbolFrames = 25;
+
 ViewLandmarks to_view_landmarks(const FrameLandmarks& f) {
   ViewLandmarks lm;
   if (f.points.size() != static_cast<size_t>(kLandmarkCount)) return lm;
@@ -784,21 +789,31 @@ Status Exporter::step_trajectory() {
     (i + n_val < train_utts_.size() ? train : val).push_back(traj_utts_[train_utts_[i]]);
   }
   TrajectoryOptions to;
+  to.shape_dimensions = static_cast<uint32_t>(K);
+  to.min_symbol_frames = kMinSymbolFrames;
   TrajectoryModel tuned;
   Status st = train_trajectory_model(table, train, val, to, &tuned);
   if (!st.ok()) return st;
   // Final Gaussians on every training utterance, with the lambda found on the validation split.
-  TrajectoryOptions final_opt;
-  final_opt.lambda_grid = {tuned.smoothness};
+  TrajectoryOptions final_opt = to;
+  final_opt.lambda_grid = {tuned.shape_lambda};
+  final_opt.texture_lambda_grid = {tuned.texture_lambda};
   TrajectoryModel model;
   st = train_trajectory_model(table, all_train, {}, final_opt, &model);
   if (!st.ok()) return st;
   model.lambda_curve = tuned.lambda_curve;
+  model.shape_lambda_curve = tuned.shape_lambda_curve;
+  model.texture_lambda_curve = tuned.texture_lambda_curve;
   model.validation_rmse = tuned.validation_rmse;
   for (const std::string& w : model.warnings) rep_->warnings.push_back(w);
   rep_->smoothness = model.smoothness;
   rep_->smoothness_order = model.order;
   rep_->lambda_curve = model.lambda_curve;
+  rep_->shape_lambda = model.shape_lambda;
+  rep_->texture_lambda = model.texture_lambda;
+  rep_->shape_lambda_curve = model.shape_lambda_curve;
+  rep_->texture_lambda_curve = model.texture_lambda_curve;
+  rep_->split_symbols = model.split_symbols;
   rep_->validation_rmse = model.validation_rmse;
   rep_->phoneme_classes = static_cast<int>(model.table.class_names.size());
   // Scale for the normalized RMSE: the per-dimension standard deviation of the training frames.
@@ -829,8 +844,10 @@ Status Exporter::step_trajectory() {
     rep_->held_out.push_back(ue);
   }
   subject_.trajectory = std::move(model);
-  say(cv::format("  %d phoneme classes, lambda %.4g (order %u), validation RMSE %.3f", rep_->phoneme_classes,
-                 rep_->smoothness, rep_->smoothness_order, rep_->validation_rmse));
+  say(cv::format("  %d phoneme classes (%zu symbols with a class of their own), lambda %.4g shape / %.4g texture "
+                 "(variance units, order %u), validation RMSE %.3f",
+                 rep_->phoneme_classes, rep_->split_symbols.size(), rep_->shape_lambda, rep_->texture_lambda,
+                 rep_->smoothness_order, rep_->validation_rmse));
   return Status::success();
 }
 

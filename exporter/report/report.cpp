@@ -65,6 +65,9 @@ std::string report_json(const ExportReport& r) {
                   {"frames", fits}};
   json curve = json::array();
   for (const auto& [l, e] : r.lambda_curve) curve.push_back({{"lambda", l}, {"rmse", e}});
+  json shape_curve = json::array(), texture_curve = json::array();
+  for (const auto& [l, e] : r.shape_lambda_curve) shape_curve.push_back({{"lambda", l}, {"rmse", e}});
+  for (const auto& [l, e] : r.texture_lambda_curve) texture_curve.push_back({{"lambda", l}, {"rmse", e}});
   json held = json::array();
   for (const auto& u : r.held_out)
     held.push_back({{"utterance", u.id}, {"frames", u.frames}, {"planned_rmse", u.planned_rmse},
@@ -72,6 +75,9 @@ std::string report_json(const ExportReport& r) {
   j["trajectory"] = {{"smoothness", r.smoothness}, {"order", r.smoothness_order},
                      {"phoneme_classes", r.phoneme_classes},
                      {"validation_rmse", r.validation_rmse}, {"lambda_curve", curve},
+                     {"shape_lambda", r.shape_lambda}, {"texture_lambda", r.texture_lambda},
+                     {"shape_lambda_curve", shape_curve}, {"texture_lambda_curve", texture_curve},
+                     {"split_symbols", r.split_symbols},
                      {"held_out", held},
                      {"rmse_units", "per-dimension RMSE divided by the dimension's standard deviation over the training frames"}};
   json times = json::array();

@@ -13,6 +13,70 @@ namespace {
 
 constexpr const char* kStep = "trajectory";
 
+// The inventory symbol an alignment symbol resolves to (as PhonemeClassTable::classify finds it),
+// or "" for silence and unknown symbols.
+std::string inventory_key(const PhonemeClassTable& t, const std::string& symbol) {
+  const int c = t.classify(symbol);
+  if (c < 0 || static_cast<uint32_t>(c) == t.silence_class) return {};
+  for (const auto& [s, cls] : t.inventory)
+    if (s == symbol) return s;
+  std::string base = symbol;
+  while (!base.empty() && base.back() >= '0' && base.back() <= '2') base.pop_back();
+  for (const auto& [s, cls] : t.inventory)
+    if (s == base) return s;
+  return {};
+}
+
+// Gives every inventory symbol with at least `min_frames` training frames a class of its own,
+// named "<class>/<symbol>" and falling back to its table class. A class keeps its most frequent
+// symbol when every symbol it has would leave (so that no class is left without one).
+void split_frequent_symbols(PhonemeClassTable* t, const std::vector<TrajectoryUtterance>& train,
+                            uint32_t min_frames, std::vector<std::string>* split) {
+  std::vector<std::pair<std::string, long>> count;
+  for (const TrajectoryUtterance& u : train) {
+    const long F = u.parameters.rows();
+    size_t p = 0;
+    for (long i = 0; i < F; ++i) {
+      const double time = i / u.frame_rate_hz;
+      while (p < u.phonemes.size() && u.phonemes[p].end_s <= time) ++p;
+      if (p >= u.phonemes.size() || u.phonemes[p].start_s > time) continue;
+      const std::string key = inventory_key(*t, u.phonemes[p].symbol);
+      if (key.empty()) continue;
+      auto it = std::find_if(count.begin(), count.end(), [&key](const auto& e) { return e.first == key; });
+      if (it == count.end()) count.emplace_back(key, 1);
+      else ++it->second;
+    }
+  }
+  auto frames_of = [&count](const std::string& s) -> long {
+    for (const auto& e : count)
+      if (e.first == s) return e.second;
+    return 0;
+  };
+  const size_t C = t->class_names.size();
+  for (size_t c = 0; c < C; ++c) {
+    if (c == t->silence_class) continue;
+    std::vector<size_t> members, frequent;
+    for (size_t i = 0; i < t->inventory.size(); ++i)
+      if (t->inventory[i].second == c) {
+        members.push_back(i);
+        if (frames_of(t->inventory[i].first) >= static_cast<long>(min_frames)) frequent.push_back(i);
+      }
+    if (frequent.empty()) continue;
+    std::stable_sort(frequent.begin(), frequent.end(), [&](size_t a, size_t b) {
+      return frames_of(t->inventory[a].first) > frames_of(t->inventory[b].first);
+    });
+    // With every member frequent, the most frequent one stays and stands for the class.
+    const size_t first = frequent.size() == members.size() ? 1 : 0;
+    for (size_t k = first; k < frequent.size(); ++k) {
+      auto& entry = t->inventory[frequent[k]];
+      t->class_names.push_back(t->class_names[c] + "/" + entry.first);
+      t->neighbour.push_back(static_cast<int>(c));
+      entry.second = static_cast<uint32_t>(t->class_names.size() - 1);
+      split->push_back(entry.first);
+    }
+  }
+}
+
 }  // namespace
 
 void frame_classes(const PhonemeClassTable& table, const std::vector<TimedPhoneme>& phonemes,
@@ -56,8 +120,9 @@ Status plan_with_model(const TrajectoryModel& model, const std::vector<TimedPhon
       target[static_cast<size_t>(i)] = model.means(c, d);
       weight[static_cast<size_t>(i)] = 1.0 / (runs[static_cast<size_t>(i)] * model.variances(c, d));
     }
+    const double lambda_d = model.smoothness_weights.size() == D ? lambda * model.smoothness_weights[d] : lambda;
     const facet::Status st = solve_trajectory_dimension(
-        Span<const double>(target), Span<const double>(weight), lambda, model.order,
+        Span<const double>(target), Span<const double>(weight), lambda_d, model.order,
         Span<double>(scratch), Span<double>(out));
     if (st != facet::Status::kOk)
       return Status::error(kStep, std::string("SDK trajectory solver: ") + status_name(st));
@@ -93,7 +158,13 @@ Status train_trajectory_model(const PhonemeClassTable& base_table,
           m.warnings.push_back("unknown phoneme '" + p.symbol + "' (utterance " + u.id +
                                ") got its own class");
         }
+  const size_t table_classes = m.table.class_names.size();
+  if (options.min_symbol_frames > 0) split_frequent_symbols(&m.table, train, options.min_symbol_frames, &m.split_symbols);
   const size_t C = m.table.class_names.size();
+  // A split-off symbol's frames count for its table class too, so that the table class (the
+  // fallback of its rarer symbols and aliases) keeps the statistics of all its sounds.
+  std::vector<int> parent(C, -1);
+  for (size_t c = table_classes; c < C; ++c) parent[c] = m.table.neighbour[c];
   Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(C), D);
   Eigen::MatrixXd sq = sum;
   m.class_frames.assign(C, 0);
@@ -105,9 +176,11 @@ Status train_trajectory_model(const PhonemeClassTable& base_table,
     frame_classes(m.table, u.phonemes, u.frame_rate_hz, u.parameters.rows(), &cls, &runs);
     for (Eigen::Index i = 0; i < u.parameters.rows(); ++i) {
       const int c = cls[static_cast<size_t>(i)];
-      sum.row(c) += u.parameters.row(i);
-      sq.row(c) += u.parameters.row(i).array().square().matrix();
-      ++m.class_frames[static_cast<size_t>(c)];
+      for (int k = c; k >= 0; k = parent[static_cast<size_t>(k)]) {
+        sum.row(k) += u.parameters.row(i);
+        sq.row(k) += u.parameters.row(i).array().square().matrix();
+        ++m.class_frames[static_cast<size_t>(k)];
+      }
       gsum += u.parameters.row(i).transpose();
       gsq += u.parameters.row(i).transpose().array().square().matrix();
       ++total;
@@ -155,25 +228,71 @@ Status train_trajectory_model(const PhonemeClassTable& base_table,
     for (int e = -12; e <= 12; ++e) grid.push_back(std::pow(10.0, e / 4.0));
   const std::vector<TrajectoryUtterance>& val = validation.empty() ? train : validation;
   const Eigen::VectorXd scale = gvar.cwiseSqrt();
-  double best = std::numeric_limits<double>::infinity();
-  for (double lambda : grid) {
-    double se = 0;
-    long n = 0;
+  const bool grouped = options.shape_dimensions > 0 && options.shape_dimensions < D;
+  if (!grouped) {
+    double best = std::numeric_limits<double>::infinity();
+    for (double lambda : grid) {
+      double se = 0;
+      long n = 0;
+      for (const TrajectoryUtterance& u : val) {
+        Eigen::MatrixXd y;
+        Status st = plan_with_model(m, u.phonemes, u.frame_rate_hz, u.parameters.rows(), lambda, &y);
+        if (!st.ok()) return st;
+        const double r = trajectory_rmse(y, u.parameters, scale);
+        se += r * r * static_cast<double>(u.parameters.rows());
+        n += u.parameters.rows();
+      }
+      const double rmse = n ? std::sqrt(se / n) : 0.0;
+      m.lambda_curve.emplace_back(lambda, rmse);
+      if (rmse < best - 1e-12) {
+        best = rmse;
+        m.smoothness = lambda;
+      }
+    }
+    m.validation_rmse = best;
+    *out = std::move(m);
+    return Status::success();
+  }
+  // Grouped: lambda in units of each dimension's training variance; the two groups' errors are
+  // independent (the dimensions are solved apart), so each group takes its own best lambda.
+  const Eigen::Index K = options.shape_dimensions;
+  const Eigen::VectorXd unit = gvar.cwiseMax(1e-8).cwiseInverse();
+  const std::vector<double> tex_grid = options.texture_lambda_grid.empty() ? grid : options.texture_lambda_grid;
+  std::vector<double> lambdas = grid;
+  lambdas.insert(lambdas.end(), tex_grid.begin(), tex_grid.end());
+  std::sort(lambdas.begin(), lambdas.end());
+  lambdas.erase(std::unique(lambdas.begin(), lambdas.end()), lambdas.end());
+  m.smoothness = 1;
+  double best_s = std::numeric_limits<double>::infinity(), best_t = best_s, se_s_best = 0, se_t_best = 0;
+  long n = 0;
+  for (double lambda : lambdas) {
+    m.smoothness_weights = lambda * unit;
+    double se_s = 0, se_t = 0;
+    n = 0;
     for (const TrajectoryUtterance& u : val) {
       Eigen::MatrixXd y;
-      Status st = plan_with_model(m, u.phonemes, u.frame_rate_hz, u.parameters.rows(), lambda, &y);
+      Status st = plan_with_model(m, u.phonemes, u.frame_rate_hz, u.parameters.rows(), 1.0, &y);
       if (!st.ok()) return st;
-      const double r = trajectory_rmse(y, u.parameters, scale);
-      se += r * r * static_cast<double>(u.parameters.rows());
-      n += u.parameters.rows();
+      const Eigen::Index F = std::min(y.rows(), u.parameters.rows());
+      Eigen::ArrayXXd e = y.topRows(F) - u.parameters.topRows(F);
+      e.rowwise() /= scale.transpose().array();
+      se_s += e.leftCols(K).square().sum();
+      se_t += e.rightCols(D - K).square().sum();
+      n += F;
     }
-    const double rmse = n ? std::sqrt(se / n) : 0.0;
-    m.lambda_curve.emplace_back(lambda, rmse);
-    if (rmse < best - 1e-12) {
-      best = rmse;
-      m.smoothness = lambda;
-    }
+    const double rs = n ? std::sqrt(se_s / (n * K)) : 0.0, rt = n ? std::sqrt(se_t / (n * (D - K))) : 0.0;
+    const bool in_s = std::find(grid.begin(), grid.end(), lambda) != grid.end();
+    const bool in_t = std::find(tex_grid.begin(), tex_grid.end(), lambda) != tex_grid.end();
+    if (in_s && in_t) m.lambda_curve.emplace_back(lambda, n ? std::sqrt((se_s + se_t) / (n * D)) : 0.0);
+    if (in_s) m.shape_lambda_curve.emplace_back(lambda, rs);
+    if (in_t) m.texture_lambda_curve.emplace_back(lambda, rt);
+    if (in_s && rs < best_s - 1e-12) best_s = rs, se_s_best = se_s, m.shape_lambda = lambda;
+    if (in_t && rt < best_t - 1e-12) best_t = rt, se_t_best = se_t, m.texture_lambda = lambda;
   }
+  m.smoothness_weights = unit;
+  m.smoothness_weights.head(K) *= m.shape_lambda;
+  m.smoothness_weights.tail(D - K) *= m.texture_lambda;
+  const double best = n ? std::sqrt((se_s_best + se_t_best) / (n * D)) : 0.0;
   m.validation_rmse = best;
   *out = std::move(m);
   return Status::success();

@@ -636,6 +636,15 @@ Error read_extension(const Json& doc, const Json& ext, const tinygltf::Model& m,
   pm.smoothness = static_cast<float>(smooth);
   FACET_TRY(get_u32(*ph, "smoothnessOrder", php, 2, &pm.smoothness_order, false, 2, ErrorCode::kInvalidValue));
   if (pm.smoothness_order == 0) return Error::make(ErrorCode::kInvalidValue, "smoothnessOrder must be 1 or 2", php + "/smoothnessOrder");
+  if (member(*ph, "smoothnessWeights") != nullptr) {
+    if (pm.parameter_count == 0)
+      return Error::make(ErrorCode::kCountMismatch, "smoothnessWeights needs parameterCount >= 1", php + "/smoothnessWeights");
+    FACET_TRY(read_ext_accessor(m, *ph, "smoothnessWeights", php, kFloat1, pm.parameter_count, &pm.smoothness_weights));
+    for (size_t d = 0; d < pm.smoothness_weights.size(); ++d)
+      if (!(pm.smoothness_weights[d] > 0))
+        return Error::make(ErrorCode::kInvalidValue, "smoothness weights must be > 0",
+                           php + "/smoothnessWeights");
+  }
 
   // Other root extensions are kept verbatim.
   Json others = doc["extensions"];

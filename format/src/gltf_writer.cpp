@@ -149,6 +149,8 @@ Error check_writable(const Asset& a) {
   }
   if (!std::isfinite(a.frame_rate_hz) || !std::isfinite(p.smoothness))
     return Error::make(ErrorCode::kNonFinite, "frame rate or smoothness is not finite");
+  for (float w : p.smoothness_weights)
+    if (!std::isfinite(w)) return Error::make(ErrorCode::kNonFinite, "a smoothness weight is not finite");
   for (const Camera& c : a.cameras) {
     bool ok = std::isfinite(c.fx_px) && std::isfinite(c.fy_px) && std::isfinite(c.cx_px) && std::isfinite(c.cy_px);
     for (double d : c.distortion) ok = ok && std::isfinite(d);
@@ -368,6 +370,9 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
     phon_ext["means"] = b.add_floats(ph.means.data(), ph.means.size(), 1, "SCALAR", 0, false);
     phon_ext["variances"] = b.add_floats(ph.variances.data(), ph.variances.size(), 1, "SCALAR", 0, false);
   }
+  if (!ph.smoothness_weights.empty())
+    phon_ext["smoothnessWeights"] =
+        b.add_floats(ph.smoothness_weights.data(), ph.smoothness_weights.size(), 1, "SCALAR", 0, false);
 
   // --- Nodes, cameras, materials. ---
   json nodes = json::array({{{"name", "face"}, {"mesh", 0}}});
@@ -401,7 +406,8 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
     materials.push_back(unlit_material("rigid", 1));
   }
 
-  json ext = {{"version", std::to_string(a.version_major) + "." + std::to_string(a.version_minor)},
+  const uint32_t minor = std::max(a.version_minor, a.phonemes.smoothness_weights.empty() ? 0u : 1u);
+  json ext = {{"version", std::to_string(a.version_major) + "." + std::to_string(minor)},
               {"subject", {{"name", a.subject.name}, {"language", a.subject.language},
                            {"landmarkMarkup", a.subject.landmark_markup}, {"generator", a.subject.generator}}},
               {"frameRate", static_cast<double>(a.frame_rate_hz)},

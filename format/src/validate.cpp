@@ -359,6 +359,16 @@ ValidationReport validate(const Asset& a) {
     r.add("FACET_VALUE_INVALID", Severity::kError, php + "/smoothness", "smoothness must be finite and >= 0");
   if (ph.smoothness_order != 1 && ph.smoothness_order != 2)
     r.add("FACET_VALUE_INVALID", Severity::kError, php + "/smoothnessOrder", "smoothness order must be 1 or 2");
+  if (!ph.smoothness_weights.empty()) {
+    if (check_count(&r, ph.smoothness_weights.size(), D, php + "/smoothnessWeights", "smoothness weights"))
+      for (size_t d = 0; d < ph.smoothness_weights.size(); ++d)
+        if (!(ph.smoothness_weights[d] > 0) || !std::isfinite(ph.smoothness_weights[d])) {
+          r.add("FACET_VALUE_INVALID", Severity::kError, php + "/smoothnessWeights",
+                "smoothness weight of dimension " + std::to_string(d) + " is " + num(ph.smoothness_weights[d]) +
+                    "; it must be finite and > 0");
+          break;
+        }
+  }
   return r;
 }
 

@@ -119,6 +119,10 @@ Error check_structure(const format::Asset& a) {
     if (e.second >= C) return invalid("phoneme inventory class out of range");
   if (p.smoothness_order != 1 && p.smoothness_order != 2) return invalid("smoothness_order must be 1 or 2");
   if (!(p.smoothness >= 0) || !std::isfinite(p.smoothness)) return invalid("smoothness must be >= 0");
+  if (!p.smoothness_weights.empty() && p.smoothness_weights.size() != D)
+    return invalid("phoneme smoothness_weights size != K + N");
+  for (float w : p.smoothness_weights)
+    if (!(w > 0) || !std::isfinite(w)) return invalid("phoneme smoothness weights must be positive");
   if (!(a.frame_rate_hz > 0) || !std::isfinite(a.frame_rate_hz)) return invalid("frame_rate_hz must be positive");
   return {};
 }
@@ -365,6 +369,7 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     const float* coeffs = p.copy(a.prototype_shape_coefficients.data(), a.prototype_shape_coefficients.size());
     const float* means = p.copy(a.phonemes.means.data(), a.phonemes.means.size());
     const float* vars = p.copy(a.phonemes.variances.data(), a.phonemes.variances.size());
+    float* smooth_w = p.place<float>(size_t{K} + N);
     const char* str = p.copy(strings.data(), strings.size());
     const uint32_t* cn = p.copy(class_names.data(), C);
     uint32_t* inv_sym = p.place<uint32_t>(inv.size());
@@ -427,6 +432,9 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       d->prototype_coefficients = coeffs;
       d->class_means = means;
       d->class_variances = vars;
+      for (size_t j = 0; j < size_t{K} + N; ++j)
+        smooth_w[j] = a.phonemes.smoothness_weights.empty() ? 1.0f : a.phonemes.smoothness_weights[j];
+      d->smoothness_weights = smooth_w;
       d->strings = str;
       d->class_name_offsets = cn;
       d->inventory_symbol = inv_sym;
@@ -488,6 +496,10 @@ uint32_t Avatar::phoneme_class_count() const { return FACET_Q(data_->class_count
 uint32_t Avatar::silence_class() const { return FACET_Q(data_->silence_class, 0u); }
 float Avatar::frame_rate_hz() const { return FACET_Q(data_->frame_rate_hz, 0.0f); }
 float Avatar::smoothness() const { return FACET_Q(data_->smoothness, 0.0f); }
+Span<const float> Avatar::smoothness_weights() const {
+  if (!data_) return {};
+  return Span<const float>(data_->smoothness_weights, size_t{data_->mode_count} + data_->prototype_count);
+}
 uint32_t Avatar::smoothness_order() const { return FACET_Q(data_->smoothness_order, 0u); }
 size_t Avatar::workspace_bytes() const { return FACET_Q(data_->workspace_bytes, size_t{0}); }
 size_t Avatar::memory_bytes() const { return FACET_Q(data_->block_bytes, size_t{0}); }

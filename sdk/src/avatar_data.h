@@ -51,6 +51,7 @@ struct Avatar::Data {
   const float* prototype_coefficients = nullptr;  // N x K
   const float* class_means = nullptr;        // C x D
   const float* class_variances = nullptr;    // C x D
+  const float* smoothness_weights = nullptr; // D (1 where the asset gives none)
   const char* strings = nullptr;             // NUL-terminated strings
   const uint32_t* class_name_offsets = nullptr;      // C
   // Inventory sorted by symbol (strcmp) and, separately, by normalized symbol.

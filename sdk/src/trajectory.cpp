@@ -226,7 +226,8 @@ struct TrajectoryBuilder {
         target[f] = d.class_means[c * D + j];
         weight[f] = duration_weight[f] / d.class_variances[c * D + j];
       }
-      const Status s = solve_trajectory_dimension(target, weight, lambda, d.smoothness_order, scratch, y);
+      const Status s = solve_trajectory_dimension(target, weight, lambda * static_cast<double>(d.smoothness_weights[j]),
+                                                  d.smoothness_order, scratch, y);
       if (s != Status::kOk) return Error::make(s, "trajectory solve failed");
       for (size_t f = 0; f < F; ++f) tr.frames_[f * D + j] = static_cast<float>(y[f]);
     }

@@ -157,6 +157,9 @@ class Avatar {
   const char* phoneme_class_name(uint32_t cls) const;   // "" if out of range
   Span<const float> class_mean(uint32_t cls) const;      // D = K + N
   Span<const float> class_variance(uint32_t cls) const;  // D, > 0
+  // D multipliers of smoothness(): dimension d is planned with smoothness() * weight[d] (all 1 for
+  // an asset without phonemes.smoothnessWeights).
+  Span<const float> smoothness_weights() const;
 
   // Implementation detail: the single immutable block.
   struct Data;

@@ -9,7 +9,8 @@
 //
 // where mu_t, Sigma_t are the mean and variance of the class of the phoneme at frame t, W is the
 // finite-difference operator of order Avatar::smoothness_order() (1 or 2; rows t = order..F-1, no
-// boundary padding), lambda = Avatar::smoothness(), and D is the duration weighting:
+// boundary padding), lambda = Avatar::smoothness() * Avatar::smoothness_weights()[d] for dimension
+// d (the asset's per-dimension weights, all 1 when it has none), and D is the duration weighting:
 //
 //     D_tt = 1 / sqrt(n_p)   with n_p the number of frames of the phoneme that frame t lies in,
 //

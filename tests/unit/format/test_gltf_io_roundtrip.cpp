@@ -32,6 +32,33 @@ TEST(GltfIoRoundTrip, DefaultSyntheticAssetIsExact) {
   EXPECT_EQ(validate(b).num_errors(), 0);
 }
 
+// phonemes.smoothnessWeights (1.1): round-trips bit-exactly, and the writer declares 1.1 for an
+// asset that has them and 1.0 for one that has not.
+TEST(GltfIoRoundTrip, SmoothnessWeightsAndTheVersionTheyNeed) {
+  Asset a = make_synthetic_asset({});
+  const std::vector<uint8_t> plain = [&] {
+    std::vector<uint8_t> glb;
+    EXPECT_TRUE(write_glb(a, &glb).ok());
+    return glb;
+  }();
+  EXPECT_EQ(GlbParts::split(plain).json["extensions"]["FACET_talking_head"]["version"], "1.0");
+  a.phonemes.smoothness_weights.resize(a.phonemes.parameter_count);
+  for (size_t d = 0; d < a.phonemes.smoothness_weights.size(); ++d)
+    a.phonemes.smoothness_weights[d] = 0.5f + 0.25f * static_cast<float>(d);
+  std::vector<uint8_t> glb;
+  const Asset b = round_trip(a, &glb);
+  const GlbParts parts = GlbParts::split(glb);
+  EXPECT_EQ(parts.json["extensions"]["FACET_talking_head"]["version"], "1.1");
+  EXPECT_TRUE(parts.json["extensions"]["FACET_talking_head"]["phonemes"].contains("smoothnessWeights"));
+  EXPECT_TRUE(testing::same_floats(a.phonemes.smoothness_weights, b.phonemes.smoothness_weights));
+  EXPECT_EQ(b.version_minor, 1u);
+  a.version_minor = 1;
+  testing::expect_same_asset(a, b);
+  const ValidationReport r = validate(b);
+  EXPECT_EQ(r.num_errors(), 0) << r.to_text();
+  EXPECT_EQ(r.num_warnings(), 0) << r.to_text();
+}
+
 TEST(GltfIoRoundTrip, DracoRigidPartIsLossless) {
   SyntheticAssetOptions o;
   o.draco_rigid = true;

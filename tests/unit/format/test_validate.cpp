@@ -144,6 +144,18 @@ TEST(Validate, CameraIsARotation) {
   expect_issue(a, "FACET_CAMERA_INVALID", kExt + "/cameras/0/rotation");
 }
 
+TEST(Validate, SmoothnessWeights) {
+  Asset a = good();
+  a.phonemes.smoothness_weights.assign(a.phonemes.parameter_count, 2.0f);
+  EXPECT_EQ(validate(a).num_errors(), 0) << validate(a).to_text();
+  a.phonemes.smoothness_weights.pop_back();
+  expect_issue(a, "FACET_COUNT_MISMATCH", kExt + "/phonemes/smoothnessWeights");
+  a = good();
+  a.phonemes.smoothness_weights.assign(a.phonemes.parameter_count, 2.0f);
+  a.phonemes.smoothness_weights[3] = 0.0f;
+  expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/smoothnessWeights");
+}
+
 TEST(Validate, OtherValues) {
   Asset a = good();
   a.phonemes.smoothness_order = 3;

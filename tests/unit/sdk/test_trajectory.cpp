@@ -105,6 +105,59 @@ TEST(Trajectory, PassesNearClassMeansForLongPhonemesAndIsSmooth) {
   EXPECT_LT(max_step, 0.5 * std::fabs(mu_aa[0] - mu_sil[0]));
 }
 
+// Per-dimension smoothness weights (FACET_talking_head 1.1): weights w with smoothness lambda plan
+// dimension d exactly as smoothness lambda * w[d] without weights would.
+TEST(Trajectory, SmoothnessWeightsScaleLambdaPerDimension) {
+  const facet::Avatar& plain = small_avatar();
+  const uint32_t D = plain.parameter_count();
+  // Two dimensions whose class means differ between "a" and silence: one gets 40 times the
+  // smoothing, the other a hundredth of it.
+  const auto mu_a = plain.class_mean(static_cast<uint32_t>(plain.phoneme_class("a")));
+  const auto mu_sil = plain.class_mean(plain.silence_class());
+  std::vector<uint32_t> moving;
+  for (uint32_t j = 0; j < D; ++j)
+    if (std::fabs(mu_a[j] - mu_sil[j]) > 1e-3) moving.push_back(j);
+  ASSERT_GE(moving.size(), 2u);
+  const uint32_t smooth = moving[0], sharp = moving[1];
+  facet::format::Asset weighted_asset = facet_test::small_asset();
+  facet::format::Asset scaled_asset = facet_test::small_asset();
+  weighted_asset.phonemes.smoothness_weights.assign(D, 1.0f);
+  weighted_asset.phonemes.smoothness_weights[smooth] = 40.0f;
+  weighted_asset.phonemes.smoothness_weights[sharp] = 0.01f;
+  scaled_asset.phonemes.smoothness *= 40.0f;
+  facet::Avatar weighted, scaled;
+  ASSERT_TRUE(facet::Avatar::create(weighted_asset, &weighted).ok());
+  ASSERT_TRUE(facet::Avatar::create(scaled_asset, &scaled).ok());
+  ASSERT_EQ(weighted.smoothness_weights().size, D);
+  EXPECT_EQ(weighted.smoothness_weights()[smooth], 40.0f);
+  ASSERT_EQ(plain.smoothness_weights().size, D);
+  for (uint32_t j = 0; j < D; ++j) EXPECT_EQ(plain.smoothness_weights()[j], 1.0f);
+  const std::vector<facet::TimedPhoneme> phones = {{"sil", 0.0, 0.2}, {"a", 0.2, 0.32}, {"sil", 0.32, 0.44},
+                                                   {"a", 0.44, 0.6}, {"sil", 0.6, 0.9}};
+  facet::Trajectory tw, tp, ts;
+  ASSERT_TRUE(facet::plan_trajectory(weighted, phones, {}, &tw).ok());
+  ASSERT_TRUE(facet::plan_trajectory(plain, phones, {}, &tp).ok());
+  ASSERT_TRUE(facet::plan_trajectory(scaled, phones, {}, &ts).ok());
+  ASSERT_EQ(tw.frame_count(), tp.frame_count());
+  const auto rough = [](const facet::Trajectory& t, uint32_t j) {
+    double r = 0;
+    for (uint32_t f = 1; f + 1 < t.frame_count(); ++f) {
+      const double c = t.frame(f + 1)[j] - 2 * t.frame(f)[j] + t.frame(f - 1)[j];
+      r += c * c;
+    }
+    return r;
+  };
+  for (uint32_t f = 0; f < tw.frame_count(); ++f) {
+    EXPECT_NEAR(tw.frame(f)[smooth], ts.frame(f)[smooth], 1e-5) << "frame " << f;   // = lambda * 40
+    for (uint32_t j = 0; j < D; ++j)
+      if (j != smooth && j != sharp) {
+        EXPECT_EQ(tw.frame(f)[j], tp.frame(f)[j]) << "frame " << f << " dim " << j;
+      }
+  }
+  EXPECT_LT(rough(tw, smooth), 0.5 * rough(tp, smooth));
+  EXPECT_GT(rough(tw, sharp), 1.5 * rough(tp, sharp));
+}
+
 TEST(Trajectory, SamplesAreNormalizedAndInterpolated) {
   const facet::Avatar& a = small_avatar();
   facet::Trajectory tr;

@@ -34,9 +34,13 @@
 
 namespace facet::format {
 
-// Version of the FACET_talking_head extension that this library writes and reads.
+// Version of the FACET_talking_head extension that this library reads (newer minor versions are
+// read with a warning). 1.1 added phonemes.smoothnessWeights.
 constexpr uint32_t kExtensionVersionMajor = 1;
-constexpr uint32_t kExtensionVersionMinor = 0;
+constexpr uint32_t kExtensionVersionMinor = 1;
+// The oldest minor version that can hold an asset; the writer declares 1.1 only for an asset that
+// uses smoothnessWeights, so assets without it stay readable as 1.0 by older readers.
+constexpr uint32_t kExtensionVersionMinorBase = 0;
 constexpr const char* kExtensionName = "FACET_talking_head";
 
 // An encoded image as stored in the glTF (PNG or JPEG bytes) with its declared size.
@@ -114,6 +118,10 @@ struct PhonemeModel {
   std::vector<float> variances;                   // C x D, diagonal covariances, > 0
   float smoothness = 1.0f;                        // lambda of the trajectory cost
   uint32_t smoothness_order = 2;                  // order of the difference operator W (1 or 2)
+  // Optional, D values > 0: dimension d is planned with lambda = smoothness * smoothness_weights[d]
+  // (empty: every dimension with lambda = smoothness). Lets one lambda serve parameters of very
+  // different scales (PDM coefficients in metres, texture weights on the simplex).
+  std::vector<float> smoothness_weights;
 };
 
 // Who and what the asset was made from.
@@ -127,7 +135,7 @@ struct Subject {
 // A whole Facet asset.
 struct Asset {
   uint32_t version_major = kExtensionVersionMajor;
-  uint32_t version_minor = kExtensionVersionMinor;
+  uint32_t version_minor = kExtensionVersionMinorBase;  // the writer raises it to what the content needs
   Subject subject;
   float frame_rate_hz = 25.0f;
   uint32_t prototype_count = 0;                   // N

@@ -81,6 +81,9 @@ struct ExportReport {
   double smoothness = 0;
   uint32_t smoothness_order = 2;
   std::vector<std::pair<double, double>> lambda_curve;
+  double shape_lambda = 0, texture_lambda = 0;   // per-group lambdas (variance units)
+  std::vector<std::pair<double, double>> shape_lambda_curve, texture_lambda_curve;
+  std::vector<std::string> split_symbols;        // symbols with a class of their own
   double validation_rmse = 0;
   std::vector<UtteranceError> held_out;
   int phoneme_classes = 0;

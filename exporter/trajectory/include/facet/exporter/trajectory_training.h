@@ -4,6 +4,13 @@
 // trained on held-out utterances by minimizing the parameter RMSE of the planned trajectory
 // against the fitted one.
 //
+// Two refinements over a single table-wide lambda and fixed classes (docs/exporter-decisions.md):
+// - lambda acts on every dimension divided by its spread over the training frames (the cost is not
+//   scale-invariant), with one lambda for the shape dimensions and one for the texture dimensions,
+//   each chosen on the validation utterances; stored as per-dimension smoothness weights;
+// - a symbol with enough training frames gets a class of its own (Ezzat et al. train one Gaussian
+//   per phoneme), its table class staying the fallback for the rarer symbols.
+//
 // Planning uses the SDK's banded solver (facet::solve_trajectory_dimension, facet/plan.hpp) with
 // the SDK's conventions (frame i at time i / rate, duration weight D_tt = 1 / sqrt(n_p), gaps are
 // silence), so lambda is trained for exactly the planner that will use it.
@@ -40,6 +47,13 @@ struct TrajectoryOptions {
   uint32_t order = 2;                 // difference operator W (1 or 2)
   double variance_floor_fraction = 0.05;   // per-dimension floor, fraction of the global variance
   std::vector<double> lambda_grid;    // empty: 10^(-3 .. 3) in steps of 10^0.25
+  // Dimensions [0, shape_dimensions) are the shape group, the rest the texture group, each with
+  // its own lambda (in units of the dimension's training variance). 0: one group, one lambda on
+  // the raw parameters (every smoothness weight 1).
+  uint32_t shape_dimensions = 0;
+  // A symbol with at least this many training frames gets its own class (0: the table as given).
+  uint32_t min_symbol_frames = 0;
+  std::vector<double> texture_lambda_grid;  // grouped: the texture group's grid (empty: lambda_grid)
 };
 
 struct TrajectoryModel {
@@ -48,9 +62,15 @@ struct TrajectoryModel {
   Eigen::MatrixXd variances;          // C x D, > 0
   std::vector<long> class_frames;     // C, training frames per class
   double smoothness = 1;              // lambda
+  Eigen::VectorXd smoothness_weights; // D: dimension d is planned with smoothness * weight (empty: 1)
+  double shape_lambda = 0, texture_lambda = 0;  // the groups' lambdas (normalized units), if grouped
   uint32_t order = 2;
-  std::vector<std::pair<double, double>> lambda_curve;   // (lambda, validation RMSE) over the grid
-  double validation_rmse = 0;         // at the chosen lambda (normalized units, see below)
+  // (lambda, validation RMSE) over the grid; grouped: the RMSE over all dimensions with both
+  // groups at that lambda, and per group in the two curves below.
+  std::vector<std::pair<double, double>> lambda_curve;
+  std::vector<std::pair<double, double>> shape_lambda_curve, texture_lambda_curve;
+  double validation_rmse = 0;         // at the chosen lambda(s) (normalized units, see below)
+  std::vector<std::string> split_symbols;  // symbols that got a class of their own
   std::vector<std::string> warnings;  // named warnings: empty classes, unknown symbols
 };
 
@@ -60,7 +80,8 @@ void frame_classes(const PhonemeClassTable& table, const std::vector<TimedPhonem
                    double frame_rate_hz, long frame_count, std::vector<int>* classes,
                    std::vector<int>* run_lengths);
 
-// Plans one utterance's trajectory (F x D) from class Gaussians with lambda (SDK solver).
+// Plans one utterance's trajectory (F x D) from class Gaussians with lambda times the model's
+// smoothness weights (SDK solver).
 Status plan_with_model(const TrajectoryModel& model, const std::vector<TimedPhoneme>& phonemes,
                        double frame_rate_hz, long frame_count, double lambda, Eigen::MatrixXd* y);
 

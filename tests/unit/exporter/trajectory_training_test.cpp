@@ -1,0 +1,124 @@
+// Step 7b, trajectory training: per-group lambdas on variance-normalized dimensions (stored as
+// smoothness weights) and classes of their own for frequent symbols.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "facet/exporter/phoneme_classes.h"
+#include "facet/exporter/trajectory_training.h"
+
+namespace facet::exporter {
+namespace {
+
+// Utterances alternating "a" (open) and "p" (closed) or "b" with jittered lengths at 25 Hz. Dimension 0
+// ("shape", a few millimetres) follows a smoothed open/closed target; dimension 1 ("texture", on
+// the simplex scale) is the same signal scaled down. Both scales matter: one raw lambda cannot fit
+// both. "a" differs from "aa" (same table class) by its level in dimension 0.
+std::vector<TrajectoryUtterance> utterances(int count, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> len(0.08, 0.24);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<TrajectoryUtterance> out;
+  for (int u = 0; u < count; ++u) {
+    TrajectoryUtterance tu;
+    tu.id = "u" + std::to_string(u);
+    double t = 0;
+    tu.phonemes.push_back({"sil", 0.0, 0.2});
+    t = 0.2;
+    for (int k = 0; k < 10; ++k) {
+      const char* sym = k % 2 == 0 ? (k % 4 == 0 ? "a" : "aa") : (k % 3 == 0 ? "p" : "b");
+      const double d = len(rng);
+      tu.phonemes.push_back({sym, t, t + d});
+      t += d;
+    }
+    tu.phonemes.push_back({"sil", t, t + 0.2});
+    t += 0.2;
+    const long F = static_cast<long>(std::floor(t * 25)) + 1;
+    tu.parameters.resize(F, 2);
+    double y = 0;
+    for (long i = 0; i < F; ++i) {
+      const double time = i / 25.0;
+      double target = 0;
+      for (const TimedPhoneme& p : tu.phonemes)
+        if (p.start_s <= time && time < p.end_s) target = p.symbol == "a" ? 1.0 : p.symbol == "aa" ? 0.6 : 0.0;
+      y += 0.45 * (target - y);   // the articulators lag the targets
+      tu.parameters(i, 0) = 0.004 * (y + 0.05 * noise(rng));
+      tu.parameters(i, 1) = 0.1 * (y + 0.05 * noise(rng));
+    }
+    out.push_back(std::move(tu));
+  }
+  return out;
+}
+
+TEST(TrajectoryTraining, GroupedLambdasAreStoredAsSmoothnessWeights) {
+  const auto train = utterances(20, 1), val = utterances(5, 2);
+  const PhonemeClassTable table = english_phoneme_classes();
+  TrajectoryOptions o;
+  o.shape_dimensions = 1;
+  TrajectoryModel m;
+  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &m).ok());
+  EXPECT_EQ(m.smoothness, 1.0);
+  ASSERT_EQ(m.smoothness_weights.size(), 2);
+  EXPECT_GT(m.shape_lambda, 0.0);
+  EXPECT_GT(m.texture_lambda, 0.0);
+  EXPECT_FALSE(m.shape_lambda_curve.empty());
+  EXPECT_EQ(m.shape_lambda_curve.size(), m.texture_lambda_curve.size());
+  // The two dimensions are the same signal at scales 0.004 and 0.1: in variance units they want
+  // about the same lambda, so the raw weights differ by about the squared scale ratio.
+  const double ratio = m.smoothness_weights[0] / m.smoothness_weights[1];
+  EXPECT_GT(ratio, 625.0 / 10.0);
+  EXPECT_LT(ratio, 625.0 * 10.0);
+  // Planned with the trained weights, both dimensions do better than with one raw lambda chosen
+  // over both (the ungrouped model).
+  TrajectoryModel raw;
+  ASSERT_TRUE(train_trajectory_model(table, train, val, {}, &raw).ok());
+  EXPECT_EQ(raw.smoothness_weights.size(), 0);
+  EXPECT_LT(m.validation_rmse, raw.validation_rmse);
+  std::printf("validation RMSE (normalized): grouped %.4f, one raw lambda %.4f\n", m.validation_rmse,
+              raw.validation_rmse);
+}
+
+TEST(TrajectoryTraining, FrequentSymbolsGetClassesOfTheirOwn) {
+  const auto train = utterances(20, 3), val = utterances(5, 4);
+  const PhonemeClassTable table = english_phoneme_classes();
+  TrajectoryOptions o;
+  o.shape_dimensions = 1;
+  o.min_symbol_frames = 25;
+  TrajectoryModel m, plain;
+  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &m).ok());
+  o.min_symbol_frames = 0;
+  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &plain).ok());
+  // "a" and "aa" share vowel_open in the table; "p" and "b" share bilabial. Each class keeps one
+  // symbol of the table (and its aliases) and the other frequent one gets its own class.
+  EXPECT_NE(m.table.classify("a"), m.table.classify("aa"));
+  EXPECT_NE(m.table.classify("p"), m.table.classify("b"));
+  EXPECT_EQ(plain.table.classify("a"), plain.table.classify("aa"));
+  EXPECT_EQ(m.table.class_names.size(), plain.table.class_names.size() + m.split_symbols.size());
+  EXPECT_GE(m.split_symbols.size(), 2u);
+  // Every class but silence still has a symbol.
+  for (size_t c = 0; c < m.table.class_names.size(); ++c) {
+    if (c == m.table.silence_class) continue;
+    bool has = false;
+    for (const auto& e : m.table.inventory) has = has || e.second == c;
+    EXPECT_TRUE(has) << m.table.class_names[c];
+  }
+  // The split classes tell "a" (level 1) from "aa" (0.6): the means differ, and the model plans better.
+  const int ca = m.table.classify("a"), caa = m.table.classify("aa");
+  EXPECT_GT(m.means(ca, 0) - m.means(caa, 0), 0.0005);
+  EXPECT_LT(m.validation_rmse, plain.validation_rmse);
+  // A table class whose symbols all left keeps the statistics of all of them (for its aliases):
+  // bilabial ("p", "b" split; "P", "B", "M" remain) has the frames of both.
+  const int bil = m.table.class_index("bilabial");
+  ASSERT_GE(bil, 0);
+  const int cp = m.table.classify("p"), cb = m.table.classify("b");
+  ASSERT_NE(cp, bil);
+  ASSERT_NE(cb, bil);
+  EXPECT_GT(m.class_frames[static_cast<size_t>(cp)], 0);
+  EXPECT_EQ(m.class_frames[static_cast<size_t>(bil)],
+            m.class_frames[static_cast<size_t>(cp)] + m.class_frames[static_cast<size_t>(cb)]);
+  for (const std::string& w : m.warnings) EXPECT_EQ(w.find("'bilabial' has no training frames"), std::string::npos) << w;
+}
+
+}  // namespace
+}  // namespace facet::exporter

@@ -125,6 +125,13 @@ Status pack_asset(const TrainedSubject& s, format::Asset* out) {
     for (Eigen::Index d = 0; d < tm.smoothness_weights.size(); ++d)
       pm.smoothness_weights.push_back(static_cast<float>(tm.smoothness_weights[d]));
   }
+  if (!tm.shape_covariances.empty()) {
+    if (tm.shape_dimensions != K || tm.shape_covariances.size() != static_cast<size_t>(tm.means.rows()))
+      return Status::error(kStep, "trajectory model's shape covariances do not match the model");
+    for (const Eigen::MatrixXd& S : tm.shape_covariances)
+      for (uint32_t i = 0; i < K; ++i)
+        for (uint32_t j = 0; j < K; ++j) pm.shape_covariances.push_back(static_cast<float>(S(i, j)));
+  }
   *out = std::move(a);
   return Status::success();
 }

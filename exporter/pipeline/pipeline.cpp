@@ -791,9 +791,22 @@ Status Exporter::step_trajectory() {
   TrajectoryOptions to;
   to.shape_dimensions = static_cast<uint32_t>(K);
   to.min_symbol_frames = kMinSymbolFrames;
-  TrajectoryModel tuned;
+  // Diagonal and full class covariances over the shape part; the full ones are kept only when
+  // they lower the validation RMSE by at least 1 % (docs/exporter-decisions.md).
+  TrajectoryModel tuned, tuned_full;
   Status st = train_trajectory_model(table, train, val, to, &tuned);
   if (!st.ok()) return st;
+  TrajectoryOptions to_full = to;
+  to_full.full_shape_covariance = true;
+  st = train_trajectory_model(table, train, val, to_full, &tuned_full);
+  if (!st.ok()) return st;
+  rep_->diagonal_validation_rmse = tuned.validation_rmse;
+  rep_->full_covariance_validation_rmse = tuned_full.validation_rmse;
+  if (tuned_full.validation_rmse < 0.99 * tuned.validation_rmse) {
+    tuned = std::move(tuned_full);
+    to = to_full;
+  }
+  rep_->full_shape_covariance = to.full_shape_covariance;
   // Final Gaussians on every training utterance, with the lambda found on the validation split.
   TrajectoryOptions final_opt = to;
   final_opt.lambda_grid = {tuned.shape_lambda};
@@ -845,9 +858,10 @@ Status Exporter::step_trajectory() {
   }
   subject_.trajectory = std::move(model);
   say(cv::format("  %d phoneme classes (%zu symbols with a class of their own), lambda %.4g shape / %.4g texture "
-                 "(variance units, order %u), validation RMSE %.3f",
+                 "(variance units, order %u), %s shape covariances, validation RMSE %.3f (diagonal %.3f, full %.3f)",
                  rep_->phoneme_classes, rep_->split_symbols.size(), rep_->shape_lambda, rep_->texture_lambda,
-                 rep_->smoothness_order, rep_->validation_rmse));
+                 rep_->smoothness_order, rep_->full_shape_covariance ? "full" : "diagonal", rep_->validation_rmse,
+                 rep_->diagonal_validation_rmse, rep_->full_covariance_validation_rmse));
   return Status::success();
 }
 

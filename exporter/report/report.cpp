@@ -78,6 +78,9 @@ std::string report_json(const ExportReport& r) {
                      {"shape_lambda", r.shape_lambda}, {"texture_lambda", r.texture_lambda},
                      {"shape_lambda_curve", shape_curve}, {"texture_lambda_curve", texture_curve},
                      {"split_symbols", r.split_symbols},
+                     {"full_shape_covariance", r.full_shape_covariance},
+                     {"diagonal_validation_rmse", r.diagonal_validation_rmse},
+                     {"full_covariance_validation_rmse", r.full_covariance_validation_rmse},
                      {"held_out", held},
                      {"rmse_units", "per-dimension RMSE divided by the dimension's standard deviation over the training frames"}};
   json times = json::array();

@@ -114,7 +114,31 @@ Status plan_with_model(const TrajectoryModel& model, const std::vector<TimedPhon
   y->resize(F, D);
   std::vector<double> target(static_cast<size_t>(F)), weight(static_cast<size_t>(F)),
       out(static_cast<size_t>(F)), scratch(trajectory_scratch_doubles(static_cast<size_t>(F)));
-  for (Eigen::Index d = 0; d < D; ++d) {
+  Eigen::Index first_single = 0;
+  if (!model.shape_precisions.empty() && model.shape_dimensions > 0) {
+    const uint32_t K = model.shape_dimensions;
+    const size_t C = model.shape_precisions.size(), Fs = static_cast<size_t>(F);
+    std::vector<double> jt(Fs * K), jy(Fs * K), prec(C * K * K), lam(K), fw(Fs),
+        js(trajectory_joint_scratch_doubles(Fs, K, model.order));
+    std::vector<uint32_t> jc(Fs);
+    for (size_t c = 0; c < C; ++c)
+      for (uint32_t i = 0; i < K; ++i)
+        for (uint32_t j = 0; j < K; ++j) prec[(c * K + i) * K + j] = model.shape_precisions[c](i, j);
+    for (uint32_t k = 0; k < K; ++k)
+      lam[k] = model.smoothness_weights.size() == D ? lambda * model.smoothness_weights[k] : lambda;
+    for (size_t i = 0; i < Fs; ++i) {
+      jc[i] = static_cast<uint32_t>(cls[i]);
+      fw[i] = 1.0 / runs[i];
+      for (uint32_t k = 0; k < K; ++k) jt[i * K + k] = model.means(cls[i], k);
+    }
+    const facet::Status st = solve_trajectory_joint(K, jt, prec, jc, fw, lam, model.order, js, jy);
+    if (st != facet::Status::kOk)
+      return Status::error(kStep, std::string("SDK joint trajectory solver: ") + status_name(st));
+    for (size_t i = 0; i < Fs; ++i)
+      for (uint32_t k = 0; k < K; ++k) (*y)(static_cast<Eigen::Index>(i), k) = jy[i * K + k];
+    first_single = K;
+  }
+  for (Eigen::Index d = first_single; d < D; ++d) {
     for (long i = 0; i < F; ++i) {
       const int c = cls[static_cast<size_t>(i)];
       target[static_cast<size_t>(i)] = model.means(c, d);
@@ -167,6 +191,9 @@ Status train_trajectory_model(const PhonemeClassTable& base_table,
   for (size_t c = table_classes; c < C; ++c) parent[c] = m.table.neighbour[c];
   Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(C), D);
   Eigen::MatrixXd sq = sum;
+  const bool full = options.full_shape_covariance && options.shape_dimensions > 0 && options.shape_dimensions < D;
+  const Eigen::Index KS = full ? static_cast<Eigen::Index>(options.shape_dimensions) : 0;
+  std::vector<Eigen::MatrixXd> sxx(full ? C : 0, Eigen::MatrixXd::Zero(KS, KS));
   m.class_frames.assign(C, 0);
   Eigen::VectorXd gsum = Eigen::VectorXd::Zero(D), gsq = gsum;
   long total = 0;
@@ -179,6 +206,7 @@ Status train_trajectory_model(const PhonemeClassTable& base_table,
       for (int k = c; k >= 0; k = parent[static_cast<size_t>(k)]) {
         sum.row(k) += u.parameters.row(i);
         sq.row(k) += u.parameters.row(i).array().square().matrix();
+        if (full) sxx[static_cast<size_t>(k)] += u.parameters.row(i).head(KS).transpose() * u.parameters.row(i).head(KS);
         ++m.class_frames[static_cast<size_t>(k)];
       }
       gsum += u.parameters.row(i).transpose();
@@ -201,6 +229,22 @@ Status train_trajectory_model(const PhonemeClassTable& base_table,
     m.means.row(ci) = sum.row(ci) / n;
     Eigen::RowVectorXd var = sq.row(ci) / n - m.means.row(ci).cwiseProduct(m.means.row(ci));
     m.variances.row(ci) = var.cwiseMax(floor.transpose());
+    if (full) {
+      const Eigen::RowVectorXd mu = m.means.row(ci).head(KS);
+      Eigen::MatrixXd S = sxx[c] / static_cast<double>(n) - mu.transpose() * mu;
+      const double alpha = static_cast<double>(KS) / static_cast<double>(n + KS);
+      Eigen::MatrixXd Sd = S.diagonal().asDiagonal();
+      S = (1 - alpha) * S + alpha * Sd;
+      for (Eigen::Index k = 0; k < KS; ++k) {
+        // The floored variance on the diagonal; the correlations kept.
+        const double v = m.variances(ci, k), s0 = std::max(S(k, k), 1e-300);
+        const double g = std::sqrt(v / s0);
+        S.row(k) *= g;
+        S.col(k) *= g;
+      }
+      for (Eigen::Index k = 0; k < KS; ++k) S(k, k) = m.variances(ci, k);
+      sxx[c] = 0.5 * (S + S.transpose());
+    }
   }
   // Empty classes borrow from their neighbour (following the chain), else the global statistics.
   for (size_t c = 0; c < C; ++c) {
@@ -212,6 +256,7 @@ Status train_trajectory_model(const PhonemeClassTable& base_table,
     if (n >= 0 && have[static_cast<size_t>(n)]) {
       m.means.row(ci) = m.means.row(n);
       m.variances.row(ci) = m.variances.row(n);
+      if (full) sxx[c] = sxx[static_cast<size_t>(n)];
       m.warnings.push_back("phoneme class '" + m.table.class_names[c] +
                            "' has no training frames; using class '" +
                            m.table.class_names[static_cast<size_t>(n)] + "'");
@@ -220,6 +265,17 @@ Status train_trajectory_model(const PhonemeClassTable& base_table,
       m.variances.row(ci) = gvar.transpose();
       m.warnings.push_back("phoneme class '" + m.table.class_names[c] +
                            "' has no training frames; using the global mean");
+      if (full) sxx[c] = Eigen::MatrixXd(gvar.head(KS).asDiagonal());
+    }
+  }
+  if (full) {
+    m.shape_dimensions = static_cast<uint32_t>(KS);
+    m.shape_covariances = sxx;
+    for (const Eigen::MatrixXd& S : sxx) {
+      const Eigen::LLT<Eigen::MatrixXd> llt(S);
+      if (llt.info() != Eigen::Success) return Status::error(kStep, "a class shape covariance is not positive definite");
+      const Eigen::MatrixXd P = llt.solve(Eigen::MatrixXd::Identity(KS, KS));
+      m.shape_precisions.push_back(0.5 * (P + P.transpose()));
     }
   }
   // Lambda by grid search on the validation utterances.

@@ -645,6 +645,13 @@ Error read_extension(const Json& doc, const Json& ext, const tinygltf::Model& m,
         return Error::make(ErrorCode::kInvalidValue, "smoothness weights must be > 0",
                            php + "/smoothnessWeights");
   }
+  if (member(*ph, "shapeCovariances") != nullptr) {
+    const uint64_t K = a->shape.mode_count;
+    if (K == 0 || pm.parameter_count == 0)
+      return Error::make(ErrorCode::kCountMismatch, "shapeCovariances needs shape modes and parameterCount >= 1",
+                         php + "/shapeCovariances");
+    FACET_TRY(read_ext_accessor(m, *ph, "shapeCovariances", php, kFloat1, C * K * K, &pm.shape_covariances));
+  }
 
   // Other root extensions are kept verbatim.
   Json others = doc["extensions"];

@@ -151,6 +151,8 @@ Error check_writable(const Asset& a) {
     return Error::make(ErrorCode::kNonFinite, "frame rate or smoothness is not finite");
   for (float w : p.smoothness_weights)
     if (!std::isfinite(w)) return Error::make(ErrorCode::kNonFinite, "a smoothness weight is not finite");
+  for (float w : p.shape_covariances)
+    if (!std::isfinite(w)) return Error::make(ErrorCode::kNonFinite, "a shape covariance is not finite");
   for (const Camera& c : a.cameras) {
     bool ok = std::isfinite(c.fx_px) && std::isfinite(c.fy_px) && std::isfinite(c.cx_px) && std::isfinite(c.cy_px);
     for (double d : c.distortion) ok = ok && std::isfinite(d);
@@ -373,6 +375,9 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
   if (!ph.smoothness_weights.empty())
     phon_ext["smoothnessWeights"] =
         b.add_floats(ph.smoothness_weights.data(), ph.smoothness_weights.size(), 1, "SCALAR", 0, false);
+  if (!ph.shape_covariances.empty())
+    phon_ext["shapeCovariances"] =
+        b.add_floats(ph.shape_covariances.data(), ph.shape_covariances.size(), 1, "SCALAR", 0, false);
 
   // --- Nodes, cameras, materials. ---
   json nodes = json::array({{{"name", "face"}, {"mesh", 0}}});
@@ -406,7 +411,8 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
     materials.push_back(unlit_material("rigid", 1));
   }
 
-  const uint32_t minor = std::max(a.version_minor, a.phonemes.smoothness_weights.empty() ? 0u : 1u);
+  const bool uses_1_1 = !a.phonemes.smoothness_weights.empty() || !a.phonemes.shape_covariances.empty();
+  const uint32_t minor = std::max(a.version_minor, uses_1_1 ? 1u : 0u);
   json ext = {{"version", std::to_string(a.version_major) + "." + std::to_string(minor)},
               {"subject", {{"name", a.subject.name}, {"language", a.subject.language},
                            {"landmarkMarkup", a.subject.landmark_markup}, {"generator", a.subject.generator}}},

@@ -369,6 +369,43 @@ ValidationReport validate(const Asset& a) {
           break;
         }
   }
+  if (!ph.shape_covariances.empty()) {
+    const std::string cp = php + "/shapeCovariances";
+    if (check_count(&r, ph.shape_covariances.size(), C * K * K, cp, "class shape covariances") && K > 0) {
+      std::vector<double> L(K * K);
+      for (size_t c = 0; c < C; ++c) {
+        const float* S = ph.shape_covariances.data() + c * K * K;
+        std::string problem;
+        for (size_t i = 0; i < K && problem.empty(); ++i)
+          for (size_t j = 0; j < K && problem.empty(); ++j) {
+            const double a = S[i * K + j], b = S[j * K + i];
+            if (!std::isfinite(a)) problem = "is not finite";
+            else if (std::fabs(a - b) > 1e-5 * (std::fabs(a) + std::fabs(b)) + 1e-30) problem = "is not symmetric";
+          }
+        if (problem.empty() && vars_ok)
+          for (size_t i = 0; i < K && problem.empty(); ++i) {
+            const double v = ph.variances[c * D + i];
+            if (std::fabs(S[i * K + i] - v) > 1e-3 * std::fabs(v)) problem = "has a diagonal that differs from the class variances";
+          }
+        // Positive definite: the Cholesky factorization succeeds.
+        for (size_t i = 0; i < K && problem.empty(); ++i)
+          for (size_t j = 0; j <= i && problem.empty(); ++j) {
+            double s = S[i * K + j];
+            for (size_t p = 0; p < j; ++p) s -= L[i * K + p] * L[j * K + p];
+            if (i == j) {
+              if (!(s > 0)) problem = "is not positive definite";
+              else L[i * K + i] = std::sqrt(s);
+            } else {
+              L[i * K + j] = s / L[j * K + j];
+            }
+          }
+        if (!problem.empty()) {
+          r.add("FACET_VALUE_INVALID", Severity::kError, cp, "the shape covariance of class " + std::to_string(c) + " " + problem);
+          break;
+        }
+      }
+    }
+  }
   return r;
 }
 

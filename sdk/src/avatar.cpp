@@ -123,6 +123,8 @@ Error check_structure(const format::Asset& a) {
     return invalid("phoneme smoothness_weights size != K + N");
   for (float w : p.smoothness_weights)
     if (!(w > 0) || !std::isfinite(w)) return invalid("phoneme smoothness weights must be positive");
+  if (!p.shape_covariances.empty() && (K == 0 || p.shape_covariances.size() != C * K * K))
+    return invalid("phoneme shape_covariances size != class_count * K * K");
   if (!(a.frame_rate_hz > 0) || !std::isfinite(a.frame_rate_hz)) return invalid("frame_rate_hz must be positive");
   return {};
 }
@@ -354,6 +356,43 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     for (size_t j = 0; j < 3 * size_t{L}; ++j) scaled[k * 3 * size_t{L} + j] = a.shape.modes[k * 3 * size_t{L} + j] * sd;
   }
 
+  // Class shape precisions (inverse covariances) for the joint shape solve.
+  std::vector<float> precisions;
+  if (!a.phonemes.shape_covariances.empty()) {
+    const size_t C = a.phonemes.class_names.size();
+    precisions.resize(C * K * K);
+    std::vector<double> L(size_t{K} * K), col(K);
+    for (size_t c = 0; c < C; ++c) {
+      const float* S = a.phonemes.shape_covariances.data() + c * K * K;
+      // Cholesky S = L L^T, then column j of S^-1 from L L^T x = e_j.
+      for (uint32_t i = 0; i < K; ++i)
+        for (uint32_t j = 0; j <= i; ++j) {
+          double s = 0.5 * (static_cast<double>(S[i * K + j]) + S[j * K + i]);
+          for (uint32_t p = 0; p < j; ++p) s -= L[i * K + p] * L[j * K + p];
+          if (i == j) {
+            if (!(s > 0) || !std::isfinite(s))
+              return invalid("phoneme shape covariance of class " + std::to_string(c) + " is not positive definite");
+            L[i * K + i] = std::sqrt(s);
+          } else {
+            L[i * K + j] = s / L[j * K + j];
+          }
+        }
+      for (uint32_t j = 0; j < K; ++j) {
+        for (uint32_t i = 0; i < K; ++i) {
+          double s = i == j ? 1.0 : 0.0;
+          for (uint32_t p = 0; p < i; ++p) s -= L[i * K + p] * col[p];
+          col[i] = s / L[i * K + i];
+        }
+        for (uint32_t i = K; i-- > 0;) {
+          double s = col[i];
+          for (uint32_t p = i + 1; p < K; ++p) s -= L[p * K + i] * col[p];
+          col[i] = s / L[i * K + i];
+        }
+        for (uint32_t i = 0; i < K; ++i) precisions[(c * K + i) * K + j] = static_cast<float>(col[i]);
+      }
+    }
+  }
+
   // Two passes: measure, allocate once, place.
   auto pack = [&](std::byte* base, Data* d) -> size_t {
     BlockPacker p(base);
@@ -370,6 +409,7 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     const float* means = p.copy(a.phonemes.means.data(), a.phonemes.means.size());
     const float* vars = p.copy(a.phonemes.variances.data(), a.phonemes.variances.size());
     float* smooth_w = p.place<float>(size_t{K} + N);
+    const float* shape_prec = precisions.empty() ? nullptr : p.copy(precisions.data(), precisions.size());
     const char* str = p.copy(strings.data(), strings.size());
     const uint32_t* cn = p.copy(class_names.data(), C);
     uint32_t* inv_sym = p.place<uint32_t>(inv.size());
@@ -435,6 +475,7 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       for (size_t j = 0; j < size_t{K} + N; ++j)
         smooth_w[j] = a.phonemes.smoothness_weights.empty() ? 1.0f : a.phonemes.smoothness_weights[j];
       d->smoothness_weights = smooth_w;
+      d->shape_precisions = shape_prec;
       d->strings = str;
       d->class_name_offsets = cn;
       d->inventory_symbol = inv_sym;

@@ -52,6 +52,7 @@ struct Avatar::Data {
   const float* class_means = nullptr;        // C x D
   const float* class_variances = nullptr;    // C x D
   const float* smoothness_weights = nullptr; // D (1 where the asset gives none)
+  const float* shape_precisions = nullptr;   // C x K x K inverse shape covariances, or null (diagonal)
   const char* strings = nullptr;             // NUL-terminated strings
   const uint32_t* class_name_offsets = nullptr;      // C
   // Inventory sorted by symbol (strcmp) and, separately, by normalized symbol.

@@ -79,6 +79,68 @@ Status solve_trajectory_dimension(Span<const double> target, Span<const double> 
   return Status::kOk;
 }
 
+Status solve_trajectory_joint(uint32_t K, Span<const double> target, Span<const double> precision,
+                              Span<const uint32_t> frame_class, Span<const double> frame_weight,
+                              Span<const double> lambda, uint32_t order, Span<double> scratch,
+                              Span<double> y) {
+  const size_t F = frame_class.size;
+  if (K == 0 || F == 0 || target.size != F * K || frame_weight.size != F || lambda.size != K || y.size != F * K ||
+      precision.size == 0 || precision.size % (size_t{K} * K) != 0)
+    return Status::kBufferSize;
+  if (order != 1 && order != 2) return Status::kInvalidArgument;
+  if (scratch.size < trajectory_joint_scratch_doubles(F, K, order)) return Status::kBufferSize;
+  const size_t C = precision.size / (size_t{K} * K);
+  for (size_t k = 0; k < K; ++k)
+    if (!(lambda[k] >= 0) || !std::isfinite(lambda[k])) return Status::kInvalidArgument;
+  for (size_t t = 0; t < F; ++t)
+    if (frame_class[t] >= C || !(frame_weight[t] > 0) || !std::isfinite(frame_weight[t])) return Status::kInvalidArgument;
+  for (size_t i = 0; i < F * K; ++i)
+    if (!std::isfinite(target[i])) return Status::kInvalidArgument;
+  const size_t n = F * K, b = size_t{order} * K + K - 1, w = b + 1;
+  // Lower band of A, row i at scratch[i * w + (i - j)] for j in [i - b, i].
+  double* L = scratch.data;
+  auto entry = [&](size_t i, size_t j) -> double {   // A[i][j], j <= i
+    const size_t ti = i / K, ki = i % K, tj = j / K, kj = j % K;
+    double a = 0;
+    if (ti == tj) a += frame_weight[ti] * precision[(size_t{frame_class[ti]} * K + ki) * K + kj];
+    if (ki == kj && ti - tj <= order) a += lambda[ki] * wtw_entry(order, F, tj, ti - tj);
+    return a;
+  };
+  for (size_t i = 0; i < n; ++i) {
+    const size_t j0 = i >= b ? i - b : 0;
+    for (size_t j = j0; j <= i; ++j) {
+      double s = entry(i, j);
+      const size_t p0 = std::max(j0, j >= b ? j - b : 0);
+      for (size_t p = p0; p < j; ++p) s -= L[i * w + (i - p)] * L[j * w + (j - p)];
+      if (j == i) {
+        if (!(s > 0)) return Status::kInvalidArgument;   // a precision that is not positive definite
+        L[i * w] = std::sqrt(s);
+      } else {
+        L[i * w + (i - j)] = s / L[j * w];
+      }
+    }
+  }
+  // Right-hand side w_t P_c mu_t, then L z = r and L^T y = z.
+  for (size_t t = 0; t < F; ++t)
+    for (size_t k = 0; k < K; ++k) {
+      const double* P = precision.data + (size_t{frame_class[t]} * K + k) * K;
+      double r = 0;
+      for (size_t m = 0; m < K; ++m) r += P[m] * target[t * K + m];
+      y[t * K + k] = frame_weight[t] * r;
+    }
+  for (size_t i = 0; i < n; ++i) {
+    double s = y[i];
+    for (size_t p = i >= b ? i - b : 0; p < i; ++p) s -= L[i * w + (i - p)] * y[p];
+    y[i] = s / L[i * w];
+  }
+  for (size_t i = n; i-- > 0;) {
+    double s = y[i];
+    for (size_t q = i + 1; q < std::min(n, i + b + 1); ++q) s -= L[q * w + (q - i)] * y[q];
+    y[i] = s / L[i * w];
+  }
+  return Status::kOk;
+}
+
 double Trajectory::duration_s() const {
   return frame_count_ > 1 ? (frame_count_ - 1) / frame_rate_hz_ : 0.0;
 }
@@ -220,7 +282,26 @@ struct TrajectoryBuilder {
 
     const double lambda = static_cast<double>(d.smoothness) * options.smoothness_scale;
     std::vector<double> target(F), weight(F), y(F), scratch(trajectory_scratch_doubles(F));
-    for (size_t j = 0; j < D; ++j) {
+    size_t first_single = 0;   // dimensions below this were solved jointly
+    if (d.shape_precisions && d.mode_count > 0) {
+      const uint32_t K = d.mode_count;
+      const size_t C = d.class_count;
+      std::vector<double> jt(F * K), jy(F * K), prec(C * K * K), lam(K),
+          js(trajectory_joint_scratch_doubles(F, K, d.smoothness_order));
+      std::vector<uint32_t> jc(F);
+      for (size_t i = 0; i < prec.size(); ++i) prec[i] = d.shape_precisions[i];
+      for (uint32_t k = 0; k < K; ++k) lam[k] = lambda * static_cast<double>(d.smoothness_weights[k]);
+      for (size_t f = 0; f < F; ++f) {
+        jc[f] = static_cast<uint32_t>(tr.classes_[f]);
+        for (uint32_t k = 0; k < K; ++k) jt[f * K + k] = d.class_means[jc[f] * D + k];
+      }
+      const Status s = solve_trajectory_joint(K, jt, prec, jc, duration_weight, lam, d.smoothness_order, js, jy);
+      if (s != Status::kOk) return Error::make(s, "joint shape trajectory solve failed");
+      for (size_t f = 0; f < F; ++f)
+        for (uint32_t k = 0; k < K; ++k) tr.frames_[f * D + k] = static_cast<float>(jy[f * K + k]);
+      first_single = K;
+    }
+    for (size_t j = first_single; j < D; ++j) {
       for (size_t f = 0; f < F; ++f) {
         const size_t c = static_cast<size_t>(tr.classes_[f]);
         target[f] = d.class_means[c * D + j];

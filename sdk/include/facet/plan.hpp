@@ -10,7 +10,9 @@
 // where mu_t, Sigma_t are the mean and variance of the class of the phoneme at frame t, W is the
 // finite-difference operator of order Avatar::smoothness_order() (1 or 2; rows t = order..F-1, no
 // boundary padding), lambda = Avatar::smoothness() * Avatar::smoothness_weights()[d] for dimension
-// d (the asset's per-dimension weights, all 1 when it has none), and D is the duration weighting:
+// d (the asset's per-dimension weights, all 1 when it has none), and D is the duration weighting
+// (an asset with full shape covariances plans the K shape dimensions together instead, see
+// solve_trajectory_joint below):
 //
 //     D_tt = 1 / sqrt(n_p)   with n_p the number of frames of the phoneme that frame t lies in,
 //
@@ -118,5 +120,23 @@ Status solve_trajectory_dimension(Span<const double> target, Span<const double> 
 
 // Scratch size (doubles) that solve_trajectory_dimension needs for F frames.
 constexpr size_t trajectory_scratch_doubles(size_t frame_count) { return 3 * frame_count; }
+
+// Solves K dimensions of the cost together, for classes with full K x K covariances
+// (FACET_talking_head 1.1 phonemes.shapeCovariances): minimizes
+//     sum_t w_t (y_t - mu_t)^T P_c(t) (y_t - mu_t)  +  sum_k lambda_k * |W y_k|^2
+// over y (F x K, frame-major: y[t * K + k]); target[F * K] holds mu_c(t) per frame, precision
+// [C * K * K] the classes' inverse covariances (row-major, symmetric positive definite),
+// frame_class[F] the class of each frame (< C), frame_weight[F] = D_tt^2 (> 0), lambda[K] >= 0,
+// order 1 or 2. `scratch` needs trajectory_joint_scratch_doubles(F, K, order) doubles (a banded
+// Cholesky factor of bandwidth order * K + K - 1). Returns kBufferSize for bad sizes,
+// kInvalidArgument for bad values. No allocation. Thread safety: reentrant.
+Status solve_trajectory_joint(uint32_t K, Span<const double> target, Span<const double> precision,
+                              Span<const uint32_t> frame_class, Span<const double> frame_weight,
+                              Span<const double> lambda, uint32_t order, Span<double> scratch,
+                              Span<double> y);
+
+constexpr size_t trajectory_joint_scratch_doubles(size_t frame_count, size_t K, uint32_t order) {
+  return frame_count * K * (order * K + K);
+}
 
 }  // namespace facet

@@ -120,5 +120,50 @@ TEST(TrajectoryTraining, FrequentSymbolsGetClassesOfTheirOwn) {
   for (const std::string& w : m.warnings) EXPECT_EQ(w.find("'bilabial' has no training frames"), std::string::npos) << w;
 }
 
+// Full shape covariances: symmetric positive definite, diagonal = the class variances, the
+// precisions their inverses, and planning with them solves the shape dimensions together.
+TEST(TrajectoryTraining, FullShapeCovariances) {
+  // Two shape dimensions moving together (the second a scaled copy of the first plus noise).
+  auto utts = utterances(20, 5);
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (auto& u : utts) {
+    Eigen::MatrixXd p(u.parameters.rows(), 3);
+    p.col(0) = u.parameters.col(0);
+    for (Eigen::Index i = 0; i < p.rows(); ++i) p(i, 1) = 0.5 * u.parameters(i, 0) + 0.0004 * noise(rng);
+    p.col(2) = u.parameters.col(1);
+    u.parameters = p;
+  }
+  const std::vector<TrajectoryUtterance> train(utts.begin(), utts.begin() + 16), val(utts.begin() + 16, utts.end());
+  TrajectoryOptions o;
+  o.shape_dimensions = 2;
+  o.full_shape_covariance = true;
+  TrajectoryModel m;
+  ASSERT_TRUE(train_trajectory_model(english_phoneme_classes(), train, val, o, &m).ok());
+  ASSERT_EQ(m.shape_dimensions, 2u);
+  ASSERT_EQ(m.shape_covariances.size(), static_cast<size_t>(m.means.rows()));
+  ASSERT_EQ(m.shape_precisions.size(), m.shape_covariances.size());
+  bool correlated = false;
+  for (size_t c = 0; c < m.shape_covariances.size(); ++c) {
+    const Eigen::MatrixXd& S = m.shape_covariances[c];
+    EXPECT_NEAR(S(0, 1), S(1, 0), 1e-15);
+    for (int k = 0; k < 2; ++k) EXPECT_EQ(S(k, k), m.variances(static_cast<Eigen::Index>(c), k));
+    EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(S).info(), Eigen::Success);
+    EXPECT_LT((S * m.shape_precisions[c] - Eigen::MatrixXd::Identity(2, 2)).norm(), 1e-8);
+    if (m.class_frames[c] > 50) correlated = correlated || S(0, 1) / std::sqrt(S(0, 0) * S(1, 1)) > 0.3;
+  }
+  EXPECT_TRUE(correlated);
+  // Planned: finite, and different from the diagonal model's shape (the texture dimension equal).
+  TrajectoryModel diag = m;
+  diag.shape_covariances.clear();
+  diag.shape_precisions.clear();
+  Eigen::MatrixXd yf, yd;
+  ASSERT_TRUE(plan_with_model(m, val[0].phonemes, 25, val[0].parameters.rows(), m.smoothness, &yf).ok());
+  ASSERT_TRUE(plan_with_model(diag, val[0].phonemes, 25, val[0].parameters.rows(), m.smoothness, &yd).ok());
+  EXPECT_TRUE(yf.allFinite());
+  EXPECT_GT((yf.leftCols(2) - yd.leftCols(2)).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((yf.col(2) - yd.col(2)).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 }  // namespace
 }  // namespace facet::exporter

@@ -87,6 +87,7 @@ inline void expect_same_asset(const Asset& a, const Asset& b) {
   EXPECT_EQ(a.phonemes.smoothness, b.phonemes.smoothness);
   EXPECT_EQ(a.phonemes.smoothness_order, b.phonemes.smoothness_order);
   EXPECT_TRUE(same_floats(a.phonemes.smoothness_weights, b.phonemes.smoothness_weights));
+  EXPECT_TRUE(same_floats(a.phonemes.shape_covariances, b.phonemes.shape_covariances));
   EXPECT_EQ(a.draco_rigid, b.draco_rigid);
   EXPECT_EQ(a.other_extensions_json, b.other_extensions_json);
 }

@@ -57,6 +57,17 @@ TEST(GltfIoRoundTrip, SmoothnessWeightsAndTheVersionTheyNeed) {
   const ValidationReport r = validate(b);
   EXPECT_EQ(r.num_errors(), 0) << r.to_text();
   EXPECT_EQ(r.num_warnings(), 0) << r.to_text();
+  // Shape covariances alone also need 1.1, and round-trip bit-exactly.
+  Asset c = make_synthetic_asset({});
+  const size_t C = c.phonemes.class_names.size(), K = c.shape.mode_count, D = c.phonemes.parameter_count;
+  c.phonemes.shape_covariances.assign(C * K * K, 0.0f);
+  for (size_t k = 0; k < C; ++k)
+    for (size_t i = 0; i < K; ++i) c.phonemes.shape_covariances[(k * K + i) * K + i] = c.phonemes.variances[k * D + i];
+  std::vector<uint8_t> glb_c;
+  const Asset d = round_trip(c, &glb_c);
+  EXPECT_EQ(GlbParts::split(glb_c).json["extensions"]["FACET_talking_head"]["version"], "1.1");
+  EXPECT_TRUE(testing::same_floats(c.phonemes.shape_covariances, d.phonemes.shape_covariances));
+  EXPECT_EQ(validate(d).num_errors(), 0) << validate(d).to_text();
 }
 
 TEST(GltfIoRoundTrip, DracoRigidPartIsLossless) {

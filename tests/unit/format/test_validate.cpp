@@ -156,6 +156,34 @@ TEST(Validate, SmoothnessWeights) {
   expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/smoothnessWeights");
 }
 
+TEST(Validate, ShapeCovariances) {
+  const Asset g = good();
+  const size_t C = g.phonemes.class_names.size(), K = g.shape.mode_count, D = g.phonemes.parameter_count;
+  auto with_covariances = [&](float off) {
+    Asset a = g;
+    a.phonemes.shape_covariances.assign(C * K * K, 0.0f);
+    for (size_t c = 0; c < C; ++c)
+      for (size_t i = 0; i < K; ++i)
+        for (size_t j = 0; j < K; ++j) {
+          const float vi = a.phonemes.variances[c * D + i], vj = a.phonemes.variances[c * D + j];
+          a.phonemes.shape_covariances[(c * K + i) * K + j] = i == j ? vi : off * std::sqrt(vi * vj);
+        }
+    return a;
+  };
+  Asset a = with_covariances(0.3f);
+  EXPECT_EQ(validate(a).num_errors(), 0) << validate(a).to_text();
+  a.phonemes.shape_covariances.pop_back();
+  expect_issue(a, "FACET_COUNT_MISMATCH", kExt + "/phonemes/shapeCovariances");
+  a = with_covariances(0.3f);
+  a.phonemes.shape_covariances[1] *= 2.0f;   // (0, 1) no longer equals (1, 0)
+  expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/shapeCovariances");
+  a = with_covariances(1.5f);                // correlation > 1: not positive definite
+  expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/shapeCovariances");
+  a = with_covariances(0.3f);
+  a.phonemes.shape_covariances[0] *= 1.5f;   // diagonal differs from the class variance
+  expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/shapeCovariances");
+}
+
 TEST(Validate, OtherValues) {
   Asset a = good();
   a.phonemes.smoothness_order = 3;

@@ -56,6 +56,78 @@ TEST(TrajectorySolver, MatchesDenseSolve) {
   }
 }
 
+// The joint solver (full class covariances) against a dense solve of the same normal equations,
+// and against the per-dimension solver when the precisions are diagonal.
+TEST(TrajectorySolver, JointMatchesDenseSolveAndDiagonalCase) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.2, 2.0), m(-2.0, 2.0), off(-0.4, 0.4);
+  const uint32_t K = 3, C = 4;
+  for (uint32_t order = 1; order <= 2; ++order) {
+    for (int F : {1, 2, 4, 23}) {
+      // Random SPD precisions: B B^T + diag.
+      std::vector<double> P(C * K * K), Pdiag(C * K * K, 0.0);
+      for (uint32_t c = 0; c < C; ++c) {
+        Eigen::MatrixXd B(K, K);
+        for (uint32_t i = 0; i < K; ++i)
+          for (uint32_t j = 0; j < K; ++j) B(i, j) = off(rng);
+        Eigen::MatrixXd S = B * B.transpose();
+        for (uint32_t i = 0; i < K; ++i) S(i, i) += u(rng);
+        for (uint32_t i = 0; i < K; ++i)
+          for (uint32_t j = 0; j < K; ++j) P[(c * K + i) * K + j] = S(i, j);
+        for (uint32_t i = 0; i < K; ++i) Pdiag[(c * K + i) * K + i] = S(i, i);
+      }
+      std::vector<uint32_t> cls(F);
+      std::vector<double> w(F), target(F * K), lambda = {0.5, 3.0, 40.0};
+      for (int t = 0; t < F; ++t) {
+        cls[t] = static_cast<uint32_t>(rng() % C);
+        w[t] = u(rng);
+        for (uint32_t k = 0; k < K; ++k) target[t * K + k] = m(rng);
+      }
+      std::vector<double> y(F * K), scratch(facet::trajectory_joint_scratch_doubles(F, K, order));
+      ASSERT_EQ(facet::solve_trajectory_joint(K, target, P, cls, w, lambda, order, scratch, y), facet::Status::kOk);
+      // Dense: A = blockdiag(w_t P_c) + sum_k lambda_k (W^T W) on dimension k.
+      const int n = F * static_cast<int>(K);
+      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+      Eigen::VectorXd r = Eigen::VectorXd::Zero(n);
+      for (int t = 0; t < F; ++t)
+        for (uint32_t i = 0; i < K; ++i)
+          for (uint32_t j = 0; j < K; ++j) {
+            A(t * K + i, t * K + j) += w[t] * P[(cls[t] * K + i) * K + j];
+            r(t * K + i) += w[t] * P[(cls[t] * K + i) * K + j] * target[t * K + j];
+          }
+      const int rows = F - static_cast<int>(order);
+      for (int row = 0; row < rows; ++row) {
+        const double co[3] = {order == 1 ? -1.0 : 1.0, order == 1 ? 1.0 : -2.0, 1.0};
+        for (uint32_t k = 0; k < K; ++k)
+          for (uint32_t a = 0; a <= order; ++a)
+            for (uint32_t b = 0; b <= order; ++b)
+              A((row + a) * K + k, (row + b) * K + k) += lambda[k] * co[a] * co[b];
+      }
+      const Eigen::VectorXd ref = A.ldlt().solve(r);
+      for (int i = 0; i < n; ++i) EXPECT_NEAR(y[i], ref(i), 1e-8 * (1.0 + std::fabs(ref(i)))) << "order " << order << " F " << F << " i " << i;
+      // Diagonal precisions: each dimension is the per-dimension solve.
+      ASSERT_EQ(facet::solve_trajectory_joint(K, target, Pdiag, cls, w, lambda, order, scratch, y), facet::Status::kOk);
+      for (uint32_t k = 0; k < K; ++k) {
+        std::vector<double> tk(F), wk(F), yk(F), sk(facet::trajectory_scratch_doubles(F));
+        for (int t = 0; t < F; ++t) tk[t] = target[t * K + k], wk[t] = w[t] * Pdiag[(cls[t] * K + k) * K + k];
+        ASSERT_EQ(facet::solve_trajectory_dimension(tk, wk, lambda[k], order, sk, yk), facet::Status::kOk);
+        for (int t = 0; t < F; ++t) EXPECT_NEAR(y[t * K + k], yk[t], 1e-9 * (1.0 + std::fabs(yk[t])));
+      }
+    }
+  }
+  // Bad input.
+  std::vector<double> t(6, 0.0), P = {1, 0, 0, 1}, w(3, 1.0), l(2, 1.0), y(6), s(facet::trajectory_joint_scratch_doubles(3, 2, 2));
+  std::vector<uint32_t> cls(3, 0);
+  EXPECT_EQ(facet::solve_trajectory_joint(2, t, P, cls, w, l, 2, s, y), facet::Status::kOk);
+  cls[1] = 1;
+  EXPECT_EQ(facet::solve_trajectory_joint(2, t, P, cls, w, l, 2, s, y), facet::Status::kInvalidArgument);
+  cls[1] = 0;
+  std::vector<double> notpd = {1, 2, 2, 1};
+  EXPECT_EQ(facet::solve_trajectory_joint(2, t, notpd, cls, w, l, 0 + 2, s, y), facet::Status::kInvalidArgument);
+  std::vector<double> small(5);
+  EXPECT_EQ(facet::solve_trajectory_joint(2, t, P, cls, w, l, 2, small, y), facet::Status::kBufferSize);
+}
+
 TEST(TrajectorySolver, RejectsBadArguments) {
   std::vector<double> t(5, 0.0), w(5, 1.0), y(5), s(facet::trajectory_scratch_doubles(5));
   std::vector<double> small(4);
@@ -156,6 +228,48 @@ TEST(Trajectory, SmoothnessWeightsScaleLambdaPerDimension) {
   }
   EXPECT_LT(rough(tw, smooth), 0.5 * rough(tp, smooth));
   EXPECT_GT(rough(tw, sharp), 1.5 * rough(tp, sharp));
+}
+
+// Full shape covariances (FACET_talking_head 1.1): diagonal ones plan exactly as the variances do;
+// correlated ones change the shape dimensions only, and the texture dimensions not at all.
+TEST(Trajectory, ShapeCovariancesPlanTheShapeJointly) {
+  const facet::format::Asset& base = facet_test::small_asset();
+  const uint32_t K = base.shape.mode_count, D = base.phonemes.parameter_count;
+  const size_t C = base.phonemes.class_names.size();
+  facet::format::Asset diag = base, full = base;
+  diag.phonemes.shape_covariances.assign(C * K * K, 0.0f);
+  for (size_t c = 0; c < C; ++c)
+    for (uint32_t k = 0; k < K; ++k) diag.phonemes.shape_covariances[(c * K + k) * K + k] = base.phonemes.variances[c * D + k];
+  full.phonemes.shape_covariances = diag.phonemes.shape_covariances;
+  for (size_t c = 0; c < C; ++c) {   // correlate modes 0 and 1 (correlation 0.8)
+    const float v0 = base.phonemes.variances[c * D], v1 = base.phonemes.variances[c * D + 1];
+    full.phonemes.shape_covariances[(c * K + 0) * K + 1] = full.phonemes.shape_covariances[(c * K + 1) * K + 0] =
+        0.8f * std::sqrt(v0 * v1);
+  }
+  facet::Avatar ad, af;
+  ASSERT_TRUE(facet::Avatar::create(diag, &ad).ok());
+  ASSERT_TRUE(facet::Avatar::create(full, &af).ok());
+  facet::Trajectory tp, td, tf;
+  const std::vector<facet::TimedPhoneme> phones = {{"sil", 0.0, 0.2}, {"a", 0.2, 0.5}, {"sil", 0.5, 0.8}};
+  ASSERT_TRUE(facet::plan_trajectory(small_avatar(), phones, {}, &tp).ok());
+  ASSERT_TRUE(facet::plan_trajectory(ad, phones, {}, &td).ok());
+  ASSERT_TRUE(facet::plan_trajectory(af, phones, {}, &tf).ok());
+  double moved = 0;
+  for (uint32_t f = 0; f < tp.frame_count(); ++f)
+    for (uint32_t j = 0; j < D; ++j) {
+      EXPECT_NEAR(td.frame(f)[j], tp.frame(f)[j], 1e-5 * (1 + std::fabs(tp.frame(f)[j]))) << f << " " << j;
+      if (j >= K) {
+        EXPECT_EQ(tf.frame(f)[j], tp.frame(f)[j]);
+      } else {
+        moved += std::fabs(tf.frame(f)[j] - tp.frame(f)[j]);
+      }
+    }
+  EXPECT_GT(moved, 1e-4);
+  // Not positive definite: refused at load.
+  facet::format::Asset bad = full;
+  bad.phonemes.shape_covariances[1] = bad.phonemes.shape_covariances[K] = 10.0f;
+  facet::Avatar ab;
+  EXPECT_EQ(facet::Avatar::create(bad, &ab).status, facet::Status::kInvalidAsset);
 }
 
 TEST(Trajectory, SamplesAreNormalizedAndInterpolated) {

@@ -35,11 +35,12 @@
 namespace facet::format {
 
 // Version of the FACET_talking_head extension that this library reads (newer minor versions are
-// read with a warning). 1.1 added phonemes.smoothnessWeights.
+// read with a warning). 1.1 added phonemes.smoothnessWeights and phonemes.shapeCovariances.
 constexpr uint32_t kExtensionVersionMajor = 1;
 constexpr uint32_t kExtensionVersionMinor = 1;
 // The oldest minor version that can hold an asset; the writer declares 1.1 only for an asset that
-// uses smoothnessWeights, so assets without it stay readable as 1.0 by older readers.
+// uses smoothnessWeights or shapeCovariances, so assets without them stay readable as 1.0 by
+// older readers.
 constexpr uint32_t kExtensionVersionMinorBase = 0;
 constexpr const char* kExtensionName = "FACET_talking_head";
 
@@ -122,6 +123,10 @@ struct PhonemeModel {
   // (empty: every dimension with lambda = smoothness). Lets one lambda serve parameters of very
   // different scales (PDM coefficients in metres, texture weights on the simplex).
   std::vector<float> smoothness_weights;
+  // Optional, C x K x K (row-major per class): the full covariance of each class's shape part
+  // (dimensions 0..K-1), symmetric positive definite, its diagonal the class's shape variances.
+  // When present the shape dimensions are planned together with these (empty: diagonal).
+  std::vector<float> shape_covariances;
 };
 
 // Who and what the asset was made from.

@@ -84,6 +84,8 @@ struct ExportReport {
   double shape_lambda = 0, texture_lambda = 0;   // per-group lambdas (variance units)
   std::vector<std::pair<double, double>> shape_lambda_curve, texture_lambda_curve;
   std::vector<std::string> split_symbols;        // symbols with a class of their own
+  bool full_shape_covariance = false;            // the kept model plans the shape jointly
+  double diagonal_validation_rmse = 0, full_covariance_validation_rmse = 0;
   double validation_rmse = 0;
   std::vector<UtteranceError> held_out;
   int phoneme_classes = 0;

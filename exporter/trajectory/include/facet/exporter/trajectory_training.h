@@ -54,6 +54,9 @@ struct TrajectoryOptions {
   // A symbol with at least this many training frames gets its own class (0: the table as given).
   uint32_t min_symbol_frames = 0;
   std::vector<double> texture_lambda_grid;  // grouped: the texture group's grid (empty: lambda_grid)
+  // Grouped: full covariances over the shape dimensions per class (planned jointly), shrunk
+  // towards their diagonal by K / (n + K) for a class of n frames.
+  bool full_shape_covariance = false;
 };
 
 struct TrajectoryModel {
@@ -63,6 +66,9 @@ struct TrajectoryModel {
   std::vector<long> class_frames;     // C, training frames per class
   double smoothness = 1;              // lambda
   Eigen::VectorXd smoothness_weights; // D: dimension d is planned with smoothness * weight (empty: 1)
+  uint32_t shape_dimensions = 0;      // K of the covariances below
+  std::vector<Eigen::MatrixXd> shape_covariances;  // C of K x K (empty: diagonal), diag = variances
+  std::vector<Eigen::MatrixXd> shape_precisions;   // their inverses
   double shape_lambda = 0, texture_lambda = 0;  // the groups' lambdas (normalized units), if grouped
   uint32_t order = 2;
   // (lambda, validation RMSE) over the grid; grouped: the RMSE over all dimensions with both

@@ -286,7 +286,9 @@ void summary(const std::map<std::string, double>& wall, const std::map<std::stri
   };
   for (const Row& r : rows) {
     const double w = get(wall, r.name), c = get(cpu, r.name);
-    if (r.target_ms > 0)
+    if (w < 0 || c < 0)
+      std::printf("%-44s %10s %10s   %-22s\n", r.label, "not run", "not run", r.target);
+    else if (r.target_ms > 0)
       std::printf("%-44s %7.4f ms %7.4f ms   %-22s %s / %s\n", r.label, w, c, r.target, mark(w >= 0 && w <= r.target_ms),
                   mark(c >= 0 && c <= r.target_ms));
     else
@@ -297,6 +299,12 @@ void summary(const std::map<std::string, double>& wall, const std::map<std::stri
     const auto& m = k == 0 ? wall : cpu;
     const double full = get(m, "BM_Synthesize512"), face = get(m, "BM_SynthesizeFace512");
     const double literal = get(m, "BM_LiteralEq15Face512"), floor_ms = get(m, "BM_StreamingReadFloor");
+    if (full < 0 || face < 0 || literal < 0 || floor_ms < 0) {
+      // A --benchmark_filter left some of them out: no ratio is printed rather than a wrong one.
+      std::printf("ratios (%s): not computed (they need all four synthesis benchmarks in the run)\n",
+                  k == 0 ? "wall" : "cpu");
+      continue;
+    }
     std::printf("ratios (%s): literal/ours(face) = %.1fx [>= 20x %s]  ours(face)/floor = %.2fx [<= 4x %s]  "
                 "ours(full)/floor = %.2fx [<= 4x %s]  paper 150 ms/ours(full) = %.0fx [>= 150x %s]\n",
                 k == 0 ? "wall" : "cpu", literal / face, mark(literal / face >= 20.0), face / floor_ms,

@@ -49,16 +49,21 @@ int PhonemeClassTable::class_index(const std::string& name) const {
   return -1;
 }
 
-int PhonemeClassTable::classify(const std::string& symbol) const {
-  if (is_silence_label(symbol)) return static_cast<int>(silence_class);
-  for (const auto& [s, c] : inventory)
-    if (s == symbol) return static_cast<int>(c);
+int PhonemeClassTable::inventory_entry(const std::string& symbol) const {
+  for (size_t i = 0; i < inventory.size(); ++i)
+    if (inventory[i].first == symbol) return static_cast<int>(i);
   std::string base = symbol;
   while (!base.empty() && base.back() >= '0' && base.back() <= '2') base.pop_back();
   if (base != symbol)
-    for (const auto& [s, c] : inventory)
-      if (s == base) return static_cast<int>(c);
+    for (size_t i = 0; i < inventory.size(); ++i)
+      if (inventory[i].first == base) return static_cast<int>(i);
   return -1;
+}
+
+int PhonemeClassTable::classify(const std::string& symbol) const {
+  if (is_silence_label(symbol)) return static_cast<int>(silence_class);
+  const int e = inventory_entry(symbol);
+  return e < 0 ? -1 : static_cast<int>(inventory[static_cast<size_t>(e)].second);
 }
 
 uint32_t PhonemeClassTable::add_symbol_class(const std::string& symbol, int near) {

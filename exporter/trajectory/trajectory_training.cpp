@@ -18,13 +18,8 @@ constexpr const char* kStep = "trajectory";
 std::string inventory_key(const PhonemeClassTable& t, const std::string& symbol) {
   const int c = t.classify(symbol);
   if (c < 0 || static_cast<uint32_t>(c) == t.silence_class) return {};
-  for (const auto& [s, cls] : t.inventory)
-    if (s == symbol) return s;
-  std::string base = symbol;
-  while (!base.empty() && base.back() >= '0' && base.back() <= '2') base.pop_back();
-  for (const auto& [s, cls] : t.inventory)
-    if (s == base) return s;
-  return {};
+  const int e = t.inventory_entry(symbol);
+  return e < 0 ? std::string() : t.inventory[static_cast<size_t>(e)].first;
 }
 
 // Gives every inventory symbol with at least `min_frames` training frames a class of its own,

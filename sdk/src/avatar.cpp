@@ -15,6 +15,8 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Cholesky>
+
 #include "avatar_data.h"
 #include "facet/format/asset.h"
 #include "facet/format/gltf_io.h"
@@ -361,35 +363,16 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
   if (!a.phonemes.shape_covariances.empty()) {
     const size_t C = a.phonemes.class_names.size();
     precisions.resize(C * K * K);
-    std::vector<double> L(size_t{K} * K), col(K);
+    Eigen::MatrixXd S(K, K);
     for (size_t c = 0; c < C; ++c) {
-      const float* S = a.phonemes.shape_covariances.data() + c * K * K;
-      // Cholesky S = L L^T, then column j of S^-1 from L L^T x = e_j.
       for (uint32_t i = 0; i < K; ++i)
-        for (uint32_t j = 0; j <= i; ++j) {
-          double s = 0.5 * (static_cast<double>(S[i * K + j]) + S[j * K + i]);
-          for (uint32_t p = 0; p < j; ++p) s -= L[i * K + p] * L[j * K + p];
-          if (i == j) {
-            if (!(s > 0) || !std::isfinite(s))
-              return invalid("phoneme shape covariance of class " + std::to_string(c) + " is not positive definite");
-            L[i * K + i] = std::sqrt(s);
-          } else {
-            L[i * K + j] = s / L[j * K + j];
-          }
-        }
-      for (uint32_t j = 0; j < K; ++j) {
-        for (uint32_t i = 0; i < K; ++i) {
-          double s = i == j ? 1.0 : 0.0;
-          for (uint32_t p = 0; p < i; ++p) s -= L[i * K + p] * col[p];
-          col[i] = s / L[i * K + i];
-        }
-        for (uint32_t i = K; i-- > 0;) {
-          double s = col[i];
-          for (uint32_t p = i + 1; p < K; ++p) s -= L[p * K + i] * col[p];
-          col[i] = s / L[i * K + i];
-        }
-        for (uint32_t i = 0; i < K; ++i) precisions[(c * K + i) * K + j] = static_cast<float>(col[i]);
-      }
+        for (uint32_t j = 0; j < K; ++j) S(i, j) = a.phonemes.shape_covariances[(c * K + i) * K + j];
+      const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (S + S.transpose()));
+      if (llt.info() != Eigen::Success)
+        return invalid("phoneme shape covariance of class " + std::to_string(c) + " is not positive definite");
+      const Eigen::MatrixXd P = llt.solve(Eigen::MatrixXd::Identity(K, K));
+      for (uint32_t i = 0; i < K; ++i)
+        for (uint32_t j = 0; j < K; ++j) precisions[(c * K + i) * K + j] = static_cast<float>(P(i, j));
     }
   }
 

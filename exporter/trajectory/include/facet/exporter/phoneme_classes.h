@@ -32,6 +32,9 @@ struct PhonemeClassTable {
   // Exact symbol, else with ARPAbet stress digits dropped; -1 if unknown. Silence labels map to
   // silence_class.
   int classify(const std::string& symbol) const;
+  // Index of the inventory entry `symbol` resolves to (exact, else with the stress digits
+  // dropped), or -1; silence labels are not special here.
+  int inventory_entry(const std::string& symbol) const;
   // Adds a class for a symbol that is not in the table (named after it), neighbouring `near`.
   uint32_t add_symbol_class(const std::string& symbol, int near);
   int class_index(const std::string& name) const;

@@ -177,16 +177,23 @@ __attribute__((target("avx2"))) inline void bilinear8_rgb(const Sampler& s, __m2
   const __m256i wy0 = _mm256_sub_epi32(k256, fy);
   const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(y0, _mm256_set1_epi32(s.stride)),
                                        _mm256_add_epi32(x0, _mm256_add_epi32(x0, x0)));
-  // One 8-byte gather element holds a texel and its right neighbour (R G B R' G' B' . .), so a
-  // row of eight samples is two 4-element gathers. Indices in the order (0 1 4 5 | 2 3 6 7): then
-  // the per-lane byte shuffles and 64-bit unpacks below come out in pixel order again.
-  const __m256i order = _mm256_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7);
-  const __m256i idx_p = _mm256_permutevar8x32_epi32(idx, order);
-  const __m128i idx_a = _mm256_castsi256_si128(idx_p), idx_b = _mm256_extracti128_si256(idx_p, 1);
-  const long long* row0 = reinterpret_cast<const long long*>(s.pixels);
-  const long long* row1 = reinterpret_cast<const long long*>(s.pixels + s.stride);
-  const __m256i t0a = _mm256_i32gather_epi64(row0, idx_a, 1), t0b = _mm256_i32gather_epi64(row0, idx_b, 1);
-  const __m256i t1a = _mm256_i32gather_epi64(row1, idx_a, 1), t1b = _mm256_i32gather_epi64(row1, idx_b, 1);
+  // One 8-byte load holds a texel and its right neighbour (R G B R' G' B' . .); a row of eight
+  // samples is two vectors of four loads, in the order (0 1 4 5 | 2 3 6 7) so that the per-lane
+  // byte shuffles and 64-bit unpacks below come out in pixel order again. Plain loads measured
+  // faster here than 64-bit gathers.
+  alignas(32) int32_t ix[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(ix), idx);
+  const uint8_t* p0 = s.pixels;
+  const uint8_t* p1 = s.pixels + s.stride;
+  const auto ld = [](const uint8_t* p) {
+    long long w;
+    std::memcpy(&w, p, 8);
+    return w;
+  };
+  const __m256i t0a = _mm256_setr_epi64x(ld(p0 + ix[0]), ld(p0 + ix[1]), ld(p0 + ix[4]), ld(p0 + ix[5]));
+  const __m256i t0b = _mm256_setr_epi64x(ld(p0 + ix[2]), ld(p0 + ix[3]), ld(p0 + ix[6]), ld(p0 + ix[7]));
+  const __m256i t1a = _mm256_setr_epi64x(ld(p1 + ix[0]), ld(p1 + ix[1]), ld(p1 + ix[4]), ld(p1 + ix[5]));
+  const __m256i t1b = _mm256_setr_epi64x(ld(p1 + ix[2]), ld(p1 + ix[3]), ld(p1 + ix[6]), ld(p1 + ix[7]));
   // Per 128-bit lane (two texel pairs): dwords (left | right << 16) of channel 0 for both, then of
   // channel 1; a second shuffle gives channel 2.
   const __m256i sh01 = _mm256_setr_epi8(0, -1, 3, -1, 8, -1, 11, -1, 1, -1, 4, -1, 9, -1, 12, -1,
@@ -286,8 +293,19 @@ __attribute__((target("avx2"))) inline __m256i bilinear8_grey(const Sampler& s, 
   const __m256i wx = _mm256_or_si256(_mm256_sub_epi32(k256, fx), _mm256_slli_epi32(fx, 16));
   const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srai_epi32(fv, 16), _mm256_set1_epi32(s.stride)),
                                        _mm256_srai_epi32(fu, 16));
-  const __m256i r0 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(s.pixels), idx, 1);
-  const __m256i r1 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(s.pixels + s.stride), idx, 1);
+  alignas(32) int32_t ix[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(ix), idx);
+  const uint8_t* p0 = s.pixels;
+  const uint8_t* p1 = s.pixels + s.stride;
+  const auto ld = [](const uint8_t* p) {
+    int w;
+    std::memcpy(&w, p, 4);
+    return w;
+  };
+  const __m256i r0 = _mm256_setr_epi32(ld(p0 + ix[0]), ld(p0 + ix[1]), ld(p0 + ix[2]), ld(p0 + ix[3]),
+                                       ld(p0 + ix[4]), ld(p0 + ix[5]), ld(p0 + ix[6]), ld(p0 + ix[7]));
+  const __m256i r1 = _mm256_setr_epi32(ld(p1 + ix[0]), ld(p1 + ix[1]), ld(p1 + ix[2]), ld(p1 + ix[3]),
+                                       ld(p1 + ix[4]), ld(p1 + ix[5]), ld(p1 + ix[6]), ld(p1 + ix[7]));
   // Bytes 0 and 1 of each gathered word are the left and right texel: spread to 16-bit pairs.
   const __m256i spread = _mm256_setr_epi8(0, -1, 1, -1, 4, -1, 5, -1, 8, -1, 9, -1, 12, -1, 13, -1,
                                           0, -1, 1, -1, 4, -1, 5, -1, 8, -1, 9, -1, 12, -1, 13, -1);
@@ -546,30 +564,60 @@ struct Output {
   int width, height;
 };
 
+// Background: the reference frame of a view resampled (nearest) to the output. Source column
+// sx = floor((2x + 1) rw / (2 W)) and row sy likewise; the column offsets are found once per chunk
+// of output columns and reused on every row, a row whose source row repeats the previous one is a
+// copy of it, and a pixel is one 4-byte load and one 4-byte store (the next pixel's store
+// overwrites the extra byte; the reference frame has padding after it, the last pixel of an
+// output row is written bytewise).
 template <int C>
 void fill_background(const ViewData& v, const Output& o) {
   const int rw = static_cast<int>(v.reference_width_px), rh = static_cast<int>(v.reference_height_px);
-  for (int y = 0; y < o.height; ++y) {
-    uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride;
-    const int sy = static_cast<int>((static_cast<int64_t>(2 * y + 1) * rh) / (2 * o.height));
-    const uint8_t* src_row = v.reference + static_cast<size_t>(sy) * rw * 3;
-    if (rw == o.width && C == 3) {
-      std::memcpy(dst, src_row, static_cast<size_t>(rw) * 3);
-      continue;
+  constexpr int kChunk = 1024;
+  uint32_t offset[kChunk];
+  const int64_t den = 2 * static_cast<int64_t>(o.width), step = 2 * static_cast<int64_t>(rw);
+  for (int x0 = 0; x0 < o.width; x0 += kChunk) {
+    const int n = std::min(kChunk, o.width - x0);
+    const bool identity = rw == o.width && C == 3;   // n == W: one chunk
+    if (!identity) {
+      // Stepped without a division per pixel.
+      const int64_t start = (2 * static_cast<int64_t>(x0) + 1) * rw;
+      int64_t sx = start / den, rem = start % den;
+      const int64_t step_q = step / den, step_r = step % den;
+      for (int i = 0; i < n; ++i) {
+        offset[i] = static_cast<uint32_t>(sx * 3);
+        sx += step_q;
+        rem += step_r;
+        if (rem >= den) rem -= den, ++sx;
+      }
     }
-    // Nearest source column sx = floor((2x + 1) rw / (2 W)), stepped without a division per pixel.
-    const int64_t den = 2 * static_cast<int64_t>(o.width), step = 2 * static_cast<int64_t>(rw);
-    int64_t sx = rw / den, rem = rw % den;
-    const int64_t step_q = step / den, step_r = step % den;
-    for (int x = 0; x < o.width; ++x) {
-      const uint8_t* s = src_row + sx * 3;
-      dst[C * x] = s[0];
-      dst[C * x + 1] = s[1];
-      dst[C * x + 2] = s[2];
-      if (C == 4) dst[C * x + 3] = 255;
-      sx += step_q;
-      rem += step_r;
-      if (rem >= den) rem -= den, ++sx;
+    int prev_sy = -1;
+    const uint8_t* prev_dst = nullptr;
+    for (int y = 0; y < o.height; ++y) {
+      uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(x0) * C;
+      const int sy = static_cast<int>((static_cast<int64_t>(2 * y + 1) * rh) / (2 * o.height));
+      if (sy == prev_sy) {
+        std::memcpy(dst, prev_dst, static_cast<size_t>(n) * C);
+        prev_dst = dst;
+        continue;
+      }
+      prev_sy = sy;
+      prev_dst = dst;
+      const uint8_t* src_row = v.reference + static_cast<size_t>(sy) * rw * 3;
+      if (identity) {
+        std::memcpy(dst, src_row, static_cast<size_t>(rw) * 3);
+        continue;
+      }
+      for (int i = 0; i + 1 < n; ++i) {
+        uint8_t px[4];
+        std::memcpy(px, src_row + offset[i], 4);
+        if (C == 4) px[3] = 255;
+        std::memcpy(dst + C * i, px, 4);
+      }
+      const uint8_t* s = src_row + offset[n - 1];
+      uint8_t* d = dst + C * (n - 1);
+      d[0] = s[0], d[1] = s[1], d[2] = s[2];
+      if (C == 4) d[3] = 255;
     }
   }
 }

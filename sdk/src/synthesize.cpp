@@ -564,12 +564,30 @@ struct Output {
   int width, height;
 };
 
+#if FACET_SYNTH_AVX2
+// Four background pixels per step: 16 source bytes from base[g], rearranged by mask[g] into four
+// output pixels (RGB: 12 bytes and 4 that the next step overwrites; RGBA: alpha ORed in).
+template <int C>
+__attribute__((target("avx2"))) void background_groups_ssse3(const uint8_t* src_row, const uint32_t* base,
+                                                             const uint8_t (*mask)[16], int groups, uint8_t* dst) {
+  const __m128i alpha = _mm_set1_epi32(static_cast<int>(0xFF000000u));
+  for (int g = 0; g < groups; ++g) {
+    const __m128i s = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src_row + base[g]));
+    __m128i p = _mm_shuffle_epi8(s, _mm_load_si128(reinterpret_cast<const __m128i*>(mask[g])));
+    if (C == 4) p = _mm_or_si128(p, alpha);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + 4 * C * g), p);
+  }
+}
+#endif
+
 // Background: the reference frame of a view resampled (nearest) to the output. Source column
 // sx = floor((2x + 1) rw / (2 W)) and row sy likewise; the column offsets are found once per chunk
-// of output columns and reused on every row, a row whose source row repeats the previous one is a
-// copy of it, and a pixel is one 4-byte load and one 4-byte store (the next pixel's store
-// overwrites the extra byte; the reference frame has padding after it, the last pixel of an
-// output row is written bytewise).
+// of output columns and reused on every row, and a row whose source row repeats the previous one
+// is a copy of it. With AVX2 (for its byte shuffle) four pixels are one 16-byte load, shuffle and
+// store, wherever their source bytes fit in 16 and lie inside the source row (downscales up to
+// about 1.3x); elsewhere a pixel is one 4-byte load and one 4-byte store (the next pixel's store
+// overwrites the extra byte; the reference frame has padding after it, the last pixel of an output
+// row is written bytewise).
 template <int C>
 void fill_background(const ViewData& v, const Output& o) {
   const int rw = static_cast<int>(v.reference_width_px), rh = static_cast<int>(v.reference_height_px);
@@ -591,6 +609,24 @@ void fill_background(const ViewData& v, const Output& o) {
         if (rem >= den) rem -= den, ++sx;
       }
     }
+    int groups = 0;   // leading four-pixel groups done by shuffles
+#if FACET_SYNTH_AVX2
+    alignas(16) uint8_t mask[kChunk / 4][16];
+    uint32_t base[kChunk / 4];
+    if (g_has_avx2 && !identity) {
+      // The last store of 16 bytes must end inside this chunk's pixels.
+      const int max_groups = n * C >= 16 ? (n * C - 16) / (4 * C) + 1 : 0;
+      const uint32_t row_bytes = static_cast<uint32_t>(rw) * 3;
+      for (; groups < max_groups; ++groups) {
+        const uint32_t b = offset[4 * groups];
+        if (offset[4 * groups + 3] + 2 - b > 15 || b + 16 > row_bytes) break;
+        base[groups] = b;
+        std::memset(mask[groups], 0x80, 16);
+        for (int k = 0; k < 4; ++k)
+          for (int c = 0; c < 3; ++c) mask[groups][C * k + c] = static_cast<uint8_t>(offset[4 * groups + k] - b + c);
+      }
+    }
+#endif
     int prev_sy = -1;
     const uint8_t* prev_dst = nullptr;
     for (int y = 0; y < o.height; ++y) {
@@ -608,7 +644,10 @@ void fill_background(const ViewData& v, const Output& o) {
         std::memcpy(dst, src_row, static_cast<size_t>(rw) * 3);
         continue;
       }
-      for (int i = 0; i + 1 < n; ++i) {
+#if FACET_SYNTH_AVX2
+      if (groups) background_groups_ssse3<C>(src_row, base, mask, groups, dst);
+#endif
+      for (int i = 4 * groups; i + 1 < n; ++i) {
         uint8_t px[4];
         std::memcpy(px, src_row + offset[i], 4);
         if (C == 4) px[3] = 255;

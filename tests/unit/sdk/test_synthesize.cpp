@@ -118,6 +118,45 @@ TEST(Synthesize, BackgroundIsTheReferenceFrameAndTheFaceIsDrawnOverIt) {
   EXPECT_GT(changed, 3000u);
 }
 
+// At any output size the background is the nearest resampling of the reference frame: source
+// column floor((2x + 1) rw / (2 W)), row likewise, in RGB and RGBA, for downscales that take the
+// vector path and ones that do not, upscales, and odd sizes. Pixels the face touches are skipped
+// (found as those that differ between two fills of a face-only frame).
+TEST(Synthesize, BackgroundIsTheNearestResamplingAtAnySize) {
+  const facet::Avatar& a = small_avatar();
+  const facet::Camera capture = a.capture_camera(0);
+  const std::vector<float> p = reference_parameters(a);
+  const facet::ImageView ref = a.reference_frame(0);
+  const double scales[][2] = {{0.8, 0.8}, {0.77, 0.9}, {0.5, 0.5}, {0.41, 0.63}, {1.7, 1.3}, {1.0, 0.5}, {3.1, 2.9}};
+  for (const auto& sc : scales) {
+    facet::Camera cam = capture;
+    cam.width_px = static_cast<uint32_t>(std::lround(capture.width_px * sc[0])) | 1u;  // odd widths
+    cam.height_px = static_cast<uint32_t>(std::lround(capture.height_px * sc[1]));
+    const double sx = double(cam.width_px) / capture.width_px, sy = double(cam.height_px) / capture.height_px;
+    cam.fx_px *= sx, cam.cx_px *= sx, cam.fy_px *= sy, cam.cy_px *= sy;
+    const std::vector<uint8_t> fill_a = synthesize(a, p, {}, cam, 3, false, false, 0, 9);
+    const std::vector<uint8_t> fill_b = synthesize(a, p, {}, cam, 3, false, false, 0, 200);
+    for (uint32_t channels : {3u, 4u}) {
+      const std::vector<uint8_t> out = synthesize(a, p, {}, cam, channels, true, false, 0, 0);
+      size_t checked = 0, wrong = 0;
+      for (uint32_t y = 0; y < cam.height_px; ++y) {
+        const uint32_t ry = static_cast<uint32_t>((uint64_t{2} * y + 1) * ref.height_px / (uint64_t{2} * cam.height_px));
+        for (uint32_t x = 0; x < cam.width_px; ++x) {
+          const size_t i3 = (size_t{y} * cam.width_px + x) * 3;
+          if (fill_a[i3] != 9 || fill_b[i3] != 200) continue;   // the face drew here
+          const uint32_t rx = static_cast<uint32_t>((uint64_t{2} * x + 1) * ref.width_px / (uint64_t{2} * cam.width_px));
+          const uint8_t* want = ref.pixels + (size_t{ry} * ref.width_px + rx) * 3;
+          const uint8_t* got = out.data() + (size_t{y} * cam.width_px + x) * channels;
+          wrong += got[0] != want[0] || got[1] != want[1] || got[2] != want[2] || (channels == 4 && got[3] != 255);
+          ++checked;
+        }
+      }
+      EXPECT_GT(checked, size_t{cam.width_px} * cam.height_px / 2) << cam.width_px << "x" << cam.height_px;
+      EXPECT_EQ(wrong, 0u) << cam.width_px << "x" << cam.height_px << " channels " << channels;
+    }
+  }
+}
+
 TEST(Synthesize, NovelPosesBetweenTheViewsUseBoth) {
   const facet::Avatar& a = small_avatar();
   const facet::Camera cam = a.capture_camera(0);

@@ -80,7 +80,7 @@ uint32_t quantize_weights(const float* w, uint32_t n, ActiveWeight* out) {
 // clipped to [0, W) x [0, H). Left edges inclusive, right edges exclusive, so triangles sharing
 // an edge do not both draw its pixels.
 template <class Fn>
-void scan_triangle(const float* p0, const float* p1, const float* p2, int W, int H, Fn&& fn) {
+__attribute__((always_inline)) inline void scan_triangle(const float* p0, const float* p1, const float* p2, int W, int H, Fn&& fn) {
   const float area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p1[1] - p0[1]) * (p2[0] - p0[0]);
   if (!(std::fabs(area) > 1e-8f)) return;
   const float sgn = area > 0 ? 1.0f : -1.0f;
@@ -235,13 +235,18 @@ __attribute__((target("avx2"))) inline void span_lanes(int nv, const int32_t fu[
 }
 
 // Rigid-part pixels of one span, eight at a time (the last group partly): the views' samples mixed
-// by q (of 256), written as RGB or RGBA, the same values as the scalar loop. Returns count.
+// by q (of 256), written as RGB or RGBA, the same values as the scalar loop. The lanes start at
+// fu + lane du (lane_du) and step by su; likewise v.
 template <int C>
-__attribute__((target("avx2"))) int rigid_span_avx2(const Sampler* const samplers[2], int nv, const uint32_t q[2],
-                                                    const int32_t fu[2], const int32_t fv[2], const int32_t du[2],
-                                                    const int32_t dv[2], int count, uint8_t* dst) {
-  __m256i u[2], v[2], su[2], sv[2];
-  span_lanes(nv, fu, fv, du, dv, u, v, su, sv);
+__attribute__((target("avx2"), always_inline)) inline void rigid_span_avx2(
+    const Sampler* const samplers[2], int nv, const uint32_t q[2], const int32_t fu[2], const int32_t fv[2],
+    const __m256i lane_du[2], const __m256i lane_dv[2], const __m256i su[2], const __m256i sv[2], int count,
+    uint8_t* dst) {
+  __m256i u[2], v[2];
+  for (int i = 0; i < nv; ++i) {
+    u[i] = _mm256_add_epi32(_mm256_set1_epi32(fu[i]), lane_du[i]);
+    v[i] = _mm256_add_epi32(_mm256_set1_epi32(fv[i]), lane_dv[i]);
+  }
   const __m256i q0 = _mm256_set1_epi32(static_cast<int>(q[0])), q1 = _mm256_set1_epi32(static_cast<int>(q[1]));
   const __m256i r128 = _mm256_set1_epi32(128);
   // Packs the low byte of lanes 0, 1, 2 of each pixel (after OR-ing channels) to 12 bytes per half.
@@ -270,13 +275,28 @@ __attribute__((target("avx2"))) int rigid_span_avx2(const Sampler* const sampler
         std::memcpy(dst + 4 * done, tmp, static_cast<size_t>(4 * n));
       }
     } else {
-      _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), _mm256_shuffle_epi8(px, pack3));
-      std::memcpy(dst + 3 * done, tmp, static_cast<size_t>(3 * std::min(n, 4)));
-      if (n > 4) std::memcpy(dst + 3 * done + 12, tmp + 16, static_cast<size_t>(3 * (n - 4)));
+      // 24 bytes in pixel order; a partial group as two overlapping fixed-size copies.
+      const __m256i packed = _mm256_permutevar8x32_epi32(_mm256_shuffle_epi8(px, pack3),
+                                                         _mm256_setr_epi32(0, 1, 2, 4, 5, 6, 3, 7));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), packed);
+      uint8_t* d = dst + 3 * done;
+      const int len = 3 * n;
+      if (len >= 16) {
+        std::memcpy(d, tmp, 16);
+        std::memcpy(d + len - 16, tmp + len - 16, 16);
+      } else if (len >= 8) {
+        std::memcpy(d, tmp, 8);
+        std::memcpy(d + len - 8, tmp + len - 8, 8);
+      } else if (len >= 4) {
+        std::memcpy(d, tmp, 4);
+        std::memcpy(d + len - 4, tmp + len - 4, 4);
+      } else {
+        std::memcpy(d, tmp, 2);
+        d[2] = tmp[2];
+      }
     }
     for (int i = 0; i < nv; ++i) u[i] = _mm256_add_epi32(u[i], su[i]), v[i] = _mm256_add_epi32(v[i], sv[i]);
   }
-  return count;
 }
 #endif
 
@@ -661,6 +681,35 @@ void fill_background(const ViewData& v, const Output& o) {
   }
 }
 
+#if FACET_SYNTH_AVX2
+// One rigid triangle with AVX2: the per-row work of the scalar path (start texel of each span) and
+// the per-triangle lane offsets computed once, the spans drawn by rigid_span_avx2 inline.
+template <int C>
+__attribute__((target("avx2"))) void rigid_triangle_avx2(const Sampler* const vs[2], int nv, const uint32_t q[2],
+                                                         const float aff[2][6], const float* s0, const float* s1,
+                                                         const float* s2, const Output& o) {
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  __m256i lane_du[2], lane_dv[2], su[2], sv[2];
+  for (int i = 0; i < nv; ++i) {
+    const int32_t du = static_cast<int32_t>(aff[i][0] * 65536.0f), dv = static_cast<int32_t>(aff[i][3] * 65536.0f);
+    lane_du[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(du));
+    lane_dv[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(dv));
+    su[i] = _mm256_set1_epi32(8 * du);
+    sv[i] = _mm256_set1_epi32(8 * dv);
+  }
+  scan_triangle(s0, s1, s2, o.width, o.height, [&](int y, int xa, int xb) __attribute__((target("avx2"))) {
+    uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(xa) * C;
+    const float yc = static_cast<float>(y) + 0.5f, xc = static_cast<float>(xa) + 0.5f;
+    int32_t fu[2], fv[2];
+    for (int i = 0; i < nv; ++i) {
+      fu[i] = to_fixed(aff[i][0] * xc + aff[i][1] * yc + aff[i][2]);
+      fv[i] = to_fixed(aff[i][3] * xc + aff[i][4] * yc + aff[i][5]);
+    }
+    rigid_span_avx2<C>(vs, nv, q, fu, fv, lane_du, lane_dv, su, sv, xb - xa + 1, dst);
+  });
+}
+#endif
+
 // Rigid part: triangles from the reference frames (through the UVs), far to near, views by rho.
 template <int C>
 void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2], uint32_t* order, float* depth,
@@ -712,6 +761,13 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
       ok = ok && affine_from(s0, s1, s2, t0, t1, t2, aff[i]);
     }
     if (!ok) continue;
+#if FACET_SYNTH_AVX2
+    if (g_has_avx2) {
+      const Sampler* const vs[2] = {&samplers[views[0]], &samplers[views[nv - 1]]};
+      rigid_triangle_avx2<C>(vs, nv, q, aff, s0, s1, s2, o);
+      continue;
+    }
+#endif
     scan_triangle(s0, s1, s2, o.width, o.height, [&](int y, int xa, int xb) {
       uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(xa) * C;
       const float yc = static_cast<float>(y) + 0.5f, xc = static_cast<float>(xa) + 0.5f;
@@ -723,15 +779,6 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
         dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
       }
       int x = xa;
-#if FACET_SYNTH_AVX2
-      if (g_has_avx2) {
-        const Sampler* const vs[2] = {&samplers[views[0]], &samplers[views[nv - 1]]};
-        const int n = rigid_span_avx2<C>(vs, nv, q, fu, fv, du, dv, xb - xa + 1, dst);
-        x += n;
-        dst += static_cast<size_t>(n) * C;
-        for (int i = 0; i < nv; ++i) fu[i] += n * du[i], fv[i] += n * dv[i];
-      }
-#endif
       for (; x <= xb; ++x, dst += C) {
         uint32_t c0[3];
         bilinear<3>(samplers[views[0]], fu[0], fv[0], c0);

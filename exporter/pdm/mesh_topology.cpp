@@ -2,35 +2,40 @@
 #include "facet/exporter/mesh_topology.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
+#include <opencv2/imgproc.hpp>
+
 namespace facet::exporter {
-namespace {
 
-std::vector<double> arc_params(const std::vector<uint32_t>& chain,
-                               const std::vector<cv::Point2d>& pos) {
-  std::vector<double> t(chain.size(), 0.0);
-  for (size_t i = 1; i < chain.size(); ++i) t[i] = t[i - 1] + cv::norm(pos[chain[i]] - pos[chain[i - 1]]);
-  const double total = t.back() > 0 ? t.back() : 1.0;
-  for (double& v : t) v /= total;
-  return t;
-}
-
-}  // namespace
-
-void stitch_polylines(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b,
-                      const std::vector<cv::Point2d>& pos,
-                      std::vector<std::array<uint32_t, 3>>* tris) {
-  const std::vector<double> ta = arc_params(a, pos), tb = arc_params(b, pos);
-  size_t i = 0, j = 0;
-  while (i + 1 < a.size() || j + 1 < b.size()) {
-    const bool advance_a = (j + 1 >= b.size()) || (i + 1 < a.size() && ta[i + 1] <= tb[j + 1]);
-    std::array<uint32_t, 3> t = advance_a ? std::array<uint32_t, 3>{a[i], a[i + 1], b[j]}
-                                          : std::array<uint32_t, 3>{a[i], b[j + 1], b[j]};
-    if (advance_a) ++i; else ++j;
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
-    tris->push_back(t);
+std::vector<std::array<uint32_t, 3>> delaunay_triangles(const std::vector<cv::Point2d>& pos) {
+  std::vector<std::array<uint32_t, 3>> out;
+  if (pos.size() < 3) return out;
+  double x0 = pos[0].x, y0 = pos[0].y, x1 = x0, y1 = y0;
+  for (const auto& p : pos) x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
+  const double margin = 1.0 + 0.1 * std::max(x1 - x0, y1 - y0);
+  cv::Subdiv2D sub(cv::Rect(static_cast<int>(std::floor(x0 - margin)), static_cast<int>(std::floor(y0 - margin)),
+                            static_cast<int>(std::ceil(x1 - x0 + 2 * margin)), static_cast<int>(std::ceil(y1 - y0 + 2 * margin))));
+  std::map<int, uint32_t> vertex_of;   // Subdiv2D vertex id -> ours
+  for (size_t i = 0; i < pos.size(); ++i)
+    vertex_of.emplace(sub.insert(cv::Point2f(static_cast<float>(pos[i].x), static_cast<float>(pos[i].y))),
+                      static_cast<uint32_t>(i));
+  std::vector<cv::Vec6f> list;
+  sub.getTriangleList(list);
+  for (const cv::Vec6f& tri : list) {
+    std::array<uint32_t, 3> t{};
+    bool ours = true;
+    for (int k = 0; k < 3 && ours; ++k) {
+      int edge = 0, vertex = 0;
+      const int where = sub.locate(cv::Point2f(tri[2 * k], tri[2 * k + 1]), edge, vertex);
+      const auto it = vertex_of.find(vertex);
+      ours = where == cv::Subdiv2D::PTLOC_VERTEX && it != vertex_of.end();
+      if (ours) t[static_cast<size_t>(k)] = it->second;
+    }
+    if (ours && t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) out.push_back(t);
   }
+  return out;
 }
 
 std::vector<cv::Point2d> MeshTopology::evaluate_2d(
@@ -90,19 +95,19 @@ MeshTopology mouth_mesh_topology(const ViewLandmarks& reference) {
     for (int id : l) v.push_back(index_of.at(id));
     return v;
   };
+  // Triangles: the Delaunay triangulation of the reference positions, so that no two triangles
+  // overlap in the reference frame (a stitch of the contours by arc length folded over the upper
+  // lip near its corners, and the folded triangles dropped out of the layouts). Inner lips that
+  // touch in the reference are parted by a pixel first, so that the cavity between them is
+  // triangulated and no vertex coincides with another.
+  std::vector<cv::Point2d> tp = pos;
+  for (const auto& [up, low] : {std::pair{61, 67}, std::pair{62, 66}, std::pair{63, 65}}) {
+    cv::Point2d& lo = tp[index_of.at(low)];
+    const cv::Point2d& hi = tp[index_of.at(up)];
+    if (lo.y < hi.y + 1.0) lo.y = hi.y + 1.0;
+  }
+  m.triangles = delaunay_triangles(tp);
   std::vector<std::array<uint32_t, 3>>& t = m.triangles;
-  // Upper skin band: cheek/philtrum chain against the outer upper lip.
-  std::vector<uint32_t> top = {index_of.at(4), cheek_r, phil_r, phil_c, phil_l, cheek_l, index_of.at(12)};
-  stitch_polylines(top, ids({48, 49, 50, 51, 52, 53, 54}), pos, &t);
-  // Jaw and chin against the outer lower lip: jaw 4..8..12 to the chin vertex ring.
-  stitch_polylines(ids({4, 5, 6, 7, 8}), {index_of.at(48), index_of.at(59), index_of.at(58), chin}, pos, &t);
-  stitch_polylines(ids({8, 9, 10, 11, 12}), {chin, index_of.at(56), index_of.at(55), index_of.at(54)}, pos, &t);
-  t.push_back({chin, index_of.at(58), index_of.at(57)});
-  t.push_back({chin, index_of.at(57), index_of.at(56)});
-  // Lip bands and the cavity.
-  stitch_polylines(ids({48, 49, 50, 51, 52, 53, 54}), ids({60, 61, 62, 63, 64}), pos, &t);
-  stitch_polylines(ids({48, 59, 58, 57, 56, 55, 54}), ids({60, 67, 66, 65, 64}), pos, &t);
-  stitch_polylines(ids({60, 61, 62, 63, 64}), ids({60, 67, 66, 65, 64}), pos, &t);
   // One winding for all: counter-clockwise on screen (positive signed area with y down is
   // clockwise, so we want negative cross products).
   for (auto& tri : t) {

@@ -172,3 +172,39 @@ TEST(MeshTopology, CoversTheMouthIncludingTheCavity) {
   EXPECT_EQ(static_cast<long>(mesh.vertices.size()) - static_cast<long>(edges.size()) +
                 static_cast<long>(mesh.triangles.size()), 1);
 }
+
+// No two triangles overlap on screen, neither in the reference nor with the jaw closed or wide
+// open (an overlap folds the texture over itself, and the layouts drop the hidden triangles).
+TEST(MeshTopology, TrianglesDoNotOverlapOnScreen) {
+  const ft::TestRig t = ft::test_rig();
+  const fe::MeshTopology mesh = fe::mouth_mesh_topology(ft::observe(t.cameras[0], ft::face_landmarks(0.5, 0)));
+  for (const double jaw : {0.0, 0.5, 1.0}) {
+    for (const double smile : {-0.5, 0.0, 0.5}) {
+      const std::vector<cv::Point2d> pos = mesh.evaluate_2d(ft::observe(t.cameras[0], ft::face_landmarks(jaw, smile)).points);
+      double x0 = pos[0].x, y0 = pos[0].y, x1 = x0, y1 = y0;
+      for (const auto& q : pos) x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x), y1 = std::max(y1, q.y);
+      const cv::Rect2d box(x0, y0, x1 - x0, y1 - y0);
+      size_t samples = 0, covered = 0, overlapping = 0;
+      for (double y = box.y + 0.25; y < box.y + box.height; y += 0.5) {
+        for (double x = box.x + 0.25; x < box.x + box.width; x += 0.5) {
+          int inside = 0;
+          for (const auto& tri : mesh.triangles) {
+            const cv::Point2d a = pos[tri[0]], b = pos[tri[1]], c = pos[tri[2]], p(x, y);
+            // Strictly inside (by a hundredth of a pixel), counter-clockwise with y down.
+            const double area = (b - a).cross(c - a);
+            if (std::abs(area) < 1e-9) continue;
+            const double s0 = (b - a).cross(p - a) / area, s1 = (c - b).cross(p - b) / area, s2 = (a - c).cross(p - c) / area;
+            const double m = 0.01 / std::sqrt(std::abs(area));
+            inside += s0 > m && s1 > m && s2 > m;
+          }
+          ++samples;
+          covered += inside > 0;
+          overlapping += inside > 1;
+        }
+      }
+      EXPECT_GT(covered, samples / 3) << "jaw " << jaw << " smile " << smile;
+      EXPECT_EQ(overlapping, 0u) << "jaw " << jaw << " smile " << smile << ": " << overlapping << " of " << covered
+                                 << " covered samples in more than one triangle";
+    }
+  }
+}

@@ -4,9 +4,10 @@
 //
 // Vertices are the non-rigid landmarks plus a few added vertices, each a fixed convex combination
 // of landmarks (e.g. halfway between the nose base and the upper lip), so they are known wherever
-// their landmarks are. Triangles stitch the landmark contours: jaw to lower lip, lower lip band,
-// upper lip band, the mouth cavity between the inner lips (so teeth and tongue are warped with
-// the mouth), and the skin band above the upper lip up to the added vertices. Winding is
+// their landmarks are. Triangles are the Delaunay triangulation of the vertices in the frontal
+// view of the reference shape, so none overlaps another there; it covers the jaw to the lower
+// lip, both lip bands, the mouth cavity between the inner lips (so teeth and tongue are warped
+// with the mouth), and the skin above the upper lip up to the added vertices. Winding is
 // counter-clockwise on screen in the frontal view of the reference shape.
 //
 //   MeshTopology mesh = mouth_mesh_topology(reference_frontal_landmarks);
@@ -43,14 +44,12 @@ struct MeshTopology {
 };
 
 // The default mesh over jaw 4-12 and mouth 48-67 (29 landmarks) plus 6 added vertices above the
-// upper lip and in the cheeks; the triangle fan order follows arc length along the contours of
-// `reference` (frontal 2-D landmarks of the reference frame), so the result is deterministic.
+// upper lip and in the cheeks, triangulated on `reference` (frontal 2-D landmarks of the reference
+// frame); deterministic.
 MeshTopology mouth_mesh_topology(const ViewLandmarks& reference);
 
-// Stitches two polylines (vertex indices into `positions`) into a triangle strip, advancing along
-// whichever has the smaller normalized arc length; triangles with a repeated vertex are skipped.
-void stitch_polylines(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b,
-                      const std::vector<cv::Point2d>& positions,
-                      std::vector<std::array<uint32_t, 3>>* triangles);
+// Delaunay triangulation of 2-D points (indices into `positions`); points closer than float
+// precision to another are left out of every triangle.
+std::vector<std::array<uint32_t, 3>> delaunay_triangles(const std::vector<cv::Point2d>& positions);
 
 }  // namespace facet::exporter

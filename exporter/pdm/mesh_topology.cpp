@@ -80,21 +80,18 @@ MeshTopology mouth_mesh_topology(const ViewLandmarks& reference) {
     m.vertices.push_back({-1, std::move(c)});
     return static_cast<uint32_t>(m.vertices.size() - 1);
   };
-  // Skin above the upper lip: halfway between the nose base / cheek and the lip contour, so these
-  // vertices move half as much as the lip (the skin stretches between a rigid and a moving part).
-  const uint32_t cheek_r = add({{3, 0.5}, {48, 0.5}});
-  const uint32_t phil_r = add({{31, 0.5}, {49, 0.5}});
-  const uint32_t phil_c = add({{33, 0.5}, {51, 0.5}});
-  const uint32_t phil_l = add({{35, 0.5}, {53, 0.5}});
-  const uint32_t cheek_l = add({{13, 0.5}, {54, 0.5}});
+  // Skin around the lips, out to where a quarter of the mouth width around the lips reaches: the
+  // philtrum three quarters of the way from the lip contour to the nose base, the cheeks beside
+  // the corners (0.4 of the way to jaw landmark 2 / 14), so these vertices move less than the lip
+  // (the skin stretches between a rigid and a moving part).
+  add({{2, 0.55}, {48, 0.45}});
+  add({{31, 0.9}, {49, 0.1}});
+  add({{33, 0.9}, {51, 0.1}});
+  add({{35, 0.9}, {53, 0.1}});
+  add({{14, 0.55}, {54, 0.45}});
   // Chin: between the lower lip centre and the jaw's lowest point.
-  const uint32_t chin = add({{57, 0.5}, {8, 0.5}});
+  add({{57, 0.5}, {8, 0.5}});
   const std::vector<cv::Point2d> pos = m.evaluate_2d(reference.points);
-  auto ids = [&index_of](std::initializer_list<int> l) {
-    std::vector<uint32_t> v;
-    for (int id : l) v.push_back(index_of.at(id));
-    return v;
-  };
   // Triangles: the Delaunay triangulation of the reference positions, so that no two triangles
   // overlap in the reference frame (a stitch of the contours by arc length folded over the upper
   // lip near its corners, and the folded triangles dropped out of the layouts). Inner lips that
@@ -109,9 +106,9 @@ MeshTopology mouth_mesh_topology(const ViewLandmarks& reference) {
   m.triangles = delaunay_triangles(tp);
   std::vector<std::array<uint32_t, 3>>& t = m.triangles;
   // One winding for all: counter-clockwise on screen (positive signed area with y down is
-  // clockwise, so we want negative cross products).
+  // clockwise, so we want negative cross products), the cavity's as for parted lips.
   for (auto& tri : t) {
-    const cv::Point2d a = pos[tri[0]], b = pos[tri[1]], c = pos[tri[2]];
+    const cv::Point2d a = tp[tri[0]], b = tp[tri[1]], c = tp[tri[2]];
     if ((b - a).cross(c - a) > 0) std::swap(tri[1], tri[2]);
   }
   return m;

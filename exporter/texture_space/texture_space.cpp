@@ -8,6 +8,8 @@
 #include <limits>
 #include <random>
 
+#include "facet/exporter/texture_fit.h"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 
@@ -262,10 +264,26 @@ KMeansResult mahalanobis_kmeans(const Eigen::MatrixXd& points, const Eigen::Vect
   return res;
 }
 
+double simplex_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, double lipschitz, const Eigen::VectorXd& z) {
+  const Eigen::Index m = A.cols();
+  const Eigen::VectorXd b = A.transpose() * z;
+  // FISTA on |A w - z|^2 over the simplex (gradient 2 (G w - b), Lipschitz bound 2 |G|_F).
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(m, 1.0 / static_cast<double>(m)), y = x;
+  double theta = 1;
+  for (int it = 0; it < 80; ++it) {
+    const Eigen::VectorXd xn = project_to_simplex(y - (G * y - b) / lipschitz);
+    const double thn = 0.5 * (1 + std::sqrt(1 + 4 * theta * theta));
+    y = xn + ((theta - 1) / thn) * (xn - x);
+    x = xn;
+    theta = thn;
+  }
+  return (A * x - z).squaredNorm();
+}
+
 Status select_prototypes(const Eigen::MatrixXd& points, const Eigen::VectorXd& eigenvalues,
                          int reference_row, int prototype_count, uint32_t seed,
                          std::vector<int>* rows, KMeansResult* clustering,
-                         const std::vector<uint8_t>* eligible) {
+                         const std::vector<uint8_t>* eligible, int hull_count) {
   const long n = static_cast<long>(points.rows());
   auto ok_row = [eligible](long i) { return !eligible || (*eligible)[static_cast<size_t>(i)] != 0; };
   long n_eligible = 0;
@@ -281,11 +299,15 @@ Status select_prototypes(const Eigen::MatrixXd& points, const Eigen::VectorXd& e
   rows->clear();
   rows->push_back(reference_row);
   if (prototype_count == 1) return Status::success();
-  KMeansResult km = mahalanobis_kmeans(points, eigenvalues, prototype_count - 1, 100, seed);
+  if (hull_count < 0 || hull_count > prototype_count - 1)
+    return Status::error(kStep, "the hull prototypes must number from 0 to the prototypes less one");
+  const int centre_count = prototype_count - 1 - hull_count;
+  KMeansResult km;
+  if (centre_count > 0) km = mahalanobis_kmeans(points, eigenvalues, centre_count, 100, seed);
   std::vector<uint8_t> taken(static_cast<size_t>(n), 0);
   for (long i = 0; i < n; ++i) taken[static_cast<size_t>(i)] = ok_row(i) ? 0 : 1;
   taken[static_cast<size_t>(reference_row)] = 1;
-  for (int j = 0; j < prototype_count - 1; ++j) {
+  for (int j = 0; j < centre_count; ++j) {
     double best = std::numeric_limits<double>::infinity();
     long arg = -1;
     const Eigen::VectorXd centre = km.centres.row(j).transpose();
@@ -296,6 +318,26 @@ Status select_prototypes(const Eigen::MatrixXd& points, const Eigen::VectorXd& e
         best = d;
         arg = i;
       }
+    }
+    taken[static_cast<size_t>(arg)] = 1;
+    rows->push_back(static_cast<int>(arg));
+  }
+  // Hull prototypes: each the frame that the best convex blend of the prototypes so far
+  // represents worst (whitened squared residual), so the blend's reach grows towards the extremes.
+  const Eigen::RowVectorXd inv_sd = eigenvalues.array().rsqrt().matrix().transpose();
+  const Eigen::MatrixXd z = points.array().rowwise() * inv_sd.array();
+  while (static_cast<int>(rows->size()) < prototype_count) {
+    const Eigen::Index m = static_cast<Eigen::Index>(rows->size());
+    Eigen::MatrixXd A(z.cols(), m);
+    for (Eigen::Index j = 0; j < m; ++j) A.col(j) = z.row((*rows)[static_cast<size_t>(j)]).transpose();
+    const Eigen::MatrixXd G = A.transpose() * A;
+    const double lipschitz = std::max(1e-12, G.norm());
+    double worst = -1;
+    long arg = -1;
+    for (long i = 0; i < n; ++i) {
+      if (taken[static_cast<size_t>(i)]) continue;
+      const double r = simplex_residual(A, G, lipschitz, z.row(i).transpose());
+      if (r > worst) worst = r, arg = i;
     }
     taken[static_cast<size_t>(arg)] = 1;
     rows->push_back(static_cast<int>(arg));

@@ -1,7 +1,7 @@
 // facet-export — trains a talking-head subject from a corpus and writes it as a Facet asset.
 //
 //   facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--modes N|auto]
-//                [--hold-out N] [--draco] [--threads N] [--quiet]
+//                [--hull-prototypes N] [--hold-out N] [--draco] [--threads N] [--quiet]
 //   facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB
 //                -o calibration.yml
 //
@@ -41,7 +41,8 @@ constexpr int kExitCorpus = 2;
 constexpr int kExitUsage = 64;
 
 const char* const kUsage =
-    "usage: facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--modes N|auto]\n"
+    "usage: facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--hull-prototypes N]\n"
+    "                    [--modes N|auto]\n"
     "                    [--hold-out N] [--draco] [--threads N] [--quiet]\n"
     "       facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB\n"
     "                    -o calibration.yml\n"
@@ -50,6 +51,8 @@ const char* const kUsage =
     "  -o, --output PATH    the asset to write (.glb), replaced atomically at the end\n"
     "  --report DIR         write DIR/report.json and PNG figures\n"
     "  --prototypes N       prototypes per view, the reference frame included (default 32)\n"
+    "  --hull-prototypes N  of the prototypes, how many are chosen one by one as the frame the others\n"
+    "                       blend worst, the rest by k-means (default 8; 0: all by k-means, as the paper)\n"
     "  --modes N|auto       PDM shape modes, or auto: as many as keep 95 % of the variance (default)\n"
     "  --hold-out N         leave the last N utterances out of training to measure the trajectory\n"
     "                       model on them (default 0)\n"
@@ -246,6 +249,10 @@ int run_export_command(int argc, char** argv) {
     } else if (a == "--prototypes") {
       if (!parse_int(v, 2, 1024, &n)) return usage_error("--prototypes needs a whole number from 2 to 1024");
       opt.prototypes = static_cast<int>(n);
+      ++i;
+    } else if (a == "--hull-prototypes") {
+      if (!parse_int(v, 0, 1023, &n)) return usage_error("--hull-prototypes needs a whole number from 0 to 1023");
+      opt.hull_prototypes = static_cast<int>(n);
       ++i;
     } else if (a == "--modes") {
       if (v && std::strcmp(v, "auto") == 0) opt.modes = 0;

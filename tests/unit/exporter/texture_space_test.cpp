@@ -103,6 +103,43 @@ TEST(TextureSpace, MahalanobisKMeansFindsAnisotropicClusters) {
   for (size_t i = 1; i < rows.size(); ++i) proto_clusters.insert(rows[i] / per);
   EXPECT_EQ(proto_clusters.size(), 4u);
   EXPECT_FALSE(fe::select_prototypes(pts, ev, 0, 500, 1, &rows).ok());
+  EXPECT_FALSE(fe::select_prototypes(pts, ev, 7, 5, 1, &rows, nullptr, nullptr, 5).ok());
+}
+
+// Hull prototypes widen what convex blends reach: on a disc of points (in a 3-D space), k-means medoids sit inside
+// it and far rim points stay out of their hull; choosing some prototypes as the worst-represented
+// point lowers the largest distance from a point to the prototypes' convex hull.
+TEST(TextureSpace, HullPrototypesReachTheExtremes) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 600;
+  Eigen::MatrixXd pts(n, 3);
+  for (int i = 0; i < n; ++i) {
+    const double r = std::sqrt(u(rng)), a = 6.283185307179586 * u(rng);
+    pts.row(i) << 10 * r * std::cos(a), 10 * r * std::sin(a), 0.0;
+  }
+  Eigen::VectorXd ev(3);
+  ev << 25, 25, 1;
+  auto worst_residual = [&](const std::vector<int>& rows) {
+    const Eigen::RowVectorXd inv_sd = ev.array().rsqrt().matrix().transpose();
+    const Eigen::MatrixXd z = pts.array().rowwise() * inv_sd.array();
+    Eigen::MatrixXd A(3, static_cast<Eigen::Index>(rows.size()));
+    for (size_t j = 0; j < rows.size(); ++j) A.col(static_cast<Eigen::Index>(j)) = z.row(rows[j]).transpose();
+    const Eigen::MatrixXd G = A.transpose() * A;
+    double worst = 0;
+    for (int i = 0; i < n; ++i) worst = std::max(worst, fe::simplex_residual(A, G, G.norm(), z.row(i).transpose()));
+    return worst;
+  };
+  std::vector<int> centres, hull;
+  ASSERT_TRUE(fe::select_prototypes(pts, ev, 0, 9, 1, &centres).ok());
+  ASSERT_TRUE(fe::select_prototypes(pts, ev, 0, 9, 1, &hull, nullptr, nullptr, 6).ok());
+  ASSERT_EQ(hull.size(), 9u);
+  EXPECT_EQ(hull[0], 0);
+  EXPECT_EQ(std::set<int>(hull.begin(), hull.end()).size(), 9u);
+  // The hull prototypes lie on the rim.
+  for (size_t j = 3; j < hull.size(); ++j) EXPECT_GT(pts.row(hull[j]).head<2>().norm(), 8.0) << "prototype " << j;
+  const double w_centres = worst_residual(centres), w_hull = worst_residual(hull);
+  EXPECT_LT(w_hull, 0.5 * w_centres) << "worst whitened residual: k-means only " << w_centres << ", with hull " << w_hull;
 }
 
 // Above 400 dimensions the PCA takes the randomized path: its leading eigenvalues, the component

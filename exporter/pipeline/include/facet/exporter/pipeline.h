@@ -32,6 +32,7 @@ struct ExportOptions {
   std::string output_path;
   std::string report_dir;             // empty: no report written (the struct is still filled)
   int prototypes = 32;                // N (--prototypes)
+  int hull_prototypes = 8;            // of them chosen for the reach of the blends, not by k-means (--hull-prototypes)
   int modes = 0;                      // K; 0 = auto (95 % variance) (--modes N|auto)
   int hold_out = 0;                   // last N utterances left out of training (--hold-out)
   bool draco = false;                 // Draco-compress the rigid primitive (--draco)

@@ -104,15 +104,24 @@ struct KMeansResult {
 KMeansResult mahalanobis_kmeans(const Eigen::MatrixXd& points, const Eigen::VectorXd& eigenvalues,
                                 int k, int max_iterations, uint32_t seed);
 
-// Section 2.1: the reference frame first, then for each of the prototype_count - 1 k-means centres
-// the nearest (Mahalanobis) frame not chosen yet ("when an image's clustering center did not
-// overlap any image, the nearest image was chosen"). Returns row indices into `points`. Only rows
-// with eligible[row] != 0 can become prototypes (all rows if `eligible` is null; e.g. frames that
-// have landmarks in both views). Errors: prototype_count < 1 or more than the eligible rows,
-// reference out of range or not eligible.
+// Section 2.1: the reference frame first, then for each of the prototype_count - 1 - hull_count
+// k-means centres the nearest (Mahalanobis) frame not chosen yet ("when an image's clustering
+// center did not overlap any image, the nearest image was chosen"), then hull_count frames chosen
+// one at a time as the frame that the best convex blend (weights >= 0 summing to 1, as the texture
+// weights are) of the prototypes chosen so far represents worst in the whitened space. The k-means
+// medoids lie inside the cloud of frames, so blends of them alone cannot reach its extremes (the
+// widest-open or most-spread mouths); hull_count = 0 is the paper's selection. Returns row indices
+// into `points`. Only rows with eligible[row] != 0 can become prototypes (all rows if `eligible`
+// is null; e.g. frames that have landmarks in both views). Errors: prototype_count < 1 or more
+// than the eligible rows, reference out of range or not eligible, hull_count outside
+// [0, prototype_count - 1].
 Status select_prototypes(const Eigen::MatrixXd& points, const Eigen::VectorXd& eigenvalues,
                          int reference_row, int prototype_count, uint32_t seed,
                          std::vector<int>* rows, KMeansResult* clustering = nullptr,
-                         const std::vector<uint8_t>* eligible = nullptr);
+                         const std::vector<uint8_t>* eligible = nullptr, int hull_count = 0);
+
+// Squared distance from z to the convex hull of the columns of A (G = A^T A, lipschitz >= the
+// largest eigenvalue of G), by 80 FISTA steps on the simplex.
+double simplex_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, double lipschitz, const Eigen::VectorXd& z);
 
 }  // namespace facet::exporter

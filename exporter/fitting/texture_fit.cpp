@@ -22,6 +22,26 @@ Eigen::VectorXd project_to_simplex(const Eigen::VectorXd& v) {
   return (v.array() - theta).cwiseMax(0.0).matrix();
 }
 
+Eigen::VectorXd minimize_on_simplex(const Eigen::MatrixXd& G, const Eigen::VectorXd& b, double lipschitz,
+                                    const Eigen::VectorXd& start, int iterations, double tolerance) {
+  // Gradient 2 (G t - b), Lipschitz constant 2 lipschitz.
+  Eigen::VectorXd x = project_to_simplex(start), y = x;
+  double theta = 1.0;
+  for (int it = 0; it < iterations; ++it) {
+    const Eigen::VectorXd grad = 2.0 * (G * y - b);
+    const Eigen::VectorXd xn = project_to_simplex(y - grad / (2.0 * lipschitz));
+    const double thn = 0.5 * (1 + std::sqrt(1 + 4 * theta * theta));
+    y = xn + ((theta - 1) / thn) * (xn - x);
+    if ((xn - x).cwiseAbs().maxCoeff() < tolerance) {
+      x = xn;
+      break;
+    }
+    x = xn;
+    theta = thn;
+  }
+  return x;
+}
+
 namespace {
 
 Eigen::VectorXf flatten(const cv::Mat& img) {
@@ -76,21 +96,7 @@ double TextureBasis::solve(const std::array<cv::Mat, 2>& frames, const Eigen::Ve
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(G, Eigen::EigenvaluesOnly);
     L = std::max(1e-9, es.eigenvalues().maxCoeff());
   }
-  // FISTA on f(t) = t^T G t - 2 b^T t over the simplex; gradient 2 (G t - b), Lipschitz 2L.
-  Eigen::VectorXd x = project_to_simplex(start), y = x;
-  double theta = 1.0;
-  for (int it = 0; it < iterations; ++it) {
-    const Eigen::VectorXd grad = 2.0 * (G * y - b);
-    const Eigen::VectorXd xn = project_to_simplex(y - grad / (2.0 * L));
-    const double thn = 0.5 * (1 + std::sqrt(1 + 4 * theta * theta));
-    y = xn + ((theta - 1) / thn) * (xn - x);
-    if ((xn - x).cwiseAbs().maxCoeff() < 1e-7) {
-      x = xn;
-      break;
-    }
-    x = xn;
-    theta = thn;
-  }
+  const Eigen::VectorXd x = minimize_on_simplex(G, b, L, start, iterations, 1e-7);
   *t = x;
   const double err = std::max(0.0, x.dot(G * x) - 2 * b.dot(x) + ff);
   return wsum > 0 ? std::sqrt(err / wsum) : 0.0;

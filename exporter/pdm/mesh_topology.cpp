@@ -81,9 +81,9 @@ MeshTopology mouth_mesh_topology(const ViewLandmarks& reference) {
     return static_cast<uint32_t>(m.vertices.size() - 1);
   };
   // Skin around the lips, out to where a quarter of the mouth width around the lips reaches: the
-  // philtrum three quarters of the way from the lip contour to the nose base, the cheeks beside
-  // the corners (0.4 of the way to jaw landmark 2 / 14), so these vertices move less than the lip
-  // (the skin stretches between a rigid and a moving part).
+  // philtrum 0.9 of the way from the lip contour to the nose base, the cheeks beside the corners
+  // (0.55 of the way to jaw landmark 2 / 14), so these vertices move less than the lip (the skin
+  // stretches between a rigid and a moving part).
   add({{2, 0.55}, {48, 0.45}});
   add({{31, 0.9}, {49, 0.1}});
   add({{33, 0.9}, {51, 0.1}});

@@ -266,18 +266,9 @@ KMeansResult mahalanobis_kmeans(const Eigen::MatrixXd& points, const Eigen::Vect
 
 double simplex_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, double lipschitz, const Eigen::VectorXd& z) {
   const Eigen::Index m = A.cols();
-  const Eigen::VectorXd b = A.transpose() * z;
-  // FISTA on |A w - z|^2 over the simplex (gradient 2 (G w - b), Lipschitz bound 2 |G|_F).
-  Eigen::VectorXd x = Eigen::VectorXd::Constant(m, 1.0 / static_cast<double>(m)), y = x;
-  double theta = 1;
-  for (int it = 0; it < 80; ++it) {
-    const Eigen::VectorXd xn = project_to_simplex(y - (G * y - b) / lipschitz);
-    const double thn = 0.5 * (1 + std::sqrt(1 + 4 * theta * theta));
-    y = xn + ((theta - 1) / thn) * (xn - x);
-    x = xn;
-    theta = thn;
-  }
-  return (A * x - z).squaredNorm();
+  const Eigen::VectorXd w = minimize_on_simplex(G, A.transpose() * z, lipschitz,
+                                                Eigen::VectorXd::Constant(m, 1.0 / static_cast<double>(m)), 80, 0.0);
+  return (A * w - z).squaredNorm();
 }
 
 Status select_prototypes(const Eigen::MatrixXd& points, const Eigen::VectorXd& eigenvalues,

@@ -159,6 +159,14 @@ inline void bilinear(const Sampler& s, int32_t fu, int32_t fv, uint32_t out[C]) 
   }
 }
 
+// sizeof(T) bytes from any address (texel fetches; plain loads measured faster than gathers).
+template <class T>
+inline T load_bytes(const uint8_t* p) {
+  T w;
+  std::memcpy(&w, p, sizeof(T));
+  return w;
+}
+
 #if FACET_SYNTH_AVX2
 // Eight bilinear RGB samples of the 3-channel image of `s` at fixed-point texel coordinates
 // (fu, fv) — bit for bit the scalar bilinear<3>: the same clamps, the same integer weights, the
@@ -185,11 +193,7 @@ __attribute__((target("avx2"))) inline void bilinear8_rgb(const Sampler& s, __m2
   _mm256_store_si256(reinterpret_cast<__m256i*>(ix), idx);
   const uint8_t* p0 = s.pixels;
   const uint8_t* p1 = s.pixels + s.stride;
-  const auto ld = [](const uint8_t* p) {
-    long long w;
-    std::memcpy(&w, p, 8);
-    return w;
-  };
+  const auto ld = [](const uint8_t* p) { return load_bytes<long long>(p); };
   const __m256i t0a = _mm256_setr_epi64x(ld(p0 + ix[0]), ld(p0 + ix[1]), ld(p0 + ix[4]), ld(p0 + ix[5]));
   const __m256i t0b = _mm256_setr_epi64x(ld(p0 + ix[2]), ld(p0 + ix[3]), ld(p0 + ix[6]), ld(p0 + ix[7]));
   const __m256i t1a = _mm256_setr_epi64x(ld(p1 + ix[0]), ld(p1 + ix[1]), ld(p1 + ix[4]), ld(p1 + ix[5]));
@@ -317,11 +321,7 @@ __attribute__((target("avx2"))) inline __m256i bilinear8_grey(const Sampler& s, 
   _mm256_store_si256(reinterpret_cast<__m256i*>(ix), idx);
   const uint8_t* p0 = s.pixels;
   const uint8_t* p1 = s.pixels + s.stride;
-  const auto ld = [](const uint8_t* p) {
-    int w;
-    std::memcpy(&w, p, 4);
-    return w;
-  };
+  const auto ld = [](const uint8_t* p) { return load_bytes<int>(p); };
   const __m256i r0 = _mm256_setr_epi32(ld(p0 + ix[0]), ld(p0 + ix[1]), ld(p0 + ix[2]), ld(p0 + ix[3]),
                                        ld(p0 + ix[4]), ld(p0 + ix[5]), ld(p0 + ix[6]), ld(p0 + ix[7]));
   const __m256i r1 = _mm256_setr_epi32(ld(p1 + ix[0]), ld(p1 + ix[1]), ld(p1 + ix[2]), ld(p1 + ix[3]),

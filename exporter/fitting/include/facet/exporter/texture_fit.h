@@ -25,6 +25,12 @@ namespace facet::exporter {
 // Euclidean projection of v onto the probability simplex {t >= 0, sum t = 1}.
 Eigen::VectorXd project_to_simplex(const Eigen::VectorXd& v);
 
+// Minimizes t^T G t - 2 b^T t over the simplex by FISTA (accelerated projected gradient) from
+// `start` (projected first), with step 1 / (2 lipschitz) for lipschitz >= the largest eigenvalue
+// of G; stops after `iterations` steps, or once no weight moves by `tolerance` or more in a step.
+Eigen::VectorXd minimize_on_simplex(const Eigen::MatrixXd& G, const Eigen::VectorXd& b, double lipschitz,
+                                    const Eigen::VectorXd& start, int iterations, double tolerance);
+
 class TextureBasis {
  public:
   TextureBasis() = default;

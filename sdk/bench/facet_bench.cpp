@@ -219,25 +219,34 @@ void BM_LoadFromBytes(benchmark::State& state) {
 }
 
 constexpr int kRepetitions = 9;
-BENCHMARK(BM_Synthesize512)->Unit(benchmark::kMillisecond)->Repetitions(kRepetitions);
-BENCHMARK(BM_SynthesizeFace512)->Unit(benchmark::kMillisecond)->Repetitions(kRepetitions);
-BENCHMARK(BM_LiteralEq15Face512)->Unit(benchmark::kMillisecond)->Repetitions(kRepetitions);
-BENCHMARK(BM_StreamingReadFloor)->Unit(benchmark::kMillisecond)->Repetitions(kRepetitions);
-BENCHMARK(BM_Evaluate)->Unit(benchmark::kMicrosecond)->Repetitions(kRepetitions);
-BENCHMARK(BM_Plan10s)->Unit(benchmark::kMillisecond)->Repetitions(kRepetitions);
-BENCHMARK(BM_SampleTrajectory)->Unit(benchmark::kMicrosecond)->Repetitions(kRepetitions);
-BENCHMARK(BM_LoadFromBytes)->Unit(benchmark::kMillisecond)->Repetitions(5)->Iterations(3)->MeasureProcessCPUTime();
+// Besides the median, the fastest repetition: on a shared machine it is the least disturbed one
+// (still the mean over all of that repetition's iterations).
+double fastest(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); }
+#define FACET_BENCH(fn, unit) BENCHMARK(fn)->Unit(unit)->Repetitions(kRepetitions)->ComputeStatistics("min", fastest)
+FACET_BENCH(BM_Synthesize512, benchmark::kMillisecond);
+FACET_BENCH(BM_SynthesizeFace512, benchmark::kMillisecond);
+FACET_BENCH(BM_LiteralEq15Face512, benchmark::kMillisecond);
+FACET_BENCH(BM_StreamingReadFloor, benchmark::kMillisecond);
+FACET_BENCH(BM_Evaluate, benchmark::kMicrosecond);
+FACET_BENCH(BM_Plan10s, benchmark::kMillisecond);
+FACET_BENCH(BM_SampleTrajectory, benchmark::kMicrosecond);
+BENCHMARK(BM_LoadFromBytes)->Unit(benchmark::kMillisecond)->Repetitions(5)->Iterations(3)->MeasureProcessCPUTime()
+    ->ComputeStatistics("min", fastest);
 
 // Console output as usual, and the medians kept (in milliseconds) for the summary.
 class MedianReporter : public benchmark::ConsoleReporter {
  public:
-  std::map<std::string, double> median_ms, median_cpu_ms;
+  std::map<std::string, double> median_ms, median_cpu_ms, fastest_ms;
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
-      if (r.run_type != Run::RT_Aggregate || r.aggregate_name != "median") continue;
+      if (r.run_type != Run::RT_Aggregate) continue;
       const double unit = benchmark::GetTimeUnitMultiplier(r.time_unit);
-      median_ms[r.run_name.function_name] = r.GetAdjustedRealTime() / unit * 1e3;
-      median_cpu_ms[r.run_name.function_name] = r.GetAdjustedCPUTime() / unit * 1e3;
+      if (r.aggregate_name == "median") {
+        median_ms[r.run_name.function_name] = r.GetAdjustedRealTime() / unit * 1e3;
+        median_cpu_ms[r.run_name.function_name] = r.GetAdjustedCPUTime() / unit * 1e3;
+      } else if (r.aggregate_name == "min") {
+        fastest_ms[r.run_name.function_name] = r.GetAdjustedRealTime() / unit * 1e3;
+      }
     }
     ConsoleReporter::ReportRuns(runs);
   }
@@ -255,7 +264,8 @@ double load_average() {
 // The figures twice: wall-clock medians and CPU-time medians (the CPU time of the timing thread;
 // for the load, of the whole process, decode threads included). On an idle machine the two agree;
 // on a shared one the wall clock also counts the time other processes held the core.
-void summary(const std::map<std::string, double>& wall, const std::map<std::string, double>& cpu) {
+void summary(const std::map<std::string, double>& wall, const std::map<std::string, double>& cpu,
+             const std::map<std::string, double>& fast) {
   auto get = [](const std::map<std::string, double>& m, const char* name) {
     const auto it = m.find(name);
     return it == m.end() ? -1.0 : it->second;
@@ -267,7 +277,8 @@ void summary(const std::map<std::string, double>& wall, const std::map<std::stri
               f.avatar.layout(0).width_px, f.avatar.layout(0).height_px, f.camera.width_px, f.camera.height_px);
   std::printf("load average %.2f on %u hardware threads during the run\n", load_average(),
               std::thread::hardware_concurrency());
-  std::printf("%-44s %10s %10s   %-22s %s\n", "figure (median)", "wall", "cpu", "target", "wall / cpu");
+  std::printf("%-44s %10s %10s   %-22s %-17s %s\n", "figure (median)", "wall", "cpu", "target", "wall / cpu",
+              "fastest rep. (wall)");
   struct Row {
     const char* label;
     const char* name;
@@ -285,29 +296,29 @@ void summary(const std::map<std::string, double>& wall, const std::map<std::stri
       {"load asset from .glb bytes (process cpu)", "BM_LoadFromBytes", 50.0, "<= 50 ms"},
   };
   for (const Row& r : rows) {
-    const double w = get(wall, r.name), c = get(cpu, r.name);
+    const double w = get(wall, r.name), c = get(cpu, r.name), fw = get(fast, r.name);
+    char verdict[32] = "";
+    if (r.target_ms > 0)
+      std::snprintf(verdict, sizeof verdict, "%s / %s", mark(w >= 0 && w <= r.target_ms), mark(c >= 0 && c <= r.target_ms));
     if (w < 0 || c < 0)
       std::printf("%-44s %10s %10s   %-22s\n", r.label, "not run", "not run", r.target);
-    else if (r.target_ms > 0)
-      std::printf("%-44s %7.4f ms %7.4f ms   %-22s %s / %s\n", r.label, w, c, r.target, mark(w >= 0 && w <= r.target_ms),
-                  mark(c >= 0 && c <= r.target_ms));
     else
-      std::printf("%-44s %7.4f ms %7.4f ms\n", r.label, w, c);
+      std::printf("%-44s %7.4f ms %7.4f ms   %-22s %-17s %7.4f ms\n", r.label, w, c, r.target, verdict, fw);
   }
   const double paper_ms = 150.0;
-  for (int k = 0; k < 2; ++k) {
-    const auto& m = k == 0 ? wall : cpu;
+  for (int k = 0; k < 3; ++k) {
+    const auto& m = k == 0 ? wall : k == 1 ? cpu : fast;
+    const char* kind = k == 0 ? "wall" : k == 1 ? "cpu" : "fastest repetitions, wall";
     const double full = get(m, "BM_Synthesize512"), face = get(m, "BM_SynthesizeFace512");
     const double literal = get(m, "BM_LiteralEq15Face512"), floor_ms = get(m, "BM_StreamingReadFloor");
     if (full < 0 || face < 0 || literal < 0 || floor_ms < 0) {
       // A --benchmark_filter left some of them out: no ratio is printed rather than a wrong one.
-      std::printf("ratios (%s): not computed (they need all four synthesis benchmarks in the run)\n",
-                  k == 0 ? "wall" : "cpu");
+      std::printf("ratios (%s): not computed (they need all four synthesis benchmarks in the run)\n", kind);
       continue;
     }
     std::printf("ratios (%s): literal/ours(face) = %.1fx [>= 20x %s]  ours(face)/floor = %.2fx [<= 4x %s]  "
                 "ours(full)/floor = %.2fx [<= 4x %s]  paper 150 ms/ours(full) = %.0fx [>= 150x %s]\n",
-                k == 0 ? "wall" : "cpu", literal / face, mark(literal / face >= 20.0), face / floor_ms,
+                kind, literal / face, mark(literal / face >= 20.0), face / floor_ms,
                 mark(face / floor_ms <= 4.0), full / floor_ms, mark(full / floor_ms <= 4.0), paper_ms / full,
                 mark(paper_ms / full >= 150.0));
   }
@@ -330,6 +341,6 @@ int main(int argc, char** argv) {
   MedianReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
-  summary(reporter.median_ms, reporter.median_cpu_ms);
+  summary(reporter.median_ms, reporter.median_cpu_ms, reporter.fastest_ms);
   return 0;
 }

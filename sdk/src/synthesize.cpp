@@ -461,29 +461,42 @@ bool detect_avx2() {
 const bool g_has_avx2 = detect_avx2();
 
 // blend_row for rows of >= 32 bytes with AVX2: 64 bytes of accumulators per pass, same values.
+// Two prototypes per multiply: pmaddubsw takes the weights as the unsigned operand (each 1..255
+// once a weight of 256 has taken the copy path) and the texels shifted to signed (v - 128), so a
+// pair gives q_i (v_i - 128) + q_j (v_j - 128) exactly. Every partial sum lies in
+// [-128 * 256, 127 * 256] because the weights sum to 256, so 16-bit wrap-around additions give the
+// exact sum, and adding 128 * 256 + 128 before the shift gives (sum q_i v_i + 128) >> 8, the
+// same bytes as one 16-bit multiply per prototype.
 __attribute__((target("avx2"))) void blend_row_avx2(const uint8_t* const* src, const uint16_t* q, uint32_t active,
                                                     size_t n, uint8_t* dst) {
-  const __m256i half = _mm256_set1_epi16(128);
+  const __m256i bias = _mm256_set1_epi16(static_cast<int16_t>(128 * 256 + 128 - 65536));
+  const __m256i flip = _mm256_set1_epi8(static_cast<char>(0x80));
   auto chunk = [&](size_t at, bool wide) __attribute__((target("avx2"))) {
-    __m256i a0 = half, a1 = half, a2 = half, a3 = half;
-    for (uint32_t i = 0; i < active; ++i) {
-      const __m256i w = _mm256_set1_epi16(static_cast<int16_t>(q[i]));
-      const uint8_t* p = src[i] + at;
-      _mm_prefetch(reinterpret_cast<const char*>(p + kPrefetchAheadBytes), _MM_HINT_T0);
-      a0 = _mm256_add_epi16(a0, _mm256_mullo_epi16(_mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))), w));
-      a1 = _mm256_add_epi16(a1, _mm256_mullo_epi16(_mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16))), w));
+    __m256i lo0 = bias, hi0 = bias, lo1 = bias, hi1 = bias;
+    for (uint32_t i = 0; i < active; i += 2) {
+      const bool pair = i + 1 < active;
+      const uint8_t* a = src[i] + at;
+      const uint8_t* b = pair ? src[i + 1] + at : a;
+      const __m256i w = _mm256_set1_epi16(static_cast<int16_t>(q[i] | (pair ? q[i + 1] << 8 : 0)));
+      _mm_prefetch(reinterpret_cast<const char*>(a + kPrefetchAheadBytes), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(b + kPrefetchAheadBytes), _MM_HINT_T0);
+      const __m256i a0 = _mm256_xor_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(a)), flip);
+      const __m256i b0 = _mm256_xor_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(b)), flip);
+      lo0 = _mm256_add_epi16(lo0, _mm256_maddubs_epi16(w, _mm256_unpacklo_epi8(a0, b0)));
+      hi0 = _mm256_add_epi16(hi0, _mm256_maddubs_epi16(w, _mm256_unpackhi_epi8(a0, b0)));
       if (wide) {
-        a2 = _mm256_add_epi16(a2, _mm256_mullo_epi16(_mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 32))), w));
-        a3 = _mm256_add_epi16(a3, _mm256_mullo_epi16(_mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 48))), w));
+        const __m256i a1 = _mm256_xor_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + 32)), flip);
+        const __m256i b1 = _mm256_xor_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + 32)), flip);
+        lo1 = _mm256_add_epi16(lo1, _mm256_maddubs_epi16(w, _mm256_unpacklo_epi8(a1, b1)));
+        hi1 = _mm256_add_epi16(hi1, _mm256_maddubs_epi16(w, _mm256_unpackhi_epi8(a1, b1)));
       }
     }
-    // packus works per 128-bit lane: (a0 lo, a1 lo, a0 hi, a1 hi); permute back to byte order.
-    const __m256i r01 = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_srli_epi16(a0, 8), _mm256_srli_epi16(a1, 8)), 0xD8);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + at), r01);
-    if (wide) {
-      const __m256i r23 = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_srli_epi16(a2, 8), _mm256_srli_epi16(a3, 8)), 0xD8);
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + at + 32), r23);
-    }
+    // unpacklo/hi and packus all work per 128-bit lane, so the bytes come back in order.
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + at),
+                        _mm256_packus_epi16(_mm256_srli_epi16(lo0, 8), _mm256_srli_epi16(hi0, 8)));
+    if (wide)
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + at + 32),
+                          _mm256_packus_epi16(_mm256_srli_epi16(lo1, 8), _mm256_srli_epi16(hi1, 8)));
   };
   size_t k = 0;
   for (; k + 64 <= n; k += 64) chunk(k, true);

@@ -157,6 +157,51 @@ TEST(Synthesize, BackgroundIsTheNearestResamplingAtAnySize) {
   }
 }
 
+// The blend of the prototypes (eq. 15) is linear in the texture weights, and so are the warp and the
+// compositing over black: a frame synthesized with weights w is, to the rounding of its steps, the
+// w-weighted sum of the frames of the single prototypes. Odd and even numbers of prototypes, since
+// the blend kernel takes them two at a time.
+TEST(Synthesize, BlendedFrameIsTheWeightedSumOfThePrototypeFrames) {
+  const facet::Avatar& a = small_avatar();
+  const facet::Camera cam = a.capture_camera(0);
+  const uint32_t K = a.shape_mode_count(), N = a.prototype_count();
+  ASSERT_GE(N, 6u);
+  std::vector<float> p = reference_parameters(a);
+  const facet::Pose pose{-0.2f, 0.05f, 0.0f};
+  std::vector<std::vector<uint8_t>> single(N);
+  for (uint32_t i = 0; i < N; ++i) {
+    std::fill(p.begin() + K, p.end(), 0.0f);
+    p[K + i] = 1.0f;
+    single[i] = synthesize(a, p, pose, cam, 3, false, false);
+  }
+  // The test means something only if the prototypes' frames differ.
+  int spread = 0;
+  for (size_t k = 0; k < single[0].size(); ++k) spread = std::max(spread, std::abs(single[0][k] - single[N - 1][k]));
+  EXPECT_GT(spread, 40);
+  const std::vector<std::vector<float>> weight_sets = {
+      {0.6f, 0.4f}, {0.5f, 0.3f, 0.2f}, {0.3f, 0.25f, 0.2f, 0.15f, 0.1f}, {0.25f, 0.2f, 0.2f, 0.15f, 0.1f, 0.1f}};
+  for (const std::vector<float>& w : weight_sets) {
+    std::fill(p.begin() + K, p.end(), 0.0f);
+    for (size_t i = 0; i < w.size(); ++i) p[K + N - 1 - i] = w[i];  // the last prototypes, not the first ones
+    const std::vector<uint8_t> px = synthesize(a, p, pose, cam, 3, false, false);
+    int worst = 0;
+    double sum = 0;
+    size_t drawn = 0;
+    for (size_t k = 0; k < px.size(); ++k) {
+      double expect = 0;
+      for (size_t i = 0; i < w.size(); ++i) expect += w[i] * single[N - 1 - i][k];
+      if (expect == 0 && px[k] == 0) continue;
+      const double e = std::fabs(px[k] - expect);
+      worst = std::max(worst, static_cast<int>(std::ceil(e - 1e-9)));
+      sum += e;
+      ++drawn;
+    }
+    ASSERT_GT(drawn, 1000u) << w.size() << " prototypes";
+    EXPECT_LE(worst, 2) << w.size() << " prototypes";
+    EXPECT_LT(sum / drawn, 0.5) << w.size() << " prototypes";
+  }
+}
+
 TEST(Synthesize, NovelPosesBetweenTheViewsUseBoth) {
   const facet::Avatar& a = small_avatar();
   const facet::Camera cam = a.capture_camera(0);

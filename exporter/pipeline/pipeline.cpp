@@ -792,6 +792,9 @@ Status Exporter::step_trajectory() {
   TrajectoryOptions to;
   to.shape_dimensions = static_cast<uint32_t>(K);
   to.min_symbol_frames = kMinSymbolFrames;
+  // The shape means refined for the planner; the texture means stay the sample means (convex
+  // blends of the prototypes; docs/exporter-decisions.md).
+  if (opt_.refine_shape_means) to.shape_mean_gamma_grid = {0.01, 0.03, 0.1, 0.3, 1.0, 3.0};
   // Diagonal and full class covariances over the shape part; the full ones are kept only when
   // they lower the validation RMSE by at least 1 % (docs/exporter-decisions.md).
   TrajectoryModel tuned, tuned_full;
@@ -812,6 +815,10 @@ Status Exporter::step_trajectory() {
   TrajectoryOptions final_opt = to;
   final_opt.lambda_grid = {tuned.shape_lambda};
   final_opt.texture_lambda_grid = {tuned.texture_lambda};
+  final_opt.shape_mean_gamma_grid.clear();
+  final_opt.texture_mean_gamma_grid.clear();
+  if (std::isfinite(tuned.shape_mean_gamma)) final_opt.shape_mean_gamma_grid = {tuned.shape_mean_gamma};
+  if (std::isfinite(tuned.texture_mean_gamma)) final_opt.texture_mean_gamma_grid = {tuned.texture_mean_gamma};
   TrajectoryModel model;
   st = train_trajectory_model(table, all_train, {}, final_opt, &model);
   if (!st.ok()) return st;
@@ -829,6 +836,9 @@ Status Exporter::step_trajectory() {
   rep_->texture_lambda_curve = model.texture_lambda_curve;
   rep_->split_symbols = model.split_symbols;
   rep_->validation_rmse = model.validation_rmse;
+  rep_->shape_mean_gamma = tuned.shape_mean_gamma;
+  rep_->shape_validation_rmse_sample_means = tuned.shape_rmse_sample_means;
+  rep_->shape_validation_rmse_refined = tuned.shape_rmse_refined;
   rep_->phoneme_classes = static_cast<int>(model.table.class_names.size());
   // Scale for the normalized RMSE: the per-dimension standard deviation of the training frames.
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(K + N), sq = mean;
@@ -863,6 +873,11 @@ Status Exporter::step_trajectory() {
                  rep_->phoneme_classes, rep_->split_symbols.size(), rep_->shape_lambda, rep_->texture_lambda,
                  rep_->smoothness_order, rep_->full_shape_covariance ? "full" : "diagonal", rep_->validation_rmse,
                  rep_->diagonal_validation_rmse, rep_->full_covariance_validation_rmse));
+  if (std::isfinite(rep_->shape_mean_gamma))
+    say(cv::format("  shape means refined for the planner (gamma %.3g): validation shape RMSE %.3f -> %.3f",
+                   rep_->shape_mean_gamma, rep_->shape_validation_rmse_sample_means, rep_->shape_validation_rmse_refined));
+  else if (opt_.refine_shape_means)
+    say("  shape means: the sample means (no refinement lowered the validation RMSE)");
   return Status::success();
 }
 

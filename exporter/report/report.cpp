@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -81,6 +82,10 @@ std::string report_json(const ExportReport& r) {
                      {"full_shape_covariance", r.full_shape_covariance},
                      {"diagonal_validation_rmse", r.diagonal_validation_rmse},
                      {"full_covariance_validation_rmse", r.full_covariance_validation_rmse},
+                     {"shape_means_refined", std::isfinite(r.shape_mean_gamma)},
+                     {"shape_mean_gamma", std::isfinite(r.shape_mean_gamma) ? json(r.shape_mean_gamma) : json(nullptr)},
+                     {"shape_validation_rmse_sample_means", r.shape_validation_rmse_sample_means},
+                     {"shape_validation_rmse_refined", r.shape_validation_rmse_refined},
                      {"held_out", held},
                      {"rmse_units", "per-dimension RMSE divided by the dimension's standard deviation over the training frames"}};
   json times = json::array();

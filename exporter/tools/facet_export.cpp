@@ -1,7 +1,7 @@
 // facet-export — trains a talking-head subject from a corpus and writes it as a Facet asset.
 //
 //   facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--modes N|auto]
-//                [--hull-prototypes N] [--hold-out N] [--draco] [--threads N] [--quiet]
+//                [--hull-prototypes N] [--hold-out N] [--sample-means] [--draco] [--threads N] [--quiet]
 //   facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB
 //                -o calibration.yml
 //
@@ -43,7 +43,7 @@ constexpr int kExitUsage = 64;
 const char* const kUsage =
     "usage: facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--hull-prototypes N]\n"
     "                    [--modes N|auto]\n"
-    "                    [--hold-out N] [--draco] [--threads N] [--quiet]\n"
+    "                    [--hold-out N] [--sample-means] [--draco] [--threads N] [--quiet]\n"
     "       facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB\n"
     "                    -o calibration.yml\n"
     "\n"
@@ -56,6 +56,8 @@ const char* const kUsage =
     "  --modes N|auto       PDM shape modes, or auto: as many as keep 95 % of the variance (default)\n"
     "  --hold-out N         leave the last N utterances out of training to measure the trajectory\n"
     "                       model on them (default 0)\n"
+    "  --sample-means       keep the phoneme classes' sample means of the shape part instead of\n"
+    "                       refining them for the trajectory planner\n"
     "  --draco              Draco-compress the rigid head primitive\n"
     "  --threads N          worker threads (default: the number of cores)\n"
     "  --quiet              no progress lines\n"
@@ -267,6 +269,8 @@ int run_export_command(int argc, char** argv) {
       if (!parse_int(v, 1, 256, &n)) return usage_error("--threads needs a whole number from 1 to 256");
       opt.threads = static_cast<int>(n);
       ++i;
+    } else if (a == "--sample-means") {
+      opt.refine_shape_means = false;
     } else if (a == "--draco") {
       opt.draco = true;
     } else if (a == "--quiet" || a == "-q") {

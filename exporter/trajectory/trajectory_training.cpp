@@ -159,6 +159,137 @@ double trajectory_rmse(const Eigen::MatrixXd& planned, const Eigen::MatrixXd& fi
   return std::sqrt(d.square().mean());
 }
 
+namespace {
+
+// Normal equations, per dimension d in [d0, d1), of the least-squares fit of the class means to
+// the fitted trajectories of `train`: the planned trajectory of dimension d is y = sum_c mu_c y_c,
+// y_c the planner's response to class c's indicator (a banded solve each), so the squared error
+// is mu^T H mu - 2 g^T mu + const.
+Status mean_normal_equations(const TrajectoryModel& m, const std::vector<TrajectoryUtterance>& train, Eigen::Index d0,
+                             Eigen::Index d1, std::vector<Eigen::MatrixXd>* H, std::vector<Eigen::VectorXd>* g) {
+  const Eigen::Index C = m.means.rows(), D = m.means.cols();
+  H->assign(static_cast<size_t>(d1 - d0), Eigen::MatrixXd::Zero(C, C));
+  g->assign(static_cast<size_t>(d1 - d0), Eigen::VectorXd::Zero(C));
+  for (const TrajectoryUtterance& u : train) {
+    const long F = u.parameters.rows();
+    std::vector<int> cls, runs;
+    frame_classes(m.table, u.phonemes, u.frame_rate_hz, F, &cls, &runs);
+    std::vector<int> present;
+    for (int c : cls)
+      if (std::find(present.begin(), present.end(), c) == present.end()) present.push_back(c);
+    std::vector<double> target(static_cast<size_t>(F)), weight(static_cast<size_t>(F)),
+        scratch(trajectory_scratch_doubles(static_cast<size_t>(F)));
+    Eigen::MatrixXd Y(F, static_cast<Eigen::Index>(present.size()));
+    for (Eigen::Index d = d0; d < d1; ++d) {
+      for (long i = 0; i < F; ++i)
+        weight[static_cast<size_t>(i)] = 1.0 / (runs[static_cast<size_t>(i)] * m.variances(cls[static_cast<size_t>(i)], d));
+      const double lambda = m.smoothness_weights.size() == D ? m.smoothness * m.smoothness_weights[d] : m.smoothness;
+      for (size_t j = 0; j < present.size(); ++j) {
+        for (long i = 0; i < F; ++i) target[static_cast<size_t>(i)] = cls[static_cast<size_t>(i)] == present[j] ? 1.0 : 0.0;
+        std::vector<double> out(static_cast<size_t>(F));
+        const facet::Status st = solve_trajectory_dimension(Span<const double>(target), Span<const double>(weight), lambda,
+                                                            m.order, Span<double>(scratch), Span<double>(out));
+        if (st != facet::Status::kOk) return Status::error(kStep, std::string("SDK trajectory solver: ") + status_name(st));
+        for (long i = 0; i < F; ++i) Y(i, static_cast<Eigen::Index>(j)) = out[static_cast<size_t>(i)];
+      }
+      const Eigen::MatrixXd YtY = Y.transpose() * Y;
+      const Eigen::VectorXd Ytz = Y.transpose() * u.parameters.col(d);
+      Eigen::MatrixXd& h = (*H)[static_cast<size_t>(d - d0)];
+      Eigen::VectorXd& gg = (*g)[static_cast<size_t>(d - d0)];
+      for (size_t a = 0; a < present.size(); ++a) {
+        gg[present[a]] += Ytz[static_cast<Eigen::Index>(a)];
+        for (size_t b = 0; b < present.size(); ++b)
+          h(present[a], present[b]) += YtY(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+      }
+    }
+  }
+  return Status::success();
+}
+
+// Squared normalized planning error of the validation utterances, per group (shape [0, K), texture
+// [K, D)).
+Status group_errors(const TrajectoryModel& m, const std::vector<TrajectoryUtterance>& val, Eigen::Index K,
+                    const Eigen::VectorXd& scale, double* rms_shape, double* rms_texture) {
+  const Eigen::Index D = m.means.cols();
+  double se_s = 0, se_t = 0;
+  long n = 0;
+  for (const TrajectoryUtterance& u : val) {
+    Eigen::MatrixXd y;
+    Status st = plan_with_model(m, u.phonemes, u.frame_rate_hz, u.parameters.rows(), m.smoothness, &y);
+    if (!st.ok()) return st;
+    const Eigen::Index F = std::min(y.rows(), u.parameters.rows());
+    Eigen::ArrayXXd e = y.topRows(F) - u.parameters.topRows(F);
+    e.rowwise() /= scale.transpose().array();
+    se_s += e.leftCols(K).square().sum();
+    se_t += e.rightCols(D - K).square().sum();
+    n += F;
+  }
+  *rms_shape = n && K ? std::sqrt(se_s / (n * K)) : 0.0;
+  *rms_texture = n && D > K ? std::sqrt(se_t / (n * (D - K))) : 0.0;
+  return Status::success();
+}
+
+// The refinement of TrajectoryOptions::mean_refinement_grid on the diagonal dimensions of m.
+Status refine_means(TrajectoryModel* m, const std::vector<TrajectoryUtterance>& train,
+                    const std::vector<TrajectoryUtterance>& val, Eigen::Index K, const std::vector<double>& shape_grid,
+                    const std::vector<double>& texture_grid, const Eigen::VectorXd& scale) {
+  const Eigen::Index C = m->means.rows(), D = m->means.cols();
+  const Eigen::Index d0 = m->shape_precisions.empty() ? 0 : K;  // joint (full-covariance) shape dims stay
+  std::vector<Eigen::MatrixXd> H;
+  std::vector<Eigen::VectorXd> g;
+  Status st = mean_normal_equations(*m, train, d0, D, &H, &g);
+  if (!st.ok()) return st;
+  const Eigen::MatrixXd sample = m->means;
+  auto refined = [&](double gamma) {
+    Eigen::MatrixXd out = sample;
+    if (!std::isfinite(gamma)) return out;
+    for (Eigen::Index d = d0; d < D; ++d) {
+      Eigen::MatrixXd A = H[static_cast<size_t>(d - d0)];
+      Eigen::VectorXd b = g[static_cast<size_t>(d - d0)];
+      for (Eigen::Index c = 0; c < C; ++c) {
+        // A class no training frame plans (none of its own) keeps its mean.
+        const double r = A(c, c) > 0 ? gamma * static_cast<double>(m->class_frames[static_cast<size_t>(c)]) : 1.0;
+        A(c, c) += r;
+        b[c] += r * sample(c, d);
+      }
+      out.col(d) = A.ldlt().solve(b);
+    }
+    return out;
+  };
+  auto in = [](const std::vector<double>& v, double x) { return !std::isfinite(x) || std::find(v.begin(), v.end(), x) != v.end(); };
+  std::vector<double> candidates = shape_grid;
+  candidates.insert(candidates.end(), texture_grid.begin(), texture_grid.end());
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  candidates.push_back(std::numeric_limits<double>::infinity());
+  double best_s = std::numeric_limits<double>::infinity(), best_t = best_s;
+  Eigen::MatrixXd best = sample;
+  for (double gamma : candidates) {
+    m->means = refined(gamma);
+    double rs = 0, rt = 0;
+    st = group_errors(*m, val, K, scale, &rs, &rt);
+    if (!st.ok()) return st;
+    if (!std::isfinite(gamma)) m->shape_rmse_sample_means = rs, m->texture_rmse_sample_means = rt;
+    // Ties go to the sample means (the last candidate).
+    if (d0 == 0 && in(shape_grid, gamma) && rs < best_s - (std::isfinite(gamma) ? 1e-9 : -1e-12)) {
+      best_s = rs;
+      m->shape_mean_gamma = gamma;
+      best.leftCols(K) = m->means.leftCols(K);
+    }
+    if (in(texture_grid, gamma) && rt < best_t - (std::isfinite(gamma) ? 1e-9 : -1e-12)) {
+      best_t = rt;
+      m->texture_mean_gamma = gamma;
+      best.rightCols(D - K) = m->means.rightCols(D - K);
+    }
+  }
+  m->means = best;
+  m->shape_rmse_refined = d0 == 0 ? best_s : m->shape_rmse_sample_means;
+  m->texture_rmse_refined = best_t;
+  return Status::success();
+}
+
+}  // namespace
+
 Status train_trajectory_model(const PhonemeClassTable& base_table,
                               const std::vector<TrajectoryUtterance>& train,
                               const std::vector<TrajectoryUtterance>& validation,
@@ -343,7 +474,13 @@ Status train_trajectory_model(const PhonemeClassTable& base_table,
   m.smoothness_weights = unit;
   m.smoothness_weights.head(K) *= m.shape_lambda;
   m.smoothness_weights.tail(D - K) *= m.texture_lambda;
-  const double best = n ? std::sqrt((se_s_best + se_t_best) / (n * D)) : 0.0;
+  double best = n ? std::sqrt((se_s_best + se_t_best) / (n * D)) : 0.0;
+  if (!options.shape_mean_gamma_grid.empty() || !options.texture_mean_gamma_grid.empty()) {
+    Status st = refine_means(&m, train, val, K, options.shape_mean_gamma_grid, options.texture_mean_gamma_grid, scale);
+    if (!st.ok()) return st;
+    const double rs = m.shape_rmse_refined, rt = m.texture_rmse_refined;
+    best = std::sqrt((rs * rs * K + rt * rt * (D - K)) / D);
+  }
   m.validation_rmse = best;
   *out = std::move(m);
   return Status::success();

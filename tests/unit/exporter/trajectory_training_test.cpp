@@ -15,7 +15,7 @@ namespace {
 // ("shape", a few millimetres) follows a smoothed open/closed target; dimension 1 ("texture", on
 // the simplex scale) is the same signal scaled down. Both scales matter: one raw lambda cannot fit
 // both. "a" differs from "aa" (same table class) by its level in dimension 0.
-std::vector<TrajectoryUtterance> utterances(int count, uint32_t seed) {
+std::vector<TrajectoryUtterance> utterances(int count, uint32_t seed, double lag = 0.45) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> len(0.08, 0.24);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -42,7 +42,7 @@ std::vector<TrajectoryUtterance> utterances(int count, uint32_t seed) {
       double target = 0;
       for (const TimedPhoneme& p : tu.phonemes)
         if (p.start_s <= time && time < p.end_s) target = p.symbol == "a" ? 1.0 : p.symbol == "aa" ? 0.6 : 0.0;
-      y += 0.45 * (target - y);   // the articulators lag the targets
+      y += lag * (target - y);   // the articulators lag the targets
       tu.parameters(i, 0) = 0.004 * (y + 0.05 * noise(rng));
       tu.parameters(i, 1) = 0.1 * (y + 0.05 * noise(rng));
     }
@@ -118,6 +118,41 @@ TEST(TrajectoryTraining, FrequentSymbolsGetClassesOfTheirOwn) {
   EXPECT_EQ(m.class_frames[static_cast<size_t>(bil)],
             m.class_frames[static_cast<size_t>(cp)] + m.class_frames[static_cast<size_t>(cb)]);
   for (const std::string& w : m.warnings) EXPECT_EQ(w.find("'bilabial' has no training frames"), std::string::npos) << w;
+}
+
+// The articulators of these utterances lag their targets, so a short phoneme's sample mean falls
+// short of its target, and the planner, smoothing again, falls shorter still. Refining the means
+// for the planner (least squares on the training utterances, gamma chosen on the validation ones)
+// must lower the validation error of the shape group, push the open vowel's mean out beyond its
+// sample mean, and leave the texture group (no grid) as it was.
+TEST(TrajectoryTraining, ShapeMeansRefinedForThePlanner) {
+  const auto train = utterances(20, 5, 0.2), val = utterances(5, 6, 0.2);
+  const PhonemeClassTable table = english_phoneme_classes();
+  TrajectoryOptions o;
+  o.shape_dimensions = 1;
+  o.min_symbol_frames = 25;
+  TrajectoryModel plain, refined;
+  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &plain).ok());
+  o.shape_mean_gamma_grid = {0.01, 0.1, 1.0};
+  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &refined).ok());
+  EXPECT_TRUE(std::isfinite(refined.shape_mean_gamma));
+  EXPECT_FALSE(std::isfinite(refined.texture_mean_gamma));
+  EXPECT_LT(refined.shape_rmse_refined, 0.99 * refined.shape_rmse_sample_means);
+  EXPECT_LT(refined.validation_rmse, plain.validation_rmse);
+  // Same lambdas, so the sample-means error is the plain model's.
+  EXPECT_NEAR(refined.shape_lambda, plain.shape_lambda, 1e-12);
+  const int ca = refined.table.classify("a");
+  EXPECT_GT(refined.means(ca, 0), plain.means(ca, 0));
+  for (Eigen::Index c = 0; c < plain.means.rows(); ++c) EXPECT_EQ(refined.means(c, 1), plain.means(c, 1));
+  std::printf("validation shape RMSE: sample means %.4f, refined (gamma %.3g) %.4f\n", refined.shape_rmse_sample_means,
+              refined.shape_mean_gamma, refined.shape_rmse_refined);
+  // A gamma so large that the refined means are the sample means to rounding: no gain, so the
+  // sample means are kept (ties go to them).
+  o.shape_mean_gamma_grid = {1e15};
+  TrajectoryModel tied;
+  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &tied).ok());
+  EXPECT_FALSE(std::isfinite(tied.shape_mean_gamma));
+  for (Eigen::Index c = 0; c < plain.means.rows(); ++c) EXPECT_EQ(tied.means(c, 0), plain.means(c, 0));
 }
 
 // Full shape covariances: symmetric positive definite, diagonal = the class variances, the

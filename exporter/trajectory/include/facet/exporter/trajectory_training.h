@@ -23,6 +23,7 @@
 // Thread safety: pure functions.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,14 @@ struct TrajectoryOptions {
   // Grouped: full covariances over the shape dimensions per class (planned jointly), shrunk
   // towards their diagonal by K / (n + K) for a class of n frames.
   bool full_shape_covariance = false;
+  // Grouped: after lambda, the class means of the diagonal dimensions are refined so that the
+  // planned trajectories of the training utterances come closest to their fitted ones (Ezzat et
+  // al. refine the initial sample means by gradient descent on that error; the planned trajectory
+  // is linear in the means, so here it is a regularized least-squares solve per dimension). The
+  // regularizer pulls class c towards its sample mean with weight gamma * n_c (n_c its training
+  // frames); gamma is the best of its group's grid on the validation utterances, infinity
+  // (the sample means) always a candidate. Empty: no refinement of that group.
+  std::vector<double> shape_mean_gamma_grid, texture_mean_gamma_grid;
 };
 
 struct TrajectoryModel {
@@ -70,6 +79,11 @@ struct TrajectoryModel {
   std::vector<Eigen::MatrixXd> shape_covariances;  // C of K x K (empty: diagonal), diag = variances
   std::vector<Eigen::MatrixXd> shape_precisions;   // their inverses
   double shape_lambda = 0, texture_lambda = 0;  // the groups' lambdas (normalized units), if grouped
+  // The refinement's gamma per group (infinity: the sample means kept) and the validation RMSE of
+  // each group before and after it (normalized units).
+  double shape_mean_gamma = std::numeric_limits<double>::infinity();
+  double texture_mean_gamma = std::numeric_limits<double>::infinity();
+  double shape_rmse_sample_means = 0, shape_rmse_refined = 0, texture_rmse_sample_means = 0, texture_rmse_refined = 0;
   uint32_t order = 2;
   // (lambda, validation RMSE) over the grid; grouped: the RMSE over all dimensions with both
   // groups at that lambda, and per group in the two curves below.

@@ -792,9 +792,9 @@ Status Exporter::step_trajectory() {
   TrajectoryOptions to;
   to.shape_dimensions = static_cast<uint32_t>(K);
   to.min_symbol_frames = kMinSymbolFrames;
-  // The shape means refined for the planner; the texture means stay the sample means (convex
-  // blends of the prototypes; docs/exporter-decisions.md).
-  if (opt_.refine_shape_means) to.shape_mean_gamma_grid = {0.01, 0.03, 0.1, 0.3, 1.0, 3.0};
+  // The class means refined for the planner, each group's lambda chosen again with them
+  // (docs/exporter-decisions.md).
+  if (opt_.refine_means) to.shape_mean_gamma_grid = to.texture_mean_gamma_grid = {0.01, 0.03, 0.1, 0.3, 1.0, 3.0};
   // Diagonal and full class covariances over the shape part; the full ones are kept only when
   // they lower the validation RMSE by at least 1 % (docs/exporter-decisions.md).
   TrajectoryModel tuned, tuned_full;
@@ -839,6 +839,9 @@ Status Exporter::step_trajectory() {
   rep_->shape_mean_gamma = tuned.shape_mean_gamma;
   rep_->shape_validation_rmse_sample_means = tuned.shape_rmse_sample_means;
   rep_->shape_validation_rmse_refined = tuned.shape_rmse_refined;
+  rep_->texture_mean_gamma = tuned.texture_mean_gamma;
+  rep_->texture_validation_rmse_sample_means = tuned.texture_rmse_sample_means;
+  rep_->texture_validation_rmse_refined = tuned.texture_rmse_refined;
   rep_->phoneme_classes = static_cast<int>(model.table.class_names.size());
   // Scale for the normalized RMSE: the per-dimension standard deviation of the training frames.
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(K + N), sq = mean;
@@ -873,11 +876,18 @@ Status Exporter::step_trajectory() {
                  rep_->phoneme_classes, rep_->split_symbols.size(), rep_->shape_lambda, rep_->texture_lambda,
                  rep_->smoothness_order, rep_->full_shape_covariance ? "full" : "diagonal", rep_->validation_rmse,
                  rep_->diagonal_validation_rmse, rep_->full_covariance_validation_rmse));
-  if (std::isfinite(rep_->shape_mean_gamma))
-    say(cv::format("  shape means refined for the planner (gamma %.3g): validation shape RMSE %.3f -> %.3f",
-                   rep_->shape_mean_gamma, rep_->shape_validation_rmse_sample_means, rep_->shape_validation_rmse_refined));
-  else if (opt_.refine_shape_means)
-    say("  shape means: the sample means (no refinement lowered the validation RMSE)");
+  if (opt_.refine_means) {
+    auto line = [&](const char* group, double gamma, double before, double after) {
+      if (std::isfinite(gamma))
+        say(cv::format("  %s means refined for the planner (gamma %.3g): validation %s RMSE %.3f -> %.3f", group, gamma,
+                       group, before, after));
+      else
+        say(cv::format("  %s means: the sample means (no refinement lowered the validation RMSE)", group));
+    };
+    line("shape", rep_->shape_mean_gamma, rep_->shape_validation_rmse_sample_means, rep_->shape_validation_rmse_refined);
+    line("texture", rep_->texture_mean_gamma, rep_->texture_validation_rmse_sample_means,
+         rep_->texture_validation_rmse_refined);
+  }
   return Status::success();
 }
 

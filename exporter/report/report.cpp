@@ -86,6 +86,10 @@ std::string report_json(const ExportReport& r) {
                      {"shape_mean_gamma", std::isfinite(r.shape_mean_gamma) ? json(r.shape_mean_gamma) : json(nullptr)},
                      {"shape_validation_rmse_sample_means", r.shape_validation_rmse_sample_means},
                      {"shape_validation_rmse_refined", r.shape_validation_rmse_refined},
+                     {"texture_means_refined", std::isfinite(r.texture_mean_gamma)},
+                     {"texture_mean_gamma", std::isfinite(r.texture_mean_gamma) ? json(r.texture_mean_gamma) : json(nullptr)},
+                     {"texture_validation_rmse_sample_means", r.texture_validation_rmse_sample_means},
+                     {"texture_validation_rmse_refined", r.texture_validation_rmse_refined},
                      {"held_out", held},
                      {"rmse_units", "per-dimension RMSE divided by the dimension's standard deviation over the training frames"}};
   json times = json::array();

@@ -56,8 +56,8 @@ const char* const kUsage =
     "  --modes N|auto       PDM shape modes, or auto: as many as keep 95 % of the variance (default)\n"
     "  --hold-out N         leave the last N utterances out of training to measure the trajectory\n"
     "                       model on them (default 0)\n"
-    "  --sample-means       keep the phoneme classes' sample means of the shape part instead of\n"
-    "                       refining them for the trajectory planner\n"
+    "  --sample-means       keep the phoneme classes' sample means instead of refining them for the\n"
+    "                       trajectory planner\n"
     "  --draco              Draco-compress the rigid head primitive\n"
     "  --threads N          worker threads (default: the number of cores)\n"
     "  --quiet              no progress lines\n"
@@ -270,7 +270,7 @@ int run_export_command(int argc, char** argv) {
       opt.threads = static_cast<int>(n);
       ++i;
     } else if (a == "--sample-means") {
-      opt.refine_shape_means = false;
+      opt.refine_means = false;
     } else if (a == "--draco") {
       opt.draco = true;
     } else if (a == "--quiet" || a == "-q") {

@@ -229,62 +229,84 @@ Status group_errors(const TrajectoryModel& m, const std::vector<TrajectoryUttera
   return Status::success();
 }
 
-// The refinement of TrajectoryOptions::mean_refinement_grid on the diagonal dimensions of m.
-Status refine_means(TrajectoryModel* m, const std::vector<TrajectoryUtterance>& train,
-                    const std::vector<TrajectoryUtterance>& val, Eigen::Index K, const std::vector<double>& shape_grid,
-                    const std::vector<double>& texture_grid, const Eigen::VectorXd& scale) {
+// The refinement of one group's class means (dimensions [d0, d1)): for each lambda of `lambdas`
+// (in variance units, `unit` the per-dimension inverse variances) and each gamma of `grid` (and
+// infinity, the sample means), the refined means; keeps the pair with the lowest validation RMSE
+// of the group (ties: the sample means). Writes the group's means, smoothness weights, gamma and
+// lambda into m and returns the RMSE with the sample means at the incoming lambda and the best.
+Status refine_group(TrajectoryModel* m, const std::vector<TrajectoryUtterance>& train,
+                    const std::vector<TrajectoryUtterance>& val, Eigen::Index K, bool shape_group,
+                    const std::vector<double>& grid, std::vector<double> lambdas, const Eigen::VectorXd& unit,
+                    const Eigen::VectorXd& scale, double* rmse_sample, double* rmse_best) {
   const Eigen::Index C = m->means.rows(), D = m->means.cols();
-  const Eigen::Index d0 = m->shape_precisions.empty() ? 0 : K;  // joint (full-covariance) shape dims stay
-  std::vector<Eigen::MatrixXd> H;
-  std::vector<Eigen::VectorXd> g;
-  Status st = mean_normal_equations(*m, train, d0, D, &H, &g);
-  if (!st.ok()) return st;
+  const Eigen::Index d0 = shape_group ? 0 : K, d1 = shape_group ? K : D;
   const Eigen::MatrixXd sample = m->means;
-  auto refined = [&](double gamma) {
-    Eigen::MatrixXd out = sample;
-    if (!std::isfinite(gamma)) return out;
-    for (Eigen::Index d = d0; d < D; ++d) {
-      Eigen::MatrixXd A = H[static_cast<size_t>(d - d0)];
-      Eigen::VectorXd b = g[static_cast<size_t>(d - d0)];
-      for (Eigen::Index c = 0; c < C; ++c) {
-        // A class no training frame plans (none of its own) keeps its mean.
-        const double r = A(c, c) > 0 ? gamma * static_cast<double>(m->class_frames[static_cast<size_t>(c)]) : 1.0;
-        A(c, c) += r;
-        b[c] += r * sample(c, d);
-      }
-      out.col(d) = A.ldlt().solve(b);
-    }
-    return out;
-  };
-  auto in = [](const std::vector<double>& v, double x) { return !std::isfinite(x) || std::find(v.begin(), v.end(), x) != v.end(); };
-  std::vector<double> candidates = shape_grid;
-  candidates.insert(candidates.end(), texture_grid.begin(), texture_grid.end());
-  std::sort(candidates.begin(), candidates.end());
-  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  const double lambda_in = shape_group ? m->shape_lambda : m->texture_lambda;
+  if (std::find(lambdas.begin(), lambdas.end(), lambda_in) == lambdas.end()) lambdas.push_back(lambda_in);
+  std::vector<double> candidates = grid;
   candidates.push_back(std::numeric_limits<double>::infinity());
-  double best_s = std::numeric_limits<double>::infinity(), best_t = best_s;
-  Eigen::MatrixXd best = sample;
-  for (double gamma : candidates) {
-    m->means = refined(gamma);
-    double rs = 0, rt = 0;
-    st = group_errors(*m, val, K, scale, &rs, &rt);
+  double best = std::numeric_limits<double>::infinity(), best_gamma = best, best_lambda = lambda_in;
+  Eigen::MatrixXd best_means = sample;
+  *rmse_sample = 0;
+  for (double lambda : lambdas) {
+    m->smoothness_weights.segment(d0, d1 - d0) = lambda * unit.segment(d0, d1 - d0);
+    std::vector<Eigen::MatrixXd> H;
+    std::vector<Eigen::VectorXd> g;
+    Status st = mean_normal_equations(*m, train, d0, d1, &H, &g);
     if (!st.ok()) return st;
-    if (!std::isfinite(gamma)) m->shape_rmse_sample_means = rs, m->texture_rmse_sample_means = rt;
-    // Ties go to the sample means (the last candidate).
-    if (d0 == 0 && in(shape_grid, gamma) && rs < best_s - (std::isfinite(gamma) ? 1e-9 : -1e-12)) {
-      best_s = rs;
-      m->shape_mean_gamma = gamma;
-      best.leftCols(K) = m->means.leftCols(K);
-    }
-    if (in(texture_grid, gamma) && rt < best_t - (std::isfinite(gamma) ? 1e-9 : -1e-12)) {
-      best_t = rt;
-      m->texture_mean_gamma = gamma;
-      best.rightCols(D - K) = m->means.rightCols(D - K);
+    for (double gamma : candidates) {
+      m->means = sample;
+      if (std::isfinite(gamma)) {
+        // Per dimension the regularized normal equations A_d mu_d = b_d. The texture group keeps
+        // every class's sum over its dimensions (1 for the texture weights) at that of its sample
+        // mean, sigma_c: with a multiplier nu per class, mu_d = A_d^-1 (b_d - nu) and
+        // sum_d mu_d = sigma give nu = (sum_d A_d^-1)^-1 (sum_d A_d^-1 b_d - sigma).
+        std::vector<Eigen::LDLT<Eigen::MatrixXd>> A(static_cast<size_t>(d1 - d0));
+        std::vector<Eigen::VectorXd> b(static_cast<size_t>(d1 - d0));
+        for (Eigen::Index d = d0; d < d1; ++d) {
+          Eigen::MatrixXd Ad = H[static_cast<size_t>(d - d0)];
+          Eigen::VectorXd bd = g[static_cast<size_t>(d - d0)];
+          for (Eigen::Index c = 0; c < C; ++c) {
+            // A class no training frame plans (none of its own) keeps its mean.
+            const double r = Ad(c, c) > 0 ? gamma * static_cast<double>(m->class_frames[static_cast<size_t>(c)]) : 1.0;
+            Ad(c, c) += r;
+            bd[c] += r * sample(c, d);
+          }
+          A[static_cast<size_t>(d - d0)].compute(Ad);
+          b[static_cast<size_t>(d - d0)] = bd;
+        }
+        Eigen::VectorXd nu = Eigen::VectorXd::Zero(C);
+        if (!shape_group) {
+          Eigen::MatrixXd S = Eigen::MatrixXd::Zero(C, C);
+          Eigen::VectorXd s = -sample.middleCols(d0, d1 - d0).rowwise().sum();
+          for (size_t k = 0; k < A.size(); ++k) {
+            S += A[k].solve(Eigen::MatrixXd::Identity(C, C));
+            s += A[k].solve(b[k]);
+          }
+          nu = S.ldlt().solve(s);
+        }
+        for (Eigen::Index d = d0; d < d1; ++d)
+          m->means.col(d) = A[static_cast<size_t>(d - d0)].solve(b[static_cast<size_t>(d - d0)] - nu);
+      }
+      double rs = 0, rt = 0;
+      st = group_errors(*m, val, K, scale, &rs, &rt);
+      if (!st.ok()) return st;
+      const double r = shape_group ? rs : rt;
+      const bool plain = !std::isfinite(gamma) && lambda == lambda_in;
+      if (plain) *rmse_sample = r;
+      // The plain model (sample means, incoming lambda) wins ties.
+      if (r < best - (plain ? -1e-12 : 1e-9)) {
+        best = r, best_gamma = gamma, best_lambda = lambda;
+        best_means = m->means;
+      }
     }
   }
-  m->means = best;
-  m->shape_rmse_refined = d0 == 0 ? best_s : m->shape_rmse_sample_means;
-  m->texture_rmse_refined = best_t;
+  m->means = sample;
+  m->means.middleCols(d0, d1 - d0) = best_means.middleCols(d0, d1 - d0);
+  m->smoothness_weights.segment(d0, d1 - d0) = best_lambda * unit.segment(d0, d1 - d0);
+  (shape_group ? m->shape_lambda : m->texture_lambda) = best_lambda;
+  (shape_group ? m->shape_mean_gamma : m->texture_mean_gamma) = best_gamma;
+  *rmse_best = best;
   return Status::success();
 }
 
@@ -475,10 +497,27 @@ Status train_trajectory_model(const PhonemeClassTable& base_table,
   m.smoothness_weights.head(K) *= m.shape_lambda;
   m.smoothness_weights.tail(D - K) *= m.texture_lambda;
   double best = n ? std::sqrt((se_s_best + se_t_best) / (n * D)) : 0.0;
-  if (!options.shape_mean_gamma_grid.empty() || !options.texture_mean_gamma_grid.empty()) {
-    Status st = refine_means(&m, train, val, K, options.shape_mean_gamma_grid, options.texture_mean_gamma_grid, scale);
-    if (!st.ok()) return st;
-    const double rs = m.shape_rmse_refined, rt = m.texture_rmse_refined;
+  // Refining a group's means changes its best lambda, so the two are chosen together (over the
+  // group's lambda grid). Joint (full-covariance) shape dimensions are not refined.
+  const bool refine_shape = !options.shape_mean_gamma_grid.empty() && m.shape_precisions.empty();
+  const bool refine_texture = !options.texture_mean_gamma_grid.empty();
+  if (refine_shape || refine_texture) {
+    double rs = std::sqrt(se_s_best / std::max<double>(1.0, static_cast<double>(n * K)));
+    double rt = std::sqrt(se_t_best / std::max<double>(1.0, static_cast<double>(n * (D - K))));
+    m.shape_rmse_sample_means = m.shape_rmse_refined = rs;
+    m.texture_rmse_sample_means = m.texture_rmse_refined = rt;
+    if (refine_shape) {
+      Status st = refine_group(&m, train, val, K, true, options.shape_mean_gamma_grid, grid, unit, scale,
+                               &m.shape_rmse_sample_means, &m.shape_rmse_refined);
+      if (!st.ok()) return st;
+      rs = m.shape_rmse_refined;
+    }
+    if (refine_texture) {
+      Status st = refine_group(&m, train, val, K, false, options.texture_mean_gamma_grid, tex_grid, unit, scale,
+                               &m.texture_rmse_sample_means, &m.texture_rmse_refined);
+      if (!st.ok()) return st;
+      rt = m.texture_rmse_refined;
+    }
     best = std::sqrt((rs * rs * K + rt * rt * (D - K)) / D);
   }
   m.validation_rmse = best;

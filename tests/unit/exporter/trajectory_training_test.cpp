@@ -2,6 +2,7 @@
 // smoothness weights) and classes of their own for frequent symbols.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -123,8 +124,8 @@ TEST(TrajectoryTraining, FrequentSymbolsGetClassesOfTheirOwn) {
 // The articulators of these utterances lag their targets, so a short phoneme's sample mean falls
 // short of its target, and the planner, smoothing again, falls shorter still. Refining the means
 // for the planner (least squares on the training utterances, gamma chosen on the validation ones)
-// must lower the validation error of the shape group, push the open vowel's mean out beyond its
-// sample mean, and leave the texture group (no grid) as it was.
+// (lambda chosen again with them) must lower the validation error of the shape group, push the
+// open vowel's mean out beyond its sample mean, and leave the texture group (no grid) as it was.
 TEST(TrajectoryTraining, ShapeMeansRefinedForThePlanner) {
   const auto train = utterances(20, 5, 0.2), val = utterances(5, 6, 0.2);
   const PhonemeClassTable table = english_phoneme_classes();
@@ -139,8 +140,10 @@ TEST(TrajectoryTraining, ShapeMeansRefinedForThePlanner) {
   EXPECT_FALSE(std::isfinite(refined.texture_mean_gamma));
   EXPECT_LT(refined.shape_rmse_refined, 0.99 * refined.shape_rmse_sample_means);
   EXPECT_LT(refined.validation_rmse, plain.validation_rmse);
-  // Same lambdas, so the sample-means error is the plain model's.
-  EXPECT_NEAR(refined.shape_lambda, plain.shape_lambda, 1e-12);
+  // The sample-means error is the plain model's at its own lambda (the best of its curve).
+  double plain_best = 1e300;
+  for (const auto& [lambda, rmse] : plain.shape_lambda_curve) plain_best = std::min(plain_best, rmse);
+  EXPECT_NEAR(refined.shape_rmse_sample_means, plain_best, 1e-9);
   const int ca = refined.table.classify("a");
   EXPECT_GT(refined.means(ca, 0), plain.means(ca, 0));
   for (Eigen::Index c = 0; c < plain.means.rows(); ++c) EXPECT_EQ(refined.means(c, 1), plain.means(c, 1));
@@ -153,6 +156,50 @@ TEST(TrajectoryTraining, ShapeMeansRefinedForThePlanner) {
   ASSERT_TRUE(train_trajectory_model(table, train, val, o, &tied).ok());
   EXPECT_FALSE(std::isfinite(tied.shape_mean_gamma));
   for (Eigen::Index c = 0; c < plain.means.rows(); ++c) EXPECT_EQ(tied.means(c, 0), plain.means(c, 0));
+}
+
+// The texture group is refined too (its lambda chosen again with it), keeping every class's sum
+// over the texture dimensions: here three "texture weights" that sum to 1 in every frame.
+TEST(TrajectoryTraining, TextureMeansRefinedKeepTheirSums) {
+  // Different per-class spreads in the three dimensions (a square and noise), so that refining
+  // each dimension on its own would not keep the sums.
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.03);
+  auto with_weights = [&](std::vector<TrajectoryUtterance> us) {
+    for (TrajectoryUtterance& u : us) {
+      Eigen::MatrixXd p(u.parameters.rows(), 4);
+      for (Eigen::Index i = 0; i < p.rows(); ++i) {
+        const double y = u.parameters(i, 1) / 0.1;   // the lagged open / closed signal
+        p(i, 0) = u.parameters(i, 0);
+        p(i, 1) = 0.2 + 0.5 * y + noise(rng);
+        p(i, 2) = 0.5 - 0.4 * y * y;
+        p(i, 3) = 1.0 - p(i, 1) - p(i, 2);
+      }
+      u.parameters = p;
+    }
+    return us;
+  };
+  const auto train = with_weights(utterances(20, 7, 0.2)), val = with_weights(utterances(5, 8, 0.2));
+  const PhonemeClassTable table = english_phoneme_classes();
+  TrajectoryOptions o;
+  o.shape_dimensions = 1;
+  o.min_symbol_frames = 25;
+  TrajectoryModel plain, refined;
+  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &plain).ok());
+  o.texture_mean_gamma_grid = {0.01, 0.1, 1.0};
+  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &refined).ok());
+  EXPECT_TRUE(std::isfinite(refined.texture_mean_gamma));
+  EXPECT_FALSE(std::isfinite(refined.shape_mean_gamma));   // no shape grid
+  EXPECT_LT(refined.texture_rmse_refined, 0.99 * refined.texture_rmse_sample_means);
+  double moved = 0;
+  for (Eigen::Index c = 0; c < refined.means.rows(); ++c) {
+    EXPECT_NEAR(refined.means.row(c).tail(3).sum(), plain.means.row(c).tail(3).sum(), 1e-9) << c;
+    EXPECT_EQ(refined.means(c, 0), plain.means(c, 0));
+    moved = std::max(moved, (refined.means.row(c).tail(3) - plain.means.row(c).tail(3)).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(moved, 0.01);
+  std::printf("validation texture RMSE: sample means %.4f, refined (gamma %.3g) %.4f\n",
+              refined.texture_rmse_sample_means, refined.texture_mean_gamma, refined.texture_rmse_refined);
 }
 
 // Full shape covariances: symmetric positive definite, diagonal = the class variances, the

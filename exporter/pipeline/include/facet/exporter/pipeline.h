@@ -35,9 +35,9 @@ struct ExportOptions {
   int hull_prototypes = 8;            // of them chosen for the reach of the blends, not by k-means (--hull-prototypes)
   int modes = 0;                      // K; 0 = auto (95 % variance) (--modes N|auto)
   int hold_out = 0;                   // last N utterances left out of training (--hold-out)
-  // Refine the shape part's class means for the planner (TrajectoryOptions); false keeps the
-  // sample means (--sample-means).
-  bool refine_shape_means = true;
+  // Refine the phoneme classes' means for the planner (TrajectoryOptions); false keeps the sample
+  // means (--sample-means).
+  bool refine_means = true;
   bool draco = false;                 // Draco-compress the rigid primitive (--draco)
   int threads = 2;
   double variance_kept = 0.95;        // texture space and PDM

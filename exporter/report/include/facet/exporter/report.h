@@ -87,10 +87,12 @@ struct ExportReport {
   std::vector<std::string> split_symbols;        // symbols with a class of their own
   bool full_shape_covariance = false;            // the kept model plans the shape jointly
   double diagonal_validation_rmse = 0, full_covariance_validation_rmse = 0;
-  // The refinement of the shape means: gamma (infinity: the sample means kept) and the shape
-  // group's validation RMSE with the sample means and with the refined ones.
+  // The refinement of the class means per group: gamma (infinity: the sample means kept) and the
+  // group's validation RMSE with the sample means and with the refined ones (lambda chosen again).
   double shape_mean_gamma = std::numeric_limits<double>::infinity();
   double shape_validation_rmse_sample_means = 0, shape_validation_rmse_refined = 0;
+  double texture_mean_gamma = std::numeric_limits<double>::infinity();
+  double texture_validation_rmse_sample_means = 0, texture_validation_rmse_refined = 0;
   double validation_rmse = 0;
   std::vector<UtteranceError> held_out;
   int phoneme_classes = 0;

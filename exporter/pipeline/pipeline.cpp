@@ -479,8 +479,11 @@ Status Exporter::step_texture_space() {
     eligible[i] = l[0].present && l[1].present && l[0].visible_count() >= 40 && l[1].visible_count() >= 30;
   }
   std::vector<int> rows;
-  st = select_prototypes(coords, model.eigenvalues, ref_row, opt_.prototypes, opt_.seed, &rows, nullptr, &eligible,
-                         std::min(opt_.hull_prototypes, opt_.prototypes - 1));
+  const int hull = std::min(opt_.hull_prototypes, opt_.prototypes - 1);
+  if (hull < opt_.hull_prototypes)
+    say(cv::format("  %d hull prototypes instead of the %d asked: %d prototypes leave %d after the reference", hull,
+                   opt_.hull_prototypes, opt_.prototypes, opt_.prototypes - 1));
+  st = select_prototypes(coords, model.eigenvalues, ref_row, opt_.prototypes, opt_.seed, &rows, nullptr, &eligible, hull);
   if (!st.ok()) return st;
   proto_frames_.clear();
   for (int r : rows) proto_frames_.push_back(train_frames_[static_cast<size_t>(r)]);

@@ -795,11 +795,9 @@ Status Exporter::step_trajectory() {
   TrajectoryOptions to;
   to.shape_dimensions = static_cast<uint32_t>(K);
   to.min_symbol_frames = kMinSymbolFrames;
-  // The class means refined for the planner, each group's lambda chosen again with them
+  // Diagonal and full class covariances over the shape part (with the sample means); the full
+  // ones are kept only when they lower the validation RMSE by at least 1 %
   // (docs/exporter-decisions.md).
-  if (opt_.refine_means) to.shape_mean_gamma_grid = to.texture_mean_gamma_grid = {0.01, 0.03, 0.1, 0.3, 1.0, 3.0};
-  // Diagonal and full class covariances over the shape part; the full ones are kept only when
-  // they lower the validation RMSE by at least 1 % (docs/exporter-decisions.md).
   TrajectoryModel tuned, tuned_full;
   Status st = train_trajectory_model(table, train, val, to, &tuned);
   if (!st.ok()) return st;
@@ -812,6 +810,13 @@ Status Exporter::step_trajectory() {
   if (tuned_full.validation_rmse < 0.99 * tuned.validation_rmse) {
     tuned = std::move(tuned_full);
     to = to_full;
+  }
+  // Then the class means of the kept model refined for the planner, each group's lambda chosen
+  // again with them (docs/exporter-decisions.md).
+  if (opt_.refine_means) {
+    to.shape_mean_gamma_grid = to.texture_mean_gamma_grid = {0.01, 0.03, 0.1, 0.3, 1.0, 3.0};
+    st = train_trajectory_model(table, train, val, to, &tuned);
+    if (!st.ok()) return st;
   }
   rep_->full_shape_covariance = to.full_shape_covariance;
   // Final Gaussians on every training utterance, with the lambda found on the validation split.

@@ -229,6 +229,8 @@ Status group_errors(const TrajectoryModel& m, const std::vector<TrajectoryUttera
   return Status::success();
 }
 
+constexpr long kRefineLambdaSteps = 4;
+
 // The refinement of one group's class means (dimensions [d0, d1)): for each lambda of `lambdas`
 // (in variance units, `unit` the per-dimension inverse variances) and each gamma of `grid` (and
 // infinity, the sample means), the refined means; keeps the pair with the lowest validation RMSE
@@ -242,7 +244,17 @@ Status refine_group(TrajectoryModel* m, const std::vector<TrajectoryUtterance>& 
   const Eigen::Index d0 = shape_group ? 0 : K, d1 = shape_group ? K : D;
   const Eigen::MatrixXd sample = m->means;
   const double lambda_in = shape_group ? m->shape_lambda : m->texture_lambda;
-  if (std::find(lambdas.begin(), lambdas.end(), lambda_in) == lambdas.end()) lambdas.push_back(lambda_in);
+  // The lambdas within kRefineLambdaSteps grid steps of the incoming one (the refined means move
+  // the best lambda by a few steps, not across the grid).
+  std::sort(lambdas.begin(), lambdas.end());
+  const auto at = std::find(lambdas.begin(), lambdas.end(), lambda_in);
+  if (at == lambdas.end()) {
+    lambdas.push_back(lambda_in);
+  } else {
+    const long k = at - lambdas.begin(), n = static_cast<long>(lambdas.size());
+    lambdas = std::vector<double>(lambdas.begin() + std::max(0L, k - kRefineLambdaSteps),
+                                  lambdas.begin() + std::min(n, k + kRefineLambdaSteps + 1));
+  }
   std::vector<double> candidates = grid;
   candidates.push_back(std::numeric_limits<double>::infinity());
   double best = std::numeric_limits<double>::infinity(), best_gamma = best, best_lambda = lambda_in;

@@ -65,7 +65,7 @@ struct TrajectoryOptions {
   // regularizer pulls class c towards its sample mean with weight gamma * n_c (n_c its training
   // frames); gamma is the best of its group's grid on the validation utterances, infinity
   // (the sample means) always a candidate; the group's lambda is chosen again together with gamma
-  // (over its lambda grid). The texture group keeps each class's sum over its dimensions (1 for
+  // (within 4 steps of its lambda grid around the lambda found with the sample means). The texture group keeps each class's sum over its dimensions (1 for
   // texture weights). Joint (full-covariance) shape dimensions are not refined. Empty: no
   // refinement of that group.
   std::vector<double> shape_mean_gamma_grid, texture_mean_gamma_grid;

@@ -177,7 +177,7 @@ Status mean_normal_equations(const TrajectoryModel& m, const std::vector<Traject
     std::vector<int> present;
     for (int c : cls)
       if (std::find(present.begin(), present.end(), c) == present.end()) present.push_back(c);
-    std::vector<double> target(static_cast<size_t>(F)), weight(static_cast<size_t>(F)),
+    std::vector<double> target(static_cast<size_t>(F)), weight(static_cast<size_t>(F)), out(static_cast<size_t>(F)),
         scratch(trajectory_scratch_doubles(static_cast<size_t>(F)));
     Eigen::MatrixXd Y(F, static_cast<Eigen::Index>(present.size()));
     for (Eigen::Index d = d0; d < d1; ++d) {
@@ -186,7 +186,6 @@ Status mean_normal_equations(const TrajectoryModel& m, const std::vector<Traject
       const double lambda = m.smoothness_weights.size() == D ? m.smoothness * m.smoothness_weights[d] : m.smoothness;
       for (size_t j = 0; j < present.size(); ++j) {
         for (long i = 0; i < F; ++i) target[static_cast<size_t>(i)] = cls[static_cast<size_t>(i)] == present[j] ? 1.0 : 0.0;
-        std::vector<double> out(static_cast<size_t>(F));
         const facet::Status st = solve_trajectory_dimension(Span<const double>(target), Span<const double>(weight), lambda,
                                                             m.order, Span<double>(scratch), Span<double>(out));
         if (st != facet::Status::kOk) return Status::error(kStep, std::string("SDK trajectory solver: ") + status_name(st));
@@ -206,13 +205,18 @@ Status mean_normal_equations(const TrajectoryModel& m, const std::vector<Traject
   return Status::success();
 }
 
-// Squared normalized planning error of the validation utterances, per group (shape [0, K), texture
-// [K, D)).
+// Normalized planning error of the validation utterances per group (shape [0, K), texture [K, D)):
+// the squared sums, the frames, and the RMS of each group.
+struct GroupErrors {
+  double se_shape = 0, se_texture = 0;
+  long frames = 0;
+  double rms_shape = 0, rms_texture = 0;
+};
+
 Status group_errors(const TrajectoryModel& m, const std::vector<TrajectoryUtterance>& val, Eigen::Index K,
-                    const Eigen::VectorXd& scale, double* rms_shape, double* rms_texture) {
+                    const Eigen::VectorXd& scale, GroupErrors* out) {
   const Eigen::Index D = m.means.cols();
-  double se_s = 0, se_t = 0;
-  long n = 0;
+  GroupErrors g;
   for (const TrajectoryUtterance& u : val) {
     Eigen::MatrixXd y;
     Status st = plan_with_model(m, u.phonemes, u.frame_rate_hz, u.parameters.rows(), m.smoothness, &y);
@@ -220,12 +224,13 @@ Status group_errors(const TrajectoryModel& m, const std::vector<TrajectoryUttera
     const Eigen::Index F = std::min(y.rows(), u.parameters.rows());
     Eigen::ArrayXXd e = y.topRows(F) - u.parameters.topRows(F);
     e.rowwise() /= scale.transpose().array();
-    se_s += e.leftCols(K).square().sum();
-    se_t += e.rightCols(D - K).square().sum();
-    n += F;
+    g.se_shape += e.leftCols(K).square().sum();
+    g.se_texture += e.rightCols(D - K).square().sum();
+    g.frames += F;
   }
-  *rms_shape = n && K ? std::sqrt(se_s / (n * K)) : 0.0;
-  *rms_texture = n && D > K ? std::sqrt(se_t / (n * (D - K))) : 0.0;
+  g.rms_shape = g.frames && K ? std::sqrt(g.se_shape / (g.frames * K)) : 0.0;
+  g.rms_texture = g.frames && D > K ? std::sqrt(g.se_texture / (g.frames * (D - K))) : 0.0;
+  *out = g;
   return Status::success();
 }
 
@@ -300,10 +305,10 @@ Status refine_group(TrajectoryModel* m, const std::vector<TrajectoryUtterance>& 
         for (Eigen::Index d = d0; d < d1; ++d)
           m->means.col(d) = A[static_cast<size_t>(d - d0)].solve(b[static_cast<size_t>(d - d0)] - nu);
       }
-      double rs = 0, rt = 0;
-      st = group_errors(*m, val, K, scale, &rs, &rt);
+      GroupErrors e;
+      st = group_errors(*m, val, K, scale, &e);
       if (!st.ok()) return st;
-      const double r = shape_group ? rs : rt;
+      const double r = shape_group ? e.rms_shape : e.rms_texture;
       const bool plain = !std::isfinite(gamma) && lambda == lambda_in;
       if (plain) *rmse_sample = r;
       // The plain model (sample means, incoming lambda) wins ties.
@@ -483,20 +488,11 @@ Status train_trajectory_model(const PhonemeClassTable& base_table,
   long n = 0;
   for (double lambda : lambdas) {
     m.smoothness_weights = lambda * unit;
-    double se_s = 0, se_t = 0;
-    n = 0;
-    for (const TrajectoryUtterance& u : val) {
-      Eigen::MatrixXd y;
-      Status st = plan_with_model(m, u.phonemes, u.frame_rate_hz, u.parameters.rows(), 1.0, &y);
-      if (!st.ok()) return st;
-      const Eigen::Index F = std::min(y.rows(), u.parameters.rows());
-      Eigen::ArrayXXd e = y.topRows(F) - u.parameters.topRows(F);
-      e.rowwise() /= scale.transpose().array();
-      se_s += e.leftCols(K).square().sum();
-      se_t += e.rightCols(D - K).square().sum();
-      n += F;
-    }
-    const double rs = n ? std::sqrt(se_s / (n * K)) : 0.0, rt = n ? std::sqrt(se_t / (n * (D - K))) : 0.0;
+    GroupErrors e;
+    Status st = group_errors(m, val, K, scale, &e);
+    if (!st.ok()) return st;
+    const double se_s = e.se_shape, se_t = e.se_texture, rs = e.rms_shape, rt = e.rms_texture;
+    n = e.frames;
     const bool in_s = std::find(grid.begin(), grid.end(), lambda) != grid.end();
     const bool in_t = std::find(tex_grid.begin(), tex_grid.end(), lambda) != tex_grid.end();
     if (in_s && in_t) m.lambda_curve.emplace_back(lambda, n ? std::sqrt((se_s + se_t) / (n * D)) : 0.0);

@@ -121,6 +121,19 @@ TEST(TrajectoryTraining, FrequentSymbolsGetClassesOfTheirOwn) {
   for (const std::string& w : m.warnings) EXPECT_EQ(w.find("'bilabial' has no training frames"), std::string::npos) << w;
 }
 
+// Trains with the sample means (plain) and with one group's means refined over `grid` (shape
+// group if `shape`, else texture): one shape dimension, split classes. `o` keeps the options.
+void train_plain_and_refined(const std::vector<TrajectoryUtterance>& train, const std::vector<TrajectoryUtterance>& val,
+                             bool shape, const std::vector<double>& grid, TrajectoryOptions* o, TrajectoryModel* plain,
+                             TrajectoryModel* refined) {
+  const PhonemeClassTable table = english_phoneme_classes();
+  o->shape_dimensions = 1;
+  o->min_symbol_frames = 25;
+  ASSERT_TRUE(train_trajectory_model(table, train, val, *o, plain).ok());
+  (shape ? o->shape_mean_gamma_grid : o->texture_mean_gamma_grid) = grid;
+  ASSERT_TRUE(train_trajectory_model(table, train, val, *o, refined).ok());
+}
+
 // The articulators of these utterances lag their targets, so a short phoneme's sample mean falls
 // short of its target, and the planner, smoothing again, falls shorter still. Refining the means
 // for the planner (least squares on the training utterances, gamma chosen on the validation ones)
@@ -128,14 +141,9 @@ TEST(TrajectoryTraining, FrequentSymbolsGetClassesOfTheirOwn) {
 // open vowel's mean out beyond its sample mean, and leave the texture group (no grid) as it was.
 TEST(TrajectoryTraining, ShapeMeansRefinedForThePlanner) {
   const auto train = utterances(20, 5, 0.2), val = utterances(5, 6, 0.2);
-  const PhonemeClassTable table = english_phoneme_classes();
   TrajectoryOptions o;
-  o.shape_dimensions = 1;
-  o.min_symbol_frames = 25;
   TrajectoryModel plain, refined;
-  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &plain).ok());
-  o.shape_mean_gamma_grid = {0.01, 0.1, 1.0};
-  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &refined).ok());
+  ASSERT_NO_FATAL_FAILURE(train_plain_and_refined(train, val, true, {0.01, 0.1, 1.0}, &o, &plain, &refined));
   EXPECT_TRUE(std::isfinite(refined.shape_mean_gamma));
   EXPECT_FALSE(std::isfinite(refined.texture_mean_gamma));
   EXPECT_LT(refined.shape_rmse_refined, 0.99 * refined.shape_rmse_sample_means);
@@ -153,7 +161,7 @@ TEST(TrajectoryTraining, ShapeMeansRefinedForThePlanner) {
   // sample means are kept (ties go to them).
   o.shape_mean_gamma_grid = {1e15};
   TrajectoryModel tied;
-  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &tied).ok());
+  ASSERT_TRUE(train_trajectory_model(english_phoneme_classes(), train, val, o, &tied).ok());
   EXPECT_FALSE(std::isfinite(tied.shape_mean_gamma));
   for (Eigen::Index c = 0; c < plain.means.rows(); ++c) EXPECT_EQ(tied.means(c, 0), plain.means(c, 0));
 }
@@ -180,14 +188,9 @@ TEST(TrajectoryTraining, TextureMeansRefinedKeepTheirSums) {
     return us;
   };
   const auto train = with_weights(utterances(20, 7, 0.2)), val = with_weights(utterances(5, 8, 0.2));
-  const PhonemeClassTable table = english_phoneme_classes();
   TrajectoryOptions o;
-  o.shape_dimensions = 1;
-  o.min_symbol_frames = 25;
   TrajectoryModel plain, refined;
-  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &plain).ok());
-  o.texture_mean_gamma_grid = {0.01, 0.1, 1.0};
-  ASSERT_TRUE(train_trajectory_model(table, train, val, o, &refined).ok());
+  ASSERT_NO_FATAL_FAILURE(train_plain_and_refined(train, val, false, {0.01, 0.1, 1.0}, &o, &plain, &refined));
   EXPECT_TRUE(std::isfinite(refined.texture_mean_gamma));
   EXPECT_FALSE(std::isfinite(refined.shape_mean_gamma));   // no shape grid
   EXPECT_LT(refined.texture_rmse_refined, 0.99 * refined.texture_rmse_sample_means);

@@ -78,6 +78,15 @@ StereoRig rig_from_corpus(const StereoCalibration& c, double shift) {
   return r;
 }
 
+// Refining the prototypes keeps every fitted frame's masked layout texels in memory up to this
+// size (about 91 KB a frame with the default 256 x 192 layouts).
+constexpr double kTexelCacheBytes = 1024.0 * 1024.0 * 1024.0;
+// The pull of a refined prototype towards its previous image, relative to the mean weight mass
+// per prototype (keeps a rarely blended prototype near its recorded frame).
+constexpr double kPrototypePull = 1e-3;
+// Refinement stops when a round lowered the training frames' texture RMS median by less than this.
+constexpr double kPrototypeMinGain = 0.01;
+
 cv::Mat subsample(const cv::Mat& img, int step) {
   if (step <= 1) return img;
   cv::Mat out((img.rows + step - 1) / step, (img.cols + step - 1) / step, img.type());
@@ -134,6 +143,12 @@ class Exporter {
   Status step_pdm();
   Status step_layouts();
   Status step_fitting();
+  void build_texture_basis();
+  Status refine_prototypes(std::vector<FrameParams>* results, const std::vector<std::vector<uint8_t>>& cache);
+  Status solve_texture(const std::array<cv::Mat, 2>& images, const ShapeFit& shape, const Eigen::VectorXd& start,
+                       FrameParams* out) const;
+  Status warp_texels(uint32_t frame, const ShapeFit& shape, std::vector<uint8_t>* x) const;
+  void solve_texels(const std::vector<uint8_t>& x, const Eigen::VectorXd& start, FrameParams* out) const;
   Status step_trajectory();
   Status step_rigid_and_pack();
   Status step_truth();
@@ -167,6 +182,7 @@ class Exporter {
   TrainedSubject subject_;
   std::unique_ptr<ShapeFitter> fitter_;
   TextureBasis basis_;
+  std::array<std::vector<int>, 2> texel_;          // byte offsets of the masked layout texels per view
   std::map<uint32_t, FrameParams> params_;         // per fitted frame
   std::vector<TrajectoryUtterance> traj_utts_;     // per utterance (corpus order)
 };
@@ -633,7 +649,14 @@ Status Exporter::step_layouts() {
     return Status::success();
   });
   if (!st.ok()) return st;
-  // The texture basis of the fit, on every texture_fit_step-th layout pixel.
+  build_texture_basis();
+  say(cv::format("  layouts %dx%d; visible triangles %d (frontal) / %d (half-profile)", opt_.layout_size.width,
+                 opt_.layout_size.height, rep_->triangles_visible[0], rep_->triangles_visible[1]));
+  return Status::success();
+}
+
+// The texture basis of the fit, on every texture_fit_step-th layout pixel.
+void Exporter::build_texture_basis() {
   std::array<std::vector<cv::Mat>, 2> sub;
   std::array<cv::Mat, 2> sub_mask;
   for (size_t v = 0; v < 2; ++v) {
@@ -641,12 +664,179 @@ Status Exporter::step_layouts() {
     sub_mask[v] = subsample(subject_.layouts[v].mask, opt_.texture_fit_step);
   }
   basis_ = TextureBasis(sub, sub_mask);
-  say(cv::format("  layouts %dx%d; visible triangles %d (frontal) / %d (half-profile)", opt_.layout_size.width,
-                 opt_.layout_size.height, rep_->triangles_visible[0], rep_->triangles_visible[1]));
-  return Status::success();
 }
 
 // --- step 6: fitting (section 3, eq. 10-11) --------------------------------------------------------
+
+// The texture weights of one frame whose shape is fitted: both views warped into the layouts
+// (every texture_fit_step-th pixel) and blended on the simplex.
+Status Exporter::solve_texture(const std::array<cv::Mat, 2>& images, const ShapeFit& shape,
+                               const Eigen::VectorXd& start, FrameParams* out) const {
+  std::array<cv::Mat, 2> frames;
+  for (int v = 0; v < 2; ++v)
+    frames[static_cast<size_t>(v)] =
+        warp_to_layout_subsampled(subject_.layouts[static_cast<size_t>(v)], images[static_cast<size_t>(v)],
+                                  fitter_->project_vertices(v, shape.pose, shape.s), opt_.texture_fit_step);
+  out->texture_rms = basis_.solve(frames, start, &out->t);
+  return Status::success();
+}
+
+// The masked texels of both views (texel_) of one frame warped into the layouts at full resolution.
+Status Exporter::warp_texels(uint32_t frame, const ShapeFit& shape, std::vector<uint8_t>* x) const {
+  x->resize(texel_[0].size() + texel_[1].size());
+  size_t k = 0;
+  for (int v = 0; v < 2; ++v) {
+    cv::Mat img;
+    Status s = load_image(frame, v, &img);
+    if (!s.ok()) return s;
+    const cv::Mat w = warp_to_layout(subject_.layouts[static_cast<size_t>(v)], img,
+                                     fitter_->project_vertices(v, shape.pose, shape.s));
+    const uint8_t* p = w.ptr<uint8_t>();
+    for (int off : texel_[static_cast<size_t>(v)]) (*x)[k++] = p[off];
+  }
+  return Status::success();
+}
+
+// The same weights as solve_texture, from the texels of warp_texels: the subsampled layouts hold
+// the same values at every texel of weight > 0 (the fit weighs the rest by 0).
+void Exporter::solve_texels(const std::vector<uint8_t>& x, const Eigen::VectorXd& start, FrameParams* out) const {
+  std::array<cv::Mat, 2> frames;
+  size_t k = 0;
+  for (size_t v = 0; v < 2; ++v) {
+    cv::Mat full = cv::Mat::zeros(subject_.layouts[v].size, CV_8UC3);
+    uint8_t* p = full.ptr<uint8_t>();
+    for (int off : texel_[v]) p[off] = x[k++];
+    frames[v] = subsample(full, opt_.texture_fit_step);
+  }
+  out->texture_rms = basis_.solve(frames, start, &out->t);
+}
+
+// The prototype images refined for the blends (docs/exporter-decisions.md): with the texture
+// weights t_f of the training frames held, every prototype but the reference becomes the
+// per-texel least-squares solution of sum_f |x_f - sum_i t_fi P_i|^2 (x_f the frame warped into
+// the layout through its fitted mesh), pulled lightly towards its recorded frame; then the
+// weights are fitted again under the new prototypes. Alternated up to prototype_rounds times
+// (stopping once a round lowers the texture RMS median by less than kPrototypeMinGain), after
+// which every fitted frame is fitted once more. The sums run over fixed chunks of frames in frame
+// order, split over texel ranges between the threads, so the result does not depend on the thread
+// count. cache[i] holds frame slot i's texels when they fit in memory (else they are decoded again).
+Status Exporter::refine_prototypes(std::vector<FrameParams>* results, const std::vector<std::vector<uint8_t>>& cache) {
+  const int N = static_cast<int>(proto_frames_.size());
+  std::vector<size_t> used;   // slots of the training frames fitted from their landmarks
+  for (size_t i = 0; i < fit_frames_.size(); ++i)
+    if ((*results)[i].fitted && !(*results)[i].texture_only && !held_out_[fit_frames_[i]]) used.push_back(i);
+  if (N < 2 || used.size() < static_cast<size_t>(4 * N)) {
+    say(cv::format("  prototypes kept as recorded (%zu training frames with landmarks, fewer than 4 per prototype)",
+                   used.size()));
+    return Status::success();
+  }
+  auto median_rms = [&] {
+    std::vector<double> r;
+    for (size_t i : used) r.push_back((*results)[i].texture_rms);
+    return median(r);
+  };
+  const double rms0 = median_rms();
+  double rms_last = rms0;
+  int rounds = 0;
+  const size_t D0 = texel_[0].size(), D = D0 + texel_[1].size();
+  constexpr size_t kChunk = 32;
+  constexpr long kRanges = 16;
+  std::vector<std::vector<uint8_t>> local(kChunk);
+  std::vector<const std::vector<uint8_t>*> xs(kChunk);
+  for (int round = 0; round < opt_.prototype_rounds; ++round) {
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
+    std::vector<double> B(static_cast<size_t>(N) * D, 0.0);   // N rows over the masked texels
+    for (size_t c0 = 0; c0 < used.size(); c0 += kChunk) {
+      const size_t n = std::min(kChunk, used.size() - c0);
+      Status st = parallel_for(static_cast<long>(n), opt_.threads, "fitting", [&](long jj) {
+        const size_t j = static_cast<size_t>(jj), i = used[c0 + j];
+        FrameParams& r = (*results)[i];
+        if (cache[i].empty()) {
+          Status s = warp_texels(fit_frames_[i], r.shape, &local[j]);
+          if (!s.ok()) return s;
+          xs[j] = &local[j];
+        } else {
+          xs[j] = &cache[i];
+        }
+        if (round > 0) solve_texels(*xs[j], r.t, &r);   // the weights under the previous round's prototypes
+        return Status::success();
+      });
+      if (!st.ok()) return st;
+      for (size_t j = 0; j < n; ++j) A += (*results)[used[c0 + j]].t * (*results)[used[c0 + j]].t.transpose();
+      st = parallel_for(kRanges, opt_.threads, "fitting", [&](long q) {
+        const size_t k0 = D * static_cast<size_t>(q) / kRanges, k1 = D * static_cast<size_t>(q + 1) / kRanges;
+        for (size_t j = 0; j < n; ++j) {
+          const Eigen::VectorXd& t = (*results)[used[c0 + j]].t;
+          const uint8_t* x = xs[j]->data();
+          for (int a = 0; a < N; ++a) {
+            const double w = t[a];
+            if (w <= 0) continue;
+            double* row = B.data() + static_cast<size_t>(a) * D;
+            for (size_t k = k0; k < k1; ++k) row[k] += w * x[k];
+          }
+        }
+        return Status::success();
+      });
+      if (!st.ok()) return st;
+    }
+    const double rms_before = median_rms();
+    if (round > 0 && rms_before > rms_last * (1.0 - kPrototypeMinGain)) break;   // converged
+    rms_last = rms_before;
+    ++rounds;
+    // The free prototypes 1..N-1 with the reference held:
+    // (A_ff + mu I) P_f = B_f - A_f0 P_0 + mu P_f(recorded or previous).
+    const int F = N - 1;
+    const double mu = kPrototypePull * A.trace() / N;
+    const Eigen::MatrixXd M = A.bottomRightCorner(F, F) + mu * Eigen::MatrixXd::Identity(F, F);
+    const Eigen::MatrixXd Minv = M.ldlt().solve(Eigen::MatrixXd::Identity(F, F));
+    std::array<std::vector<cv::Mat>, 2> next;
+    for (size_t v = 0; v < 2; ++v)
+      for (const cv::Mat& m : subject_.prototypes[v]) next[v].push_back(m.clone());
+    Status st = parallel_for(kRanges, opt_.threads, "fitting", [&](long q) {
+      const size_t k0 = D * static_cast<size_t>(q) / kRanges, k1 = D * static_cast<size_t>(q + 1) / kRanges;
+      Eigen::VectorXd rhs(F);
+      for (size_t k = k0; k < k1; ++k) {
+        const size_t v = k < D0 ? 0 : 1;
+        const int off = texel_[v][k - (v == 0 ? 0 : D0)];
+        const std::vector<cv::Mat>& P = subject_.prototypes[v];
+        const double p0 = P[0].ptr<uint8_t>()[off];
+        for (int a = 1; a < N; ++a)
+          rhs[a - 1] = B[static_cast<size_t>(a) * D + k] - A(a, 0) * p0 + mu * P[static_cast<size_t>(a)].ptr<uint8_t>()[off];
+        const Eigen::VectorXd p = Minv * rhs;
+        for (int a = 1; a < N; ++a)
+          next[v][static_cast<size_t>(a)].ptr<uint8_t>()[off] =
+              static_cast<uint8_t>(std::clamp(std::lround(p[a - 1]), 0L, 255L));
+      }
+      return Status::success();
+    });
+    if (!st.ok()) return st;
+    subject_.prototypes = std::move(next);
+    build_texture_basis();
+    say(cv::format("  prototypes refined for the blends, round %d (texture RMS median %.2f before it)", round + 1,
+                   rms_before));
+  }
+  // Every frame fitted from its landmarks (held-out ones included), under the final prototypes.
+  Status st = parallel_for(static_cast<long>(fit_frames_.size()), opt_.threads, "fitting", [&](long ii) {
+    const size_t i = static_cast<size_t>(ii);
+    FrameParams& r = (*results)[i];
+    if (!r.fitted || r.texture_only) return Status::success();
+    if (!cache[i].empty()) {
+      solve_texels(cache[i], r.t, &r);
+      return Status::success();
+    }
+    std::vector<uint8_t> x;
+    Status s = warp_texels(fit_frames_[i], r.shape, &x);
+    if (!s.ok()) return s;
+    solve_texels(x, r.t, &r);
+    return Status::success();
+  });
+  if (!st.ok()) return st;
+  rep_->prototype_rounds = rounds;
+  rep_->fit_texture_rms_median_recorded_prototypes = rms0;
+  say(cv::format("  prototypes refined for the blends (%d rounds over %zu training frames): texture RMS median %.2f -> %.2f (0-255)",
+                 rounds, used.size(), rms0, median_rms()));
+  return Status::success();
+}
 
 Status Exporter::step_fitting() {
   ShapeFitModel fm;
@@ -657,7 +847,6 @@ Status Exporter::step_fitting() {
   fm.rigid_ids = default_landmark_set().rigid;
   fitter_ = std::make_unique<ShapeFitter>(fm);
   const int N = static_cast<int>(proto_frames_.size());
-  const int step = opt_.texture_fit_step;
   auto nearest_prototype = [&](const Eigen::VectorXd& s) {
     Eigen::VectorXd t = Eigen::VectorXd::Zero(N);
     int best = 0;
@@ -673,18 +862,31 @@ Status Exporter::step_fitting() {
     return t;
   };
   auto texture_solve = [&](uint32_t f, const ShapeFit& shape, const Eigen::VectorXd& start, FrameParams* out) {
-    std::array<cv::Mat, 2> frames;
+    std::array<cv::Mat, 2> img;
     for (int v = 0; v < 2; ++v) {
-      cv::Mat img;
-      Status s = load_image(f, v, &img);
+      Status s = load_image(f, v, &img[static_cast<size_t>(v)]);
       if (!s.ok()) return s;
-      frames[static_cast<size_t>(v)] = warp_to_layout_subsampled(
-          subject_.layouts[static_cast<size_t>(v)], img, fitter_->project_vertices(v, shape.pose, shape.s), step);
     }
-    out->texture_rms = basis_.solve(frames, start, &out->t);
-    return Status::success();
+    return solve_texture(img, shape, start, out);
   };
   std::vector<FrameParams> results(fit_frames_.size());
+  // Refining the prototypes needs each frame's full-resolution texels again every round: they are
+  // kept from this pass when they fit in kTexelCacheBytes, else decoded again.
+  const bool refine = opt_.prototype_rounds > 0;
+  std::vector<std::vector<uint8_t>> cache(fit_frames_.size());
+  bool caching = false;
+  if (refine) {
+    for (size_t v = 0; v < 2; ++v) {
+      texel_[v].clear();
+      const cv::Mat& m = subject_.layouts[v].mask;
+      for (int y = 0; y < m.rows; ++y)
+        for (int x = 0; x < m.cols; ++x)
+          if (m.at<uint8_t>(y, x) > 0)
+            for (int c = 0; c < 3; ++c) texel_[v].push_back((y * m.cols + x) * 3 + c);
+    }
+    caching = static_cast<double>(fit_frames_.size()) * static_cast<double>(texel_[0].size() + texel_[1].size()) <=
+              kTexelCacheBytes;
+  }
   Status st = parallel_for(static_cast<long>(fit_frames_.size()), opt_.threads, "fitting", [&](long i) {
     const uint32_t f = fit_frames_[static_cast<size_t>(i)];
     FrameParams& r = results[static_cast<size_t>(i)];
@@ -698,12 +900,24 @@ Status Exporter::step_fitting() {
       s.frame = f;
       return s;
     }
-    s = texture_solve(f, r.shape, nearest_prototype(r.shape.s), &r);
-    if (!s.ok()) return s;
+    if (caching) {
+      std::vector<uint8_t>& x = cache[static_cast<size_t>(i)];
+      s = warp_texels(f, r.shape, &x);
+      if (!s.ok()) return s;
+      solve_texels(x, nearest_prototype(r.shape.s), &r);
+    } else {
+      s = texture_solve(f, r.shape, nearest_prototype(r.shape.s), &r);
+      if (!s.ok()) return s;
+    }
     r.fitted = true;
     return Status::success();
   });
   if (!st.ok()) return st;
+  if (refine) {
+    st = refine_prototypes(&results, cache);
+    if (!st.ok()) return st;
+    std::vector<std::vector<uint8_t>>().swap(cache);
+  }
   // Frames without landmarks: from texture alone, seeded by their neighbour in the utterance
   // (sequential, in frame order, so it is deterministic).
   long texture_only = 0;

@@ -63,6 +63,8 @@ std::string report_json(const ExportReport& r) {
                     {"texture_rms", f.texture_rms}, {"texture_only", f.texture_only}, {"held_out", f.held_out}});
   j["fitting"] = {{"landmark_rms_median_px", r.fit_landmark_rms_median_px},
                   {"texture_rms_median", r.fit_texture_rms_median},
+                  {"prototype_rounds", r.prototype_rounds},
+                  {"texture_rms_median_recorded_prototypes", r.fit_texture_rms_median_recorded_prototypes},
                   {"frames", fits}};
   json curve = json::array();
   for (const auto& [l, e] : r.lambda_curve) curve.push_back({{"lambda", l}, {"rmse", e}});

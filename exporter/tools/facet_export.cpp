@@ -1,7 +1,8 @@
 // facet-export — trains a talking-head subject from a corpus and writes it as a Facet asset.
 //
 //   facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--modes N|auto]
-//                [--hull-prototypes N] [--hold-out N] [--sample-means] [--draco] [--threads N] [--quiet]
+//                [--hull-prototypes N] [--prototype-rounds N] [--hold-out N] [--sample-means] [--draco]
+//                [--threads N] [--quiet]
 //   facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB
 //                -o calibration.yml
 //
@@ -42,7 +43,7 @@ constexpr int kExitUsage = 64;
 
 const char* const kUsage =
     "usage: facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--hull-prototypes N]\n"
-    "                    [--modes N|auto]\n"
+    "                    [--prototype-rounds N] [--modes N|auto]\n"
     "                    [--hold-out N] [--sample-means] [--draco] [--threads N] [--quiet]\n"
     "       facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB\n"
     "                    -o calibration.yml\n"
@@ -53,6 +54,9 @@ const char* const kUsage =
     "  --prototypes N       prototypes per view, the reference frame included (default 32)\n"
     "  --hull-prototypes N  of the prototypes, how many are chosen one by one as the frame the others\n"
     "                       blend worst, the rest by k-means (default 8; 0: all by k-means, as the paper)\n"
+    "  --prototype-rounds N at most N rounds of refining the prototype images (all but the reference)\n"
+    "                       for the blends, alternated with fitting the frames' texture weights;\n"
+    "                       stops when a round gains < 1 % (default 8; 0: the recorded frames)\n"
     "  --modes N|auto       PDM shape modes, or auto: as many as keep 95 % of the variance (default)\n"
     "  --hold-out N         leave the last N utterances out of training to measure the trajectory\n"
     "                       model on them (default 0)\n"
@@ -255,6 +259,10 @@ int run_export_command(int argc, char** argv) {
     } else if (a == "--hull-prototypes") {
       if (!parse_int(v, 0, 1023, &n)) return usage_error("--hull-prototypes needs a whole number from 0 to 1023");
       opt.hull_prototypes = static_cast<int>(n);
+      ++i;
+    } else if (a == "--prototype-rounds") {
+      if (!parse_int(v, 0, 100, &n)) return usage_error("--prototype-rounds needs a whole number from 0 to 100");
+      opt.prototype_rounds = static_cast<int>(n);
       ++i;
     } else if (a == "--modes") {
       if (v && std::strcmp(v, "auto") == 0) opt.modes = 0;

@@ -84,12 +84,74 @@ TEST(ExportEndToEnd, SmallCorpusExportsValidatesAndLoads) {
   EXPECT_GE(j["texture_space"]["components"].get<int>(), 2);
   EXPECT_GE(j["pdm"]["modes"].get<int>(), 2);
   EXPECT_GT(j["fitting"]["frames"].size(), 100u);
+  // The prototypes are refined for the blends by default, and the fit comes closer for it.
+  EXPECT_GE(j["fitting"]["prototype_rounds"].get<int>(), 1);
+  EXPECT_LT(j["fitting"]["texture_rms_median"].get<double>(),
+            j["fitting"]["texture_rms_median_recorded_prototypes"].get<double>());
   EXPECT_EQ(j["trajectory"]["held_out"].size(), 1u);
   EXPECT_FALSE(j["run"]["steps"].empty());
   EXPECT_GT(j["run"]["peak_rss_mb"].get<double>(), 0.0);
   for (const char* png : {"variance_curves", "prototypes_frontal", "prototypes_half_profile", "pdm_modes",
                           "fitted_vs_observed", "masks"})
     EXPECT_TRUE(exists(report + "/" + png + ".png")) << png;
+}
+
+// The refined prototypes (the default) against the recorded ones (--prototype-rounds 0): the
+// reference prototype is kept as recorded, every other one changes, and the training frames'
+// texture fit comes closer by a clear margin.
+TEST(ExportEndToEnd, RefinedPrototypesKeepTheReferenceAndFitTheFramesCloser) {
+#ifndef FACET_E2E_HAVE_CORPUS
+  GTEST_SKIP() << "facet-corpus is not built, so there is no synthetic corpus";
+#endif
+  ASSERT_TRUE(exists(kCorpus + "/manifest.json")) << "the e2e.synth_small_corpus fixture did not run";
+  const std::string out = std::string(FACET_E2E_DIR) + "/export_prototypes";
+  ::mkdir(out.c_str(), 0755);
+  struct Variant {
+    const char* rounds;
+    facet::Avatar avatar;
+    nlohmann::json report;
+  } variants[2] = {{"0", {}, {}}, {"8", {}, {}}};
+  for (Variant& v : variants) {
+    const std::string glb = out + "/rounds" + v.rounds + ".glb", report = out + "/report" + v.rounds;
+    const ToolRun run = run_tool({FACET_EXPORT_BIN, kCorpus, "-o", glb, "--report", report, "--hold-out", "1",
+                                  "--prototype-rounds", v.rounds, "--threads", "2"},
+                                 600);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    if (std::string(v.rounds) != "0") {
+      EXPECT_NE(line_with(run.err, "prototypes refined for the blends ("), "") << run.err;
+    }
+    const facet::Error err = facet::Avatar::load_file(glb, &v.avatar);
+    ASSERT_TRUE(err.ok()) << err.message;
+    v.report = nlohmann::json::parse(read_text(report + "/report.json"), nullptr, false);
+    ASSERT_FALSE(v.report.is_discarded());
+  }
+  const facet::Avatar& recorded = variants[0].avatar;
+  const facet::Avatar& refined = variants[1].avatar;
+  ASSERT_EQ(recorded.prototype_count(), refined.prototype_count());
+  EXPECT_EQ(variants[0].report["fitting"]["prototype_rounds"].get<int>(), 0);
+  const int rounds = variants[1].report["fitting"]["prototype_rounds"].get<int>();
+  EXPECT_GE(rounds, 1);
+  EXPECT_LE(rounds, 8);
+  const uint32_t ref = refined.reference_prototype();
+  for (uint32_t view = 0; view < 2; ++view) {
+    for (uint32_t i = 0; i < refined.prototype_count(); ++i) {
+      const facet::ImageView a = recorded.prototype_image(view, i), b = refined.prototype_image(view, i);
+      ASSERT_EQ(a.width_px, b.width_px);
+      ASSERT_EQ(a.height_px, b.height_px);
+      const size_t n = size_t{a.width_px} * a.height_px * a.channels;
+      size_t differ = 0;
+      for (size_t k = 0; k < n; ++k) differ += a.pixels[k] != b.pixels[k];
+      if (i == ref)
+        EXPECT_EQ(differ, 0u) << "view " << view << ": the reference prototype changed";
+      else
+        EXPECT_GT(differ, n / 100) << "view " << view << " prototype " << i << " barely changed";
+    }
+  }
+  const double before = variants[0].report["fitting"]["texture_rms_median"].get<double>();
+  const double after = variants[1].report["fitting"]["texture_rms_median"].get<double>();
+  std::printf("training texture RMS median: recorded prototypes %.3f, refined (%d rounds) %.3f\n", before, rounds,
+              after);
+  EXPECT_LT(after, 0.9 * before);
 }
 
 TEST(ExportEndToEnd, RefusesABrokenCorpusWithTheChecksMessages) {

@@ -38,6 +38,10 @@ struct ExportOptions {
   // Refine the phoneme classes' means for the planner (TrajectoryOptions); false keeps the sample
   // means (--sample-means).
   bool refine_means = true;
+  // At most this many rounds of refining the prototype images for the blends (the reference
+  // frame's kept as recorded; it stops earlier once a round gains less than 1 % texture RMS); 0
+  // keeps every prototype as recorded, the paper's texture space (--prototype-rounds).
+  int prototype_rounds = 8;
   bool draco = false;                 // Draco-compress the rigid primitive (--draco)
   int threads = 2;
   double variance_kept = 0.95;        // texture space and PDM

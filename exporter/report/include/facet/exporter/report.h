@@ -78,6 +78,10 @@ struct ExportReport {
   std::vector<FrameFitRecord> fits;
   double fit_landmark_rms_median_px = 0;
   double fit_texture_rms_median = 0;
+  // Prototype images refined for the blends (0 rounds: the recorded frames) and the texture RMS
+  // median of the training frames under the recorded prototypes, before the refinement.
+  int prototype_rounds = 0;
+  double fit_texture_rms_median_recorded_prototypes = -1;
   // Trajectories (section 4).
   double smoothness = 0;
   uint32_t smoothness_order = 2;

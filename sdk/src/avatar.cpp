@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <climits>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -352,6 +353,32 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     }
   }
 
+  // Per view and 3-D triangle, the layout texel spans its samples can touch, so that a frame
+  // merges them instead of finding them again.
+  std::vector<uint32_t> span_start[kViewCount];
+  std::vector<int32_t> span_row0[kViewCount], spans[kViewCount];
+  for (size_t v = 0; v < kViewCount; ++v) {
+    const int W = static_cast<int>(a.views[v].width_px), H = static_cast<int>(a.views[v].height_px);
+    std::vector<int32_t> rows(2 * static_cast<size_t>(H));
+    span_start[v].assign(M + 1, 0);
+    span_row0[v].assign(M, 0);
+    const float* lv = a.views[v].vertices_px.data();
+    for (uint32_t t = 0; t < M; ++t) {
+      for (int j = 0; j < H; ++j) rows[2 * static_cast<size_t>(j)] = INT_MAX, rows[2 * static_cast<size_t>(j) + 1] = -1;
+      const uint32_t* tri = a.shape.triangles.data() + 3 * size_t{t};
+      mark_layout_spans(lv + 2 * size_t{tri[0]}, lv + 2 * size_t{tri[1]}, lv + 2 * size_t{tri[2]}, W, H, rows.data());
+      int j0 = H, j1 = -1;
+      for (int j = 0; j < H; ++j)
+        if (rows[2 * static_cast<size_t>(j) + 1] >= 0) j0 = std::min(j0, j), j1 = j;
+      span_row0[v][t] = j1 >= j0 ? j0 : 0;
+      for (int j = j0; j <= j1; ++j) {
+        spans[v].push_back(rows[2 * static_cast<size_t>(j)]);
+        spans[v].push_back(rows[2 * static_cast<size_t>(j) + 1]);
+      }
+      span_start[v][t + 1] = static_cast<uint32_t>(spans[v].size() / 2);
+    }
+  }
+
   std::vector<float> scaled(size_t{K} * 3 * L);
   for (uint32_t k = 0; k < K; ++k) {
     const float sd = std::sqrt(a.shape.eigenvalues[k]);
@@ -413,6 +440,9 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       vd.layout_vertices = p.copy(vl.vertices_px.data(), vl.vertices_px.size());
       vd.layout_triangles = p.copy(vl.triangles.data(), vl.triangles.size());
       vd.triangle_in_view = p.copy(in_view[v].data(), M);
+      vd.triangle_span_start = p.copy(span_start[v].data(), span_start[v].size());
+      vd.triangle_span_row0 = p.copy(span_row0[v].data(), span_row0[v].size());
+      vd.triangle_spans = p.copy(spans[v].data(), spans[v].size());
       vd.mask = p.copy(task_pixels(v, N).data(), task_pixels(v, N).size());
       vd.prototype_stride = prototype_stride_bytes(vl.width_px, vl.height_px);
       uint8_t* pr = p.place<uint8_t>(vd.prototype_stride * N);

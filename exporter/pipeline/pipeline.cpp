@@ -78,9 +78,6 @@ StereoRig rig_from_corpus(const StereoCalibration& c, double shift) {
   return r;
 }
 
-// Refining the prototypes keeps every fitted frame's masked layout texels in memory up to this
-// size (about 91 KB a frame with the default 256 x 192 layouts).
-constexpr double kTexelCacheBytes = 1024.0 * 1024.0 * 1024.0;
 // The pull of a refined prototype towards its previous image, relative to the mean weight mass
 // per prototype (keeps a rarely blended prototype near its recorded frame).
 constexpr double kPrototypePull = 1e-3;
@@ -871,7 +868,7 @@ Status Exporter::step_fitting() {
   };
   std::vector<FrameParams> results(fit_frames_.size());
   // Refining the prototypes needs each frame's full-resolution texels again every round: they are
-  // kept from this pass when they fit in kTexelCacheBytes, else decoded again.
+  // kept from this pass when they fit in texel_cache_mb, else decoded again.
   const bool refine = opt_.prototype_rounds > 0;
   std::vector<std::vector<uint8_t>> cache(fit_frames_.size());
   bool caching = false;
@@ -884,8 +881,11 @@ Status Exporter::step_fitting() {
           if (m.at<uint8_t>(y, x) > 0)
             for (int c = 0; c < 3; ++c) texel_[v].push_back((y * m.cols + x) * 3 + c);
     }
-    caching = static_cast<double>(fit_frames_.size()) * static_cast<double>(texel_[0].size() + texel_[1].size()) <=
-              kTexelCacheBytes;
+    const double need = static_cast<double>(fit_frames_.size()) * static_cast<double>(texel_[0].size() + texel_[1].size());
+    caching = need <= opt_.texel_cache_mb * 1024.0 * 1024.0;
+    if (!caching)
+      say(cv::format("  the frames' layout texels need %.0f MB, more than --texel-cache-mb %.0f: every refinement round decodes the frames again",
+                     need / (1024.0 * 1024.0), opt_.texel_cache_mb));
   }
   Status st = parallel_for(static_cast<long>(fit_frames_.size()), opt_.threads, "fitting", [&](long i) {
     const uint32_t f = fit_frames_[static_cast<size_t>(i)];

@@ -1,8 +1,8 @@
 // facet-export — trains a talking-head subject from a corpus and writes it as a Facet asset.
 //
 //   facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--modes N|auto]
-//                [--hull-prototypes N] [--prototype-rounds N] [--hold-out N] [--sample-means] [--draco]
-//                [--threads N] [--quiet]
+//                [--hull-prototypes N] [--prototype-rounds N] [--texel-cache-mb N] [--hold-out N]
+//                [--sample-means] [--draco] [--threads N] [--quiet]
 //   facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB
 //                -o calibration.yml
 //
@@ -43,7 +43,7 @@ constexpr int kExitUsage = 64;
 
 const char* const kUsage =
     "usage: facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--hull-prototypes N]\n"
-    "                    [--prototype-rounds N] [--modes N|auto]\n"
+    "                    [--prototype-rounds N] [--texel-cache-mb N] [--modes N|auto]\n"
     "                    [--hold-out N] [--sample-means] [--draco] [--threads N] [--quiet]\n"
     "       facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB\n"
     "                    -o calibration.yml\n"
@@ -57,6 +57,9 @@ const char* const kUsage =
     "  --prototype-rounds N at most N rounds of refining the prototype images (all but the reference)\n"
     "                       for the blends, alternated with fitting the frames' texture weights;\n"
     "                       stops when a round gains < 1 % (default 8; 0: the recorded frames)\n"
+    "  --texel-cache-mb N   memory for the refinement's copy of the frames' layout texels (about\n"
+    "                       91 KB a frame pair); past it the frames are decoded again each round,\n"
+    "                       with the same result (default 1024)\n"
     "  --modes N|auto       PDM shape modes, or auto: as many as keep 95 % of the variance (default)\n"
     "  --hold-out N         leave the last N utterances out of training to measure the trajectory\n"
     "                       model on them (default 0)\n"
@@ -263,6 +266,10 @@ int run_export_command(int argc, char** argv) {
     } else if (a == "--prototype-rounds") {
       if (!parse_int(v, 0, 100, &n)) return usage_error("--prototype-rounds needs a whole number from 0 to 100");
       opt.prototype_rounds = static_cast<int>(n);
+      ++i;
+    } else if (a == "--texel-cache-mb") {
+      if (!parse_int(v, 0, 1 << 30, &n)) return usage_error("--texel-cache-mb needs a whole number >= 0");
+      opt.texel_cache_mb = static_cast<double>(n);
       ++i;
     } else if (a == "--modes") {
       if (v && std::strcmp(v, "auto") == 0) opt.modes = 0;

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -98,7 +99,8 @@ TEST(ExportEndToEnd, SmallCorpusExportsValidatesAndLoads) {
 
 // The refined prototypes (the default) against the recorded ones (--prototype-rounds 0): the
 // reference prototype is kept as recorded, every other one changes, and the training frames'
-// texture fit comes closer by a clear margin.
+// texture fit comes closer by a clear margin. Without memory for the frames' texels
+// (--texel-cache-mb 0) the refinement decodes the frames again and writes the same asset.
 TEST(ExportEndToEnd, RefinedPrototypesKeepTheReferenceAndFitTheFramesCloser) {
 #ifndef FACET_E2E_HAVE_CORPUS
   GTEST_SKIP() << "facet-corpus is not built, so there is no synthetic corpus";
@@ -107,24 +109,36 @@ TEST(ExportEndToEnd, RefinedPrototypesKeepTheReferenceAndFitTheFramesCloser) {
   const std::string out = std::string(FACET_E2E_DIR) + "/export_prototypes";
   ::mkdir(out.c_str(), 0755);
   struct Variant {
-    const char* rounds;
+    std::string name;
+    std::vector<std::string> args;
+    std::string glb, log;
     facet::Avatar avatar;
     nlohmann::json report;
-  } variants[2] = {{"0", {}, {}}, {"8", {}, {}}};
+  };
+  Variant variants[3] = {{"recorded", {"--prototype-rounds", "0"}, {}, {}, {}, {}},
+                         {"refined", {}, {}, {}, {}, {}},
+                         {"refined_uncached", {"--texel-cache-mb", "0"}, {}, {}, {}, {}}};
   for (Variant& v : variants) {
-    const std::string glb = out + "/rounds" + v.rounds + ".glb", report = out + "/report" + v.rounds;
-    const ToolRun run = run_tool({FACET_EXPORT_BIN, kCorpus, "-o", glb, "--report", report, "--hold-out", "1",
-                                  "--prototype-rounds", v.rounds, "--threads", "2"},
-                                 600);
-    ASSERT_EQ(run.exit_code, 0) << run.err;
-    if (std::string(v.rounds) != "0") {
-      EXPECT_NE(line_with(run.err, "prototypes refined for the blends ("), "") << run.err;
-    }
-    const facet::Error err = facet::Avatar::load_file(glb, &v.avatar);
+    v.glb = out + "/" + v.name + ".glb";
+    const std::string report = out + "/report_" + v.name;
+    std::vector<std::string> cmd = {FACET_EXPORT_BIN, kCorpus, "-o", v.glb, "--report", report, "--hold-out", "1",
+                                    "--threads", "2"};
+    cmd.insert(cmd.end(), v.args.begin(), v.args.end());
+    const ToolRun run = run_tool(cmd, 600);
+    ASSERT_EQ(run.exit_code, 0) << v.name << "\n" << run.err;
+    v.log = run.err;
+    const facet::Error err = facet::Avatar::load_file(v.glb, &v.avatar);
     ASSERT_TRUE(err.ok()) << err.message;
     v.report = nlohmann::json::parse(read_text(report + "/report.json"), nullptr, false);
     ASSERT_FALSE(v.report.is_discarded());
   }
+  EXPECT_EQ(line_with(variants[0].log, "prototypes refined for the blends"), "");
+  EXPECT_NE(line_with(variants[1].log, "prototypes refined for the blends ("), "") << variants[1].log;
+  EXPECT_EQ(line_with(variants[1].log, "decodes the frames again"), "");
+  EXPECT_NE(line_with(variants[2].log, "decodes the frames again"), "") << variants[2].log;
+  EXPECT_EQ(read_text(variants[1].glb), read_text(variants[2].glb))
+      << "the refinement without the texel cache wrote another asset";
+
   const facet::Avatar& recorded = variants[0].avatar;
   const facet::Avatar& refined = variants[1].avatar;
   ASSERT_EQ(recorded.prototype_count(), refined.prototype_count());

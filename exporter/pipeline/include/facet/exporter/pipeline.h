@@ -42,6 +42,10 @@ struct ExportOptions {
   // frame's kept as recorded; it stops earlier once a round gains less than 1 % texture RMS); 0
   // keeps every prototype as recorded, the paper's texture space (--prototype-rounds).
   int prototype_rounds = 8;
+  // Memory for the refinement's copy of every fitted frame's layout texels (about 91 KB a frame
+  // pair with 256 x 192 layouts); a corpus that needs more decodes its frames again every round
+  // instead, with the same result (--texel-cache-mb).
+  double texel_cache_mb = 1024;
   bool draco = false;                 // Draco-compress the rigid primitive (--draco)
   int threads = 2;
   double variance_kept = 0.95;        // texture space and PDM

@@ -78,8 +78,9 @@ StereoRig rig_from_corpus(const StereoCalibration& c, double shift) {
   return r;
 }
 
-// The pull of a refined prototype towards its previous image, relative to the mean weight mass
-// per prototype (keeps a rarely blended prototype near its recorded frame).
+// The pull of a refined prototype towards its image of the previous round (the recorded frame at
+// first), relative to the mean weight mass per prototype, so that a rarely blended prototype
+// stays near its recorded frame.
 constexpr double kPrototypePull = 1e-3;
 // Refinement stops when a round lowered the training frames' texture RMS median by less than this.
 constexpr double kPrototypeMinGain = 0.01;
@@ -711,8 +712,9 @@ void Exporter::solve_texels(const std::vector<uint8_t>& x, const Eigen::VectorXd
 // The prototype images refined for the blends (docs/exporter-decisions.md): with the texture
 // weights t_f of the training frames held, every prototype but the reference becomes the
 // per-texel least-squares solution of sum_f |x_f - sum_i t_fi P_i|^2 (x_f the frame warped into
-// the layout through its fitted mesh), pulled lightly towards its recorded frame; then the
-// weights are fitted again under the new prototypes. Alternated up to prototype_rounds times
+// the layout through its fitted mesh), pulled lightly towards its previous image
+// (kPrototypePull); then the weights are fitted again under the new prototypes. Prototype 0 is the
+// reference (the texture-space step puts it first) and stays as recorded. Alternated up to prototype_rounds times
 // (stopping once a round lowers the texture RMS median by less than kPrototypeMinGain), after
 // which every fitted frame is fitted once more. The sums run over fixed chunks of frames in frame
 // order, split over texel ranges between the threads, so the result does not depend on the thread

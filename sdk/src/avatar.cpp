@@ -360,20 +360,21 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
   for (size_t v = 0; v < kViewCount; ++v) {
     const int W = static_cast<int>(a.views[v].width_px), H = static_cast<int>(a.views[v].height_px);
     std::vector<int32_t> rows(2 * static_cast<size_t>(H));
+    for (int j = 0; j < H; ++j) rows[2 * static_cast<size_t>(j)] = INT_MAX, rows[2 * static_cast<size_t>(j) + 1] = -1;
     span_start[v].assign(M + 1, 0);
     span_row0[v].assign(M, 0);
     const float* lv = a.views[v].vertices_px.data();
     for (uint32_t t = 0; t < M; ++t) {
-      for (int j = 0; j < H; ++j) rows[2 * static_cast<size_t>(j)] = INT_MAX, rows[2 * static_cast<size_t>(j) + 1] = -1;
       const uint32_t* tri = a.shape.triangles.data() + 3 * size_t{t};
-      mark_layout_spans(lv + 2 * size_t{tri[0]}, lv + 2 * size_t{tri[1]}, lv + 2 * size_t{tri[2]}, W, H, rows.data());
-      int j0 = H, j1 = -1;
-      for (int j = 0; j < H; ++j)
-        if (rows[2 * static_cast<size_t>(j) + 1] >= 0) j0 = std::min(j0, j), j1 = j;
-      span_row0[v][t] = j1 >= j0 ? j0 : 0;
-      for (int j = j0; j <= j1; ++j) {
-        spans[v].push_back(rows[2 * static_cast<size_t>(j)]);
-        spans[v].push_back(rows[2 * static_cast<size_t>(j) + 1]);
+      int first = 0, last = -1;   // the rows visited, each left empty again after it is copied
+      mark_layout_spans(lv + 2 * size_t{tri[0]}, lv + 2 * size_t{tri[1]}, lv + 2 * size_t{tri[2]}, W, H, rows.data(),
+                        &first, &last);
+      span_row0[v][t] = last >= first ? first : 0;
+      for (int j = first; j <= last; ++j) {
+        int32_t* r = rows.data() + 2 * static_cast<size_t>(j);
+        spans[v].push_back(r[0]);
+        spans[v].push_back(r[1]);
+        r[0] = INT_MAX, r[1] = -1;
       }
       span_start[v][t + 1] = static_cast<uint32_t>(spans[v].size() / 2);
     }

@@ -103,8 +103,10 @@ struct WorkspaceLayout {
 WorkspaceLayout workspace_layout(const Avatar::Data& d);
 // Widens spans (2H int32: per texel row of a W x H layout, [x0, x1]) to the layout texels that the
 // bilinear samples of layout triangle a b c (texel coordinates) can touch: per row j the x-range of
-// the triangle within the band [j - 1, j + 2], dilated by 2 texels.
-void mark_layout_spans(const float* a, const float* b, const float* c, int W, int H, int32_t* spans);
+// the triangle within the band [j - 1, j + 2], dilated by 2 texels. Rows outside
+// [*first_row, *last_row] are not touched.
+void mark_layout_spans(const float* a, const float* b, const float* c, int W, int H, int32_t* spans, int* first_row,
+                       int* last_row);
 
 template <class T>
 inline T* carve(Span<std::byte> ws, size_t offset) {

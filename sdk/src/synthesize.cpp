@@ -40,11 +40,15 @@
 namespace facet {
 
 // Marks the layout texels a layout triangle's samples can touch: per texel row j, the x-range of
-// the triangle within the band [j - 1, j + 2], dilated by 2 texels.
-void mark_layout_spans(const float* a, const float* b, const float* c, int W, int H, int32_t* spans) {
+// the triangle within the band [j - 1, j + 2], dilated by 2 texels. Only rows first_row ..
+// last_row are visited.
+void mark_layout_spans(const float* a, const float* b, const float* c, int W, int H, int32_t* spans, int* first_row,
+                       int* last_row) {
   const float ymin = std::min({a[1], b[1], c[1]}), ymax = std::max({a[1], b[1], c[1]});
   const int j0 = std::max(0, static_cast<int>(std::floor(std::max(ymin, -4.0f))) - 2);
   const int j1 = std::min(H - 1, static_cast<int>(std::ceil(std::min(ymax, static_cast<float>(H) + 4.0f))) + 2);
+  *first_row = j0;
+  *last_row = j1;
   const float* e[3][2] = {{a, b}, {b, c}, {c, a}};
   for (int j = j0; j <= j1; ++j) {
     const float lo = static_cast<float>(j) - 1.0f, hi = static_cast<float>(j) + 2.0f;

@@ -28,6 +28,48 @@
 namespace facet {
 namespace {
 
+// Marks the layout texels a layout triangle's samples can touch: per texel row j, the x-range of
+// the triangle within the band [j - 1, j + 2], dilated by 2 texels. Only rows first_row ..
+// last_row are visited.
+void mark_layout_spans(const float* a, const float* b, const float* c, int W, int H, int32_t* spans, int* first_row,
+                       int* last_row) {
+  const float ymin = std::min({a[1], b[1], c[1]}), ymax = std::max({a[1], b[1], c[1]});
+  const int j0 = std::max(0, static_cast<int>(std::floor(std::max(ymin, -4.0f))) - 2);
+  const int j1 = std::min(H - 1, static_cast<int>(std::ceil(std::min(ymax, static_cast<float>(H) + 4.0f))) + 2);
+  *first_row = j0;
+  *last_row = j1;
+  const float* e[3][2] = {{a, b}, {b, c}, {c, a}};
+  for (int j = j0; j <= j1; ++j) {
+    const float lo = static_cast<float>(j) - 1.0f, hi = static_cast<float>(j) + 2.0f;
+    float xmin = 1e30f, xmax = -1e30f;
+    for (auto& edge : e) {
+      const float* p = edge[0];
+      const float* q = edge[1];
+      const float dy = q[1] - p[1];
+      float t0 = 0.0f, t1 = 1.0f;
+      if (std::fabs(dy) < 1e-12f) {
+        if (p[1] < lo || p[1] > hi) continue;
+      } else {
+        float ta = (lo - p[1]) / dy, tb = (hi - p[1]) / dy;
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+        if (t0 > t1) continue;
+      }
+      const float xa = p[0] + t0 * (q[0] - p[0]), xb = p[0] + t1 * (q[0] - p[0]);
+      xmin = std::min({xmin, xa, xb});
+      xmax = std::max({xmax, xa, xb});
+    }
+    if (xmin > xmax) continue;
+    const int x0 = std::max(0, static_cast<int>(std::floor(std::max(xmin, -4.0f) - 0.5f)) - 2);
+    const int x1 = std::min(W - 1, static_cast<int>(std::floor(std::min(xmax, static_cast<float>(W) + 4.0f) - 0.5f)) + 3);
+    if (x0 > x1) continue;
+    spans[2 * j] = std::min(spans[2 * j], x0);
+    spans[2 * j + 1] = std::max(spans[2 * j + 1], x1);
+  }
+}
+
+
 constexpr size_t kBlockAlignment = 64;
 
 size_t align_up(size_t v, size_t a) { return (v + a - 1) / a * a; }

@@ -16,7 +16,7 @@ struct ViewData {
   const float* layout_vertices = nullptr;     // 2L
   const uint32_t* layout_triangles = nullptr; // 3 * layout.triangle_count
   const uint8_t* triangle_in_view = nullptr;  // M: 1 if the 3-D triangle is textured in this view
-  // Per 3-D triangle, the layout texel spans its samples can touch (mark_layout_spans): rows
+  // Per 3-D triangle, the layout texel spans its samples can touch (found at load): rows
   // triangle_span_row0[t] ... + (start[t + 1] - start[t]) - 1, an [x0, x1] pair each in
   // triangle_spans from pair start[t] (x0 > x1: none in that row).
   const uint32_t* triangle_span_start = nullptr;  // M + 1
@@ -101,12 +101,6 @@ struct WorkspaceLayout {
 };
 
 WorkspaceLayout workspace_layout(const Avatar::Data& d);
-// Widens spans (2H int32: per texel row of a W x H layout, [x0, x1]) to the layout texels that the
-// bilinear samples of layout triangle a b c (texel coordinates) can touch: per row j the x-range of
-// the triangle within the band [j - 1, j + 2], dilated by 2 texels. Rows outside
-// [*first_row, *last_row] are not touched.
-void mark_layout_spans(const float* a, const float* b, const float* c, int W, int H, int32_t* spans, int* first_row,
-                       int* last_row);
 
 template <class T>
 inline T* carve(Span<std::byte> ws, size_t offset) {

@@ -81,16 +81,21 @@ MeshTopology mouth_mesh_topology(const ViewLandmarks& reference) {
     return static_cast<uint32_t>(m.vertices.size() - 1);
   };
   // Skin around the lips, out to where a quarter of the mouth width around the lips reaches: the
-  // philtrum 0.9 of the way from the lip contour to the nose base, the cheeks beside the corners
-  // (0.55 of the way to jaw landmark 2 / 14), so these vertices move less than the lip (the skin
-  // stretches between a rigid and a moving part).
-  add({{2, 0.55}, {48, 0.45}});
-  add({{31, 0.9}, {49, 0.1}});
-  add({{33, 0.9}, {51, 0.1}});
-  add({{35, 0.9}, {53, 0.1}});
-  add({{14, 0.55}, {54, 0.45}});
+  // philtrum 0.9 of the way from the lip contour to the nose base, so these vertices move less
+  // than the lip (the skin stretches between a rigid and a moving part); the cheeks half a mouth
+  // width beyond each corner on the line through both corners. The cheeks are not placed towards
+  // the jaw outline (landmarks 2 / 14): that outline is an occluding contour, a different curve on
+  // the face in each view, so its triangulated points lie centimetres off the surface and a vertex
+  // between them and the lips put its texture at different places in the two views. Their depth
+  // is refined from both views at export (depth_groups; pipeline).
+  const uint32_t cheek_r = add({{48, 1.5}, {54, -0.5}});
+  const uint32_t phil_r = add({{31, 0.9}, {49, 0.1}});
+  const uint32_t phil_c = add({{33, 0.9}, {51, 0.1}});
+  const uint32_t phil_l = add({{35, 0.9}, {53, 0.1}});
+  const uint32_t cheek_l = add({{54, 1.5}, {48, -0.5}});
   // Chin: between the lower lip centre and the jaw's lowest point.
-  add({{57, 0.5}, {8, 0.5}});
+  const uint32_t chin = add({{57, 0.5}, {8, 0.5}});
+  m.depth_groups = {{cheek_r, cheek_l}, {phil_r, phil_l}, {phil_c}, {chin}};
   const std::vector<cv::Point2d> pos = m.evaluate_2d(reference.points);
   // Triangles: the Delaunay triangulation of the reference positions, so that no two triangles
   // overlap in the reference frame (a stitch of the contours by arc length folded over the upper

@@ -139,6 +139,7 @@ class Exporter {
   Status step_landmarks();
   Status step_texture_space();
   Status step_pdm();
+  Status refine_vertex_depths();
   Status step_layouts();
   Status step_fitting();
   void build_texture_basis();
@@ -522,6 +523,185 @@ std::vector<cv::Point2d> Exporter::shape_in_view(const Shape3D& s, int view) con
   return px;
 }
 
+namespace {
+
+// Bilinear sample of an 8-bit 3-channel image at asset-convention pixel coordinates (pixel
+// centres at +0.5); false outside the image.
+bool sample_bgr(const cv::Mat& img, double u, double v, double out[3]) {
+  const double x = u - 0.5, y = v - 0.5;
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= img.cols || y0 + 1 >= img.rows) return false;
+  const double fx = x - x0, fy = y - y0;
+  const uint8_t* r0 = img.ptr<uint8_t>(y0) + 3 * x0;
+  const uint8_t* r1 = img.ptr<uint8_t>(y0 + 1) + 3 * x0;
+  for (int c = 0; c < 3; ++c)
+    out[c] = (1 - fy) * ((1 - fx) * r0[c] + fx * r0[c + 3]) + fy * ((1 - fx) * r1[c] + fx * r1[c + 3]);
+  return true;
+}
+
+// Squared colour difference summed over the view-1 pixels of triangle (a0, b0, c0) against the
+// view-2 image at the same barycentric point of (a1, b1, c1); adds to *se and *n.
+void two_view_error(const cv::Mat& img0, const cv::Mat& img1, const cv::Point2d& a0, const cv::Point2d& b0,
+                    const cv::Point2d& c0, const cv::Point2d& a1, const cv::Point2d& b1, const cv::Point2d& c1,
+                    double* se, double* n) {
+  const double den = (b0 - a0).cross(c0 - a0);
+  if (std::abs(den) < 1e-9) return;
+  const int x_lo = std::max(0, static_cast<int>(std::floor(std::min({a0.x, b0.x, c0.x}))));
+  const int x_hi = std::min(img0.cols - 1, static_cast<int>(std::ceil(std::max({a0.x, b0.x, c0.x}))));
+  const int y_lo = std::max(0, static_cast<int>(std::floor(std::min({a0.y, b0.y, c0.y}))));
+  const int y_hi = std::min(img0.rows - 1, static_cast<int>(std::ceil(std::max({a0.y, b0.y, c0.y}))));
+  for (int y = y_lo; y <= y_hi; ++y)
+    for (int x = x_lo; x <= x_hi; ++x) {
+      const cv::Point2d p(x + 0.5, y + 0.5);
+      const double beta = (p - a0).cross(c0 - a0) / den, gamma = (b0 - a0).cross(p - a0) / den;
+      const double alpha = 1 - beta - gamma;
+      if (alpha < 0 || beta < 0 || gamma < 0) continue;
+      const cv::Point2d q = alpha * a1 + beta * b1 + gamma * c1;
+      double s1[3];
+      if (!sample_bgr(img1, q.x, q.y, s1)) continue;
+      const uint8_t* s0 = img0.ptr<uint8_t>(y) + 3 * x;
+      for (int c = 0; c < 3; ++c) *se += (s0[c] - s1[c]) * (s0[c] - s1[c]);
+      *n += 3;
+    }
+}
+
+}  // namespace
+
+// The depth of the added mesh vertices from both views (mesh_topology.h depth_groups). Their
+// combinations of landmarks fix where they lie on the face in the frontal view but not how far
+// the skin there lies behind the lips. Each group moves along d = nose base (33) - nose tip (30),
+// which turns with the head, by the multiple of d (-0.5 ... 1.5 in steps of 1/8) whose triangles
+// look the most alike in the two views: over the prototype frames, every view-1 pixel of a
+// triangle on the group is compared with the view-2 pixel at the same point of the triangle
+// (mean squared colour difference). Only triangles that both views see from the front at every
+// candidate of a frame count. Two sweeps over the groups; deterministic (sums in frame order).
+Status Exporter::refine_vertex_depths() {
+  const auto& groups = topo_.depth_groups;
+  if (groups.empty()) return Status::success();
+  const size_t N = proto_frames_.size();
+  std::vector<std::array<cv::Mat, 2>> images(N);
+  Status st = parallel_for(static_cast<long>(2 * N), opt_.threads, "mesh_depth", [&](long k) {
+    return load_image(proto_frames_[static_cast<size_t>(k / 2)], static_cast<int>(k % 2),
+                      &images[static_cast<size_t>(k / 2)][static_cast<size_t>(k % 2)]);
+  });
+  if (!st.ok()) return st;
+  std::vector<double> candidates;
+  for (int i = -4; i <= 12; ++i) candidates.push_back(0.125 * i);
+  std::vector<double> chosen(groups.size(), 0.0);
+  const auto project = [this](const cv::Vec3d& X, int view) {
+    const cv::Vec3d Xc = view == 0 ? X : rig_.R * X + rig_.T;
+    double uv[2];
+    project_camera_point(rig_.views[static_cast<size_t>(view)], Xc.val, uv);
+    return cv::Point2d(uv[0], uv[1]);
+  };
+  // Mean error of the triangles on group g at each candidate; and over every group's triangles
+  // at the chosen multiples.
+  const auto group_costs = [&](size_t g, std::vector<double>* costs) -> Status {
+    std::vector<size_t> tris;
+    for (size_t t = 0; t < topo_.triangles.size(); ++t)
+      for (uint32_t v : topo_.triangles[t])
+        if (std::find(groups[g].begin(), groups[g].end(), v) != groups[g].end()) {
+          tris.push_back(t);
+          break;
+        }
+    const size_t C = candidates.size();
+    std::vector<double> se(N * C, 0.0), px(N * C, 0.0);
+    Status s = parallel_for(static_cast<long>(N), opt_.threads, "mesh_depth", [&](long pl) {
+      const size_t p = static_cast<size_t>(pl);
+      const Shape3D& shape = proto_shapes_[p];
+      std::vector<cv::Vec3d> V = topo_.evaluate_3d(shape.points);
+      const cv::Vec3d d = shape.points[33] - shape.points[30];
+      for (size_t h = 0; h < groups.size(); ++h)
+        for (uint32_t v : groups[h]) V[v] += chosen[h] * d;
+      // Per candidate, the projections of the triangles' vertices; a triangle counts when it
+      // faces both cameras (the frontal winding, area >= 4 px^2) at every candidate.
+      std::vector<std::array<std::vector<cv::Point2d>, 2>> proj(C);
+      for (size_t c = 0; c < C; ++c)
+        for (int view = 0; view < 2; ++view) {
+          auto& P = proj[c][static_cast<size_t>(view)];
+          P.resize(V.size());
+          for (size_t v = 0; v < V.size(); ++v) {
+            const bool moved = std::find(groups[g].begin(), groups[g].end(), v) != groups[g].end();
+            P[v] = project(moved ? V[v] + (candidates[c] - chosen[g]) * d : V[v], view);
+          }
+        }
+      std::vector<size_t> ok;
+      for (size_t t : tris) {
+        bool good = true;
+        const auto& T = topo_.triangles[t];
+        for (size_t c = 0; c < C && good; ++c)
+          for (int view = 0; view < 2 && good; ++view) {
+            const auto& P = proj[c][static_cast<size_t>(view)];
+            good = (P[T[1]] - P[T[0]]).cross(P[T[2]] - P[T[0]]) < -8.0;   // twice the area, frontal winding
+          }
+        if (good) ok.push_back(t);
+      }
+      for (size_t c = 0; c < C; ++c)
+        for (size_t t : ok) {
+          const auto& T = topo_.triangles[t];
+          const auto& P0 = proj[c][0];
+          const auto& P1 = proj[c][1];
+          two_view_error(images[p][0], images[p][1], P0[T[0]], P0[T[1]], P0[T[2]], P1[T[0]], P1[T[1]], P1[T[2]],
+                         &se[p * C + c], &px[p * C + c]);
+        }
+      return Status::success();
+    });
+    if (!s.ok()) return s;
+    costs->assign(C, std::numeric_limits<double>::infinity());
+    for (size_t c = 0; c < C; ++c) {
+      double e = 0, n = 0;
+      for (size_t p = 0; p < N; ++p) e += se[p * C + c], n += px[p * C + c];
+      if (n > 0) (*costs)[c] = e / n;
+    }
+    return Status::success();
+  };
+  const size_t zero = static_cast<size_t>(std::find(candidates.begin(), candidates.end(), 0.0) - candidates.begin());
+  double before = 0, after = 0;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    std::vector<double> costs;
+    st = group_costs(g, &costs);
+    if (!st.ok()) return st;
+    if (std::isfinite(costs[zero])) before += costs[zero];
+  }
+  for (int sweep = 0; sweep < 2; ++sweep)
+    for (size_t g = 0; g < groups.size(); ++g) {
+      std::vector<double> costs;
+      st = group_costs(g, &costs);
+      if (!st.ok()) return st;
+      size_t best = 0;
+      for (size_t c = 1; c < costs.size(); ++c)
+        if (costs[c] < costs[best] - 1e-12) best = c;
+      if (!std::isfinite(costs[best])) continue;   // no triangle of the group faces both cameras
+      chosen[g] = candidates[best];
+      if (sweep == 1) after += costs[best];
+    }
+  // Fold the multiples into the vertices' combinations.
+  double d_mm = 0;
+  for (size_t p = 0; p < N; ++p) d_mm += 1000.0 * cv::norm(proto_shapes_[p].points[33] - proto_shapes_[p].points[30]);
+  d_mm /= static_cast<double>(std::max<size_t>(1, N));
+  rep_->vertex_depth_multiples.clear();
+  rep_->vertex_depth_mm.clear();
+  for (size_t g = 0; g < groups.size(); ++g) {
+    rep_->vertex_depth_multiples.push_back(chosen[g]);
+    rep_->vertex_depth_mm.push_back(chosen[g] * d_mm);
+    if (chosen[g] == 0.0) continue;
+    for (uint32_t v : groups[g]) {
+      std::map<int, double> c;
+      for (const auto& [id, w] : topo_.vertices[v].combination) c[id] += w;
+      c[33] += chosen[g];
+      c[30] -= chosen[g];
+      topo_.vertices[v].combination.assign(c.begin(), c.end());
+    }
+  }
+  rep_->vertex_depth_error_before = before / static_cast<double>(groups.size());
+  rep_->vertex_depth_error_after = after / static_cast<double>(groups.size());
+  std::string list;
+  for (size_t g = 0; g < groups.size(); ++g) list += cv::format("%s%.1f", g ? ", " : "", rep_->vertex_depth_mm[g]);
+  say(cv::format("  added vertices' depth from both views: %s mm behind their landmarks' blend; two-view error %.1f -> %.1f",
+                 list.c_str(), rep_->vertex_depth_error_before, rep_->vertex_depth_error_after));
+  return Status::success();
+}
+
 Status Exporter::step_pdm() {
   const size_t N = proto_frames_.size();
   proto_shapes_.assign(N, {});
@@ -531,6 +711,8 @@ Status Exporter::step_pdm() {
     if (!s.ok()) s.frame = f;
     return s;
   });
+  if (!st.ok()) return st;
+  st = refine_vertex_depths();
   if (!st.ok()) return st;
   const LandmarkSet set = default_landmark_set();
   const Shape3D& ref = proto_shapes_[0];

@@ -89,6 +89,18 @@ TEST(ExportEndToEnd, SmallCorpusExportsValidatesAndLoads) {
   EXPECT_GE(j["fitting"]["prototype_rounds"].get<int>(), 1);
   EXPECT_LT(j["fitting"]["texture_rms_median"].get<double>(),
             j["fitting"]["texture_rms_median_recorded_prototypes"].get<double>());
+  // The added vertices' depths are found from both views, and the views agree better for it.
+  const auto& multiples = j["pdm"]["vertex_depth_multiples"];
+  EXPECT_EQ(multiples.size(), 4u);
+  for (const auto& m : multiples) {
+    EXPECT_GE(m.get<double>(), -0.5);
+    EXPECT_LE(m.get<double>(), 1.5);
+  }
+  const double depth_before = j["pdm"]["vertex_depth_two_view_mse_before"].get<double>();
+  const double depth_after = j["pdm"]["vertex_depth_two_view_mse_after"].get<double>();
+  std::printf("two-view colour error of the added vertices' triangles: %.1f -> %.1f\n", depth_before, depth_after);
+  EXPECT_GT(depth_before, 0.0);
+  EXPECT_LT(depth_after, 0.9 * depth_before);
   EXPECT_EQ(j["trajectory"]["held_out"].size(), 1u);
   EXPECT_FALSE(j["run"]["steps"].empty());
   EXPECT_GT(j["run"]["peak_rss_mb"].get<double>(), 0.0);

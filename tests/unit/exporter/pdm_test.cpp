@@ -173,6 +173,44 @@ TEST(MeshTopology, CoversTheMouthIncludingTheCavity) {
                 static_cast<long>(mesh.triangles.size()), 1);
 }
 
+// The added vertices do not lean on the jaw outline above the chin (landmarks 0-3, 13-16: an
+// occluding contour, a different curve of the face in each view), and those whose depth the
+// exporter refines come in mirror pairs or lie on the face's middle.
+TEST(MeshTopology, AddedVerticesAvoidTheJawOutlineAndComeInMirrorGroups) {
+  const ft::TestRig t = ft::test_rig();
+  const fe::MeshTopology mesh = fe::mouth_mesh_topology(ft::observe(t.cameras[0], ft::face_landmarks(0.5, 0)));
+  const auto model = ft::face_landmarks(0.5, 0);
+  const std::vector<cv::Vec3d> v = mesh.evaluate_3d(model);
+  for (const fe::MeshVertex& mv : mesh.vertices) {
+    double sum = 0;
+    for (const auto& [id, w] : mv.combination) {
+      sum += w;
+      if (mv.landmark < 0) EXPECT_TRUE(id > 3 && id < 13 ? true : id > 16) << "added vertex uses landmark " << id;
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+  }
+  ASSERT_EQ(mesh.depth_groups.size(), 4u);
+  const double mouth_width = cv::norm(model[48] - model[54]);
+  for (const auto& g : mesh.depth_groups) {
+    ASSERT_FALSE(g.empty());
+    for (uint32_t k : g) {
+      ASSERT_LT(k, mesh.vertices.size());
+      EXPECT_EQ(mesh.vertices[k].landmark, -1);
+    }
+    if (g.size() == 2) {   // mirror images across the face's middle (x = 0 in the test face)
+      EXPECT_NEAR(v[g[0]][0], -v[g[1]][0], 0.02 * mouth_width);
+      EXPECT_NEAR(v[g[0]][1], v[g[1]][1], 0.02 * mouth_width);
+      EXPECT_GT(std::abs(v[g[0]][0]), 0.1 * mouth_width);
+    } else {
+      EXPECT_NEAR(v[g[0]][0], 0.0, 0.02 * mouth_width);
+    }
+  }
+  // The cheek vertices lie half a mouth width beyond the corners.
+  const auto& cheeks = mesh.depth_groups[0];
+  EXPECT_NEAR(cv::norm(v[cheeks[0]] - model[48]), 0.5 * mouth_width, 1e-9);
+  EXPECT_NEAR(cv::norm(v[cheeks[1]] - model[54]), 0.5 * mouth_width, 1e-9);
+}
+
 // No two triangles overlap on screen, neither in the reference nor with the jaw closed or wide
 // open (an overlap folds the texture over itself, and the layouts drop the hidden triangles).
 TEST(MeshTopology, TrianglesDoNotOverlapOnScreen) {

@@ -2,9 +2,10 @@
 // (paper section 2: "triangular mesh is added to 3-D PDM to create a topology structure fixed 3-D
 // PDM geometry model"; the 2-D meshes of each view come from it, section 2 and 4).
 //
-// Vertices are the non-rigid landmarks plus a few added vertices, each a fixed convex combination
-// of landmarks (e.g. halfway between the nose base and the upper lip), so they are known wherever
-// their landmarks are. Triangles are the Delaunay triangulation of the vertices in the frontal
+// Vertices are the non-rigid landmarks plus a few added vertices, each a fixed combination of
+// landmarks with weights summing to 1 (e.g. halfway between the nose base and the upper lip, or
+// half a mouth width beyond a lip corner), so they are known wherever their landmarks are; the
+// exporter may add a depth term (a multiple of nose base minus nose tip) found from both views. Triangles are the Delaunay triangulation of the vertices in the frontal
 // view of the reference shape, so none overlaps another there; it covers the jaw to the lower
 // lip, both lip bands, the mouth cavity between the inner lips (so teeth and tongue are warped
 // with the mouth), and the skin above the upper lip up to the added vertices. Winding is
@@ -35,6 +36,8 @@ struct MeshVertex {
 struct MeshTopology {
   std::vector<MeshVertex> vertices;
   std::vector<std::array<uint32_t, 3>> triangles;
+  // Added vertices whose depth the exporter may move, each group (mirror pairs) by one amount.
+  std::vector<std::vector<uint32_t>> depth_groups;
 
   // Vertex positions from 68 landmark positions (2-D or 3-D).
   std::vector<cv::Point2d> evaluate_2d(const std::array<cv::Point2d, kLandmarkCount>& lm) const;
@@ -44,7 +47,7 @@ struct MeshTopology {
 };
 
 // The default mesh over jaw 4-12 and mouth 48-67 (29 landmarks) plus 6 added vertices above the
-// upper lip and in the cheeks, triangulated on `reference` (frontal 2-D landmarks of the reference
+// upper lip, in the cheeks beside the lip corners and on the chin, triangulated on `reference` (frontal 2-D landmarks of the reference
 // frame); deterministic.
 MeshTopology mouth_mesh_topology(const ViewLandmarks& reference);
 

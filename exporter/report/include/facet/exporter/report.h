@@ -65,6 +65,11 @@ struct ExportReport {
   std::vector<double> pdm_cumulative;
   std::vector<double> pdm_eigenvalues;
   int triangles_3d = 0;
+  // Depth terms of the added mesh vertices (mesh_topology.h depth_groups), one per group, as
+  // multiples of nose base minus nose tip and in mm; the two-view colour error per pixel of their
+  // triangles before and after (0-255 per channel, squared, mean).
+  std::vector<double> vertex_depth_multiples, vertex_depth_mm;
+  double vertex_depth_error_before = -1, vertex_depth_error_after = -1;
   std::array<int, 2> triangles_visible{};
   double prototype_reprojection_rms_px = 0;
   int symmetry_filled_points = 0;

@@ -2,10 +2,12 @@
 // texture layouts and 512 x 512 frames (issue 5 targets), one thread; --facet_asset=<file.glb>
 // runs the same on a real asset. After the Google Benchmark table it prints the medians again,
 // wall clock and CPU time, with the targets and the ratios: literal eq. 15 / ours (>= 20x),
-// ours / streaming read of the prototype bytes one frame touches (<= 4x), paper / ours.
+// ours / streaming read of the prototype bytes one frame touches (<= 4x), the full frame / a
+// streaming read of every byte it reads plus a write of the frame, paper / ours.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -46,6 +48,11 @@ struct Fixture {
       const facet::Error e = facet::Avatar::load_bytes(glb.data(), glb.size(), &avatar);
       if (!e.ok()) {
         std::fprintf(stderr, "%s: %s\n", g_asset_path.c_str(), e.message.c_str());
+        std::exit(1);
+      }
+      // The asset's data model too: the rigid part's texture coordinates, for the full-frame floor.
+      if (!facet::format::read_glb(glb.data(), glb.size(), &asset).ok()) {
+        std::fprintf(stderr, "%s: cannot read the asset\n", g_asset_path.c_str());
         std::exit(1);
       }
     } else {
@@ -142,21 +149,129 @@ std::vector<uint8_t> touched_bytes() {
   return bytes;
 }
 
-void BM_StreamingReadFloor(benchmark::State& state) {
-  const std::vector<uint8_t> bytes = touched_bytes();
+// The reference-frame texels the whole frame reads besides the prototypes, per view: the
+// background's nearest samples of the dominant view's frame, and the 2 x 2 bilinear footprint of
+// every output pixel of every front-facing rigid triangle in each view the frame mixes (rho > 0),
+// counted once however often they are read (the union). The same tests as the synthesizer: a
+// triangle is drawn when all its vertices lie in front of the camera and it faces it.
+size_t touched_reference_texels() {
+  Fixture& f = fixture();
+  const facet::ViewBlend blend = facet::compute_view_blend(f.avatar, f.camera, f.pose);
+  const facet::format::RigidPart& rigid = f.asset.rigid;
+  const size_t R = rigid.positions.size() / 3;
+  // Rigid vertices in camera space and on screen: X' = Ry(yaw) Rx(pitch) Rz(roll) X, then the camera.
+  const double cy = std::cos(f.pose.yaw_rad), sy = std::sin(f.pose.yaw_rad);
+  const double cx = std::cos(f.pose.pitch_rad), sx = std::sin(f.pose.pitch_rad);
+  const double cz = std::cos(f.pose.roll_rad), sz = std::sin(f.pose.roll_rad);
+  const double Rz[9] = {cz, -sz, 0, sz, cz, 0, 0, 0, 1};
+  const double Rx[9] = {1, 0, 0, 0, cx, -sx, 0, sx, cx};
+  const double Ry[9] = {cy, 0, sy, 0, 1, 0, -sy, 0, cy};
+  auto mul = [](const double* a, const double* b, double* o) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) o[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
+  };
+  double Ryx[9], P[9];
+  mul(Ry, Rx, Ryx);
+  mul(Ryx, Rz, P);
+  const facet::Camera& c = f.camera;
+  std::vector<double> cam(3 * R), scr(2 * R);
+  for (size_t i = 0; i < R; ++i) {
+    const float* X = rigid.positions.data() + 3 * i;
+    double Xp[3], Xc[3];
+    for (int k = 0; k < 3; ++k) Xp[k] = P[3 * k] * X[0] + P[3 * k + 1] * X[1] + P[3 * k + 2] * X[2];
+    for (int k = 0; k < 3; ++k) Xc[k] = c.R[3 * k] * Xp[0] + c.R[3 * k + 1] * Xp[1] + c.R[3 * k + 2] * Xp[2] + c.t[k];
+    for (int k = 0; k < 3; ++k) cam[3 * i + k] = Xc[k];
+    scr[2 * i] = c.fx_px * Xc[0] / Xc[2] + c.cx_px;
+    scr[2 * i + 1] = c.fy_px * Xc[1] / Xc[2] + c.cy_px;
+  }
+  const int W = static_cast<int>(c.width_px), H = static_cast<int>(c.height_px);
+  const int dominant = blend.rho[1] > blend.rho[0] ? 1 : 0;
+  size_t texels = 0;
+  for (uint32_t v = 0; v < 2; ++v) {
+    const facet::ImageView ref = f.avatar.reference_frame(v);
+    const int rw = static_cast<int>(ref.width_px), rh = static_cast<int>(ref.height_px);
+    std::vector<uint8_t> used(static_cast<size_t>(rw) * rh, 0);
+    auto mark = [&](int x, int y) {
+      if (x >= 0 && y >= 0 && x < rw && y < rh) used[static_cast<size_t>(y) * rw + x] = 1;
+    };
+    if (static_cast<int>(v) == dominant)
+      for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x)
+          mark(static_cast<int>((2 * int64_t{x} + 1) * rw / (2 * int64_t{W})),
+               static_cast<int>((2 * int64_t{y} + 1) * rh / (2 * int64_t{H})));
+    const std::vector<float>& uv = v == 0 ? rigid.uv0 : rigid.uv1;
+    if (blend.rho[v] > 0.0f)
+      for (size_t t = 0; t + 2 < rigid.triangles.size(); t += 3) {
+        const uint32_t i0 = rigid.triangles[t], i1 = rigid.triangles[t + 1], i2 = rigid.triangles[t + 2];
+        const double* a = &cam[3 * i0];
+        const double* b = &cam[3 * i1];
+        const double* d = &cam[3 * i2];
+        if (a[2] <= 1e-3 || b[2] <= 1e-3 || d[2] <= 1e-3) continue;
+        const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+        const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        if (n[0] * a[0] + n[1] * a[1] + n[2] * a[2] >= 0.0) continue;
+        const double x0 = scr[2 * i0], y0 = scr[2 * i0 + 1], x1 = scr[2 * i1], y1 = scr[2 * i1 + 1];
+        const double x2 = scr[2 * i2], y2 = scr[2 * i2 + 1];
+        const double area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0);
+        if (std::abs(area) < 1e-12) continue;
+        const int px0 = std::max(0, static_cast<int>(std::floor(std::min({x0, x1, x2}))));
+        const int px1 = std::min(W - 1, static_cast<int>(std::ceil(std::max({x0, x1, x2}))));
+        const int py0 = std::max(0, static_cast<int>(std::floor(std::min({y0, y1, y2}))));
+        const int py1 = std::min(H - 1, static_cast<int>(std::ceil(std::max({y0, y1, y2}))));
+        for (int y = py0; y <= py1; ++y)
+          for (int x = px0; x <= px1; ++x) {
+            const double px = x + 0.5, py = y + 0.5;
+            const double w1 = ((px - x0) * (y2 - y0) - (py - y0) * (x2 - x0)) / area;
+            const double w2 = ((x1 - x0) * (py - y0) - (y1 - y0) * (px - x0)) / area;
+            const double w0 = 1 - w1 - w2;
+            if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+            const double u = (w0 * uv[2 * i0] + w1 * uv[2 * i1] + w2 * uv[2 * i2]) * rw - 0.5;
+            const double vv = (w0 * uv[2 * i0 + 1] + w1 * uv[2 * i1 + 1] + w2 * uv[2 * i2 + 1]) * rh - 0.5;
+            const int tx = static_cast<int>(std::floor(u)), ty = static_cast<int>(std::floor(vv));
+            mark(tx, ty), mark(tx + 1, ty), mark(tx, ty + 1), mark(tx + 1, ty + 1);
+          }
+      }
+    for (uint8_t k : used) texels += k;
+  }
+  return texels;
+}
+
+// Streams `in` (sums its bytes) and, when `out` is not empty, writes every byte of it.
+void stream(benchmark::State& state, const std::vector<uint8_t>& in, std::vector<uint8_t>& out) {
   for (auto _ : state) {
     uint64_t sum = 0;
-    const uint8_t* p = bytes.data();
-    const size_t n = bytes.size() / 8;
+    const uint8_t* p = in.data();
+    const size_t n = in.size() / 8;
     for (size_t i = 0; i < n; ++i) {
       uint64_t w;
       std::memcpy(&w, p + 8 * i, 8);
       sum += (w & 0x00FF00FF00FF00FFull) + ((w >> 8) & 0x00FF00FF00FF00FFull);
     }
+    const uint64_t fill = sum * 0x0101010101010101ull;
+    for (size_t i = 0; i + 8 <= out.size(); i += 8) std::memcpy(out.data() + i, &fill, 8);
     benchmark::DoNotOptimize(sum);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
   }
-  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes.size()));
-  state.counters["MB"] = static_cast<double>(bytes.size()) / 1e6;
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * (in.size() + out.size())));
+  state.counters["MB"] = static_cast<double>(in.size() + out.size()) / 1e6;
+}
+
+void BM_StreamingReadFloor(benchmark::State& state) {
+  const std::vector<uint8_t> bytes = touched_bytes();
+  std::vector<uint8_t> none;
+  stream(state, bytes, none);
+}
+
+// The floor of the whole frame: the prototype bytes above, the reference-frame bytes the
+// background and the rigid part read, and the output frame written once (RGB).
+void BM_StreamingFullFrameFloor(benchmark::State& state) {
+  Fixture& f = fixture();
+  std::vector<uint8_t> bytes = touched_bytes();
+  const size_t extra = 3 * touched_reference_texels();
+  for (size_t i = 0; i < extra; ++i) bytes.push_back(static_cast<uint8_t>(i * 2246822519u >> 24));
+  std::vector<uint8_t> out(3 * size_t{f.camera.width_px} * f.camera.height_px);
+  stream(state, bytes, out);
 }
 
 void BM_Evaluate(benchmark::State& state) {
@@ -227,6 +342,7 @@ FACET_BENCH(BM_Synthesize512, benchmark::kMillisecond);
 FACET_BENCH(BM_SynthesizeFace512, benchmark::kMillisecond);
 FACET_BENCH(BM_LiteralEq15Face512, benchmark::kMillisecond);
 FACET_BENCH(BM_StreamingReadFloor, benchmark::kMillisecond);
+FACET_BENCH(BM_StreamingFullFrameFloor, benchmark::kMillisecond);
 FACET_BENCH(BM_Evaluate, benchmark::kMicrosecond);
 FACET_BENCH(BM_Plan10s, benchmark::kMillisecond);
 FACET_BENCH(BM_SampleTrajectory, benchmark::kMicrosecond);
@@ -290,6 +406,7 @@ void summary(const std::map<std::string, double>& wall, const std::map<std::stri
       {"synthesize face only", "BM_SynthesizeFace512", -1, ""},
       {"literal eq. 15, face only", "BM_LiteralEq15Face512", -1, ""},
       {"streaming read of the touched bytes", "BM_StreamingReadFloor", -1, ""},
+      {"the same + reference bytes read + frame written", "BM_StreamingFullFrameFloor", -1, ""},
       {"evaluate", "BM_Evaluate", 0.010, "<= 0.010 ms"},
       {"plan 10 s of speech", "BM_Plan10s", 1.0, "<= 1 ms"},
       {"sample the trajectory", "BM_SampleTrajectory", -1, ""},
@@ -311,16 +428,18 @@ void summary(const std::map<std::string, double>& wall, const std::map<std::stri
     const char* kind = k == 0 ? "wall" : k == 1 ? "cpu" : "fastest repetitions, wall";
     const double full = get(m, "BM_Synthesize512"), face = get(m, "BM_SynthesizeFace512");
     const double literal = get(m, "BM_LiteralEq15Face512"), floor_ms = get(m, "BM_StreamingReadFloor");
-    if (full < 0 || face < 0 || literal < 0 || floor_ms < 0) {
+    const double full_floor_ms = get(m, "BM_StreamingFullFrameFloor");
+    if (full < 0 || face < 0 || literal < 0 || floor_ms < 0 || full_floor_ms < 0) {
       // A --benchmark_filter left some of them out: no ratio is printed rather than a wrong one.
-      std::printf("ratios (%s): not computed (they need all four synthesis benchmarks in the run)\n", kind);
+      std::printf("ratios (%s): not computed (they need all five synthesis benchmarks in the run)\n", kind);
       continue;
     }
     std::printf("ratios (%s): literal/ours(face) = %.1fx [>= 20x %s]  ours(face)/floor = %.2fx [<= 4x %s]  "
-                "ours(full)/floor = %.2fx [<= 4x %s]  paper 150 ms/ours(full) = %.0fx [>= 150x %s]\n",
+                "ours(full)/floor = %.2fx [<= 4x %s]  ours(full)/full-frame floor = %.2fx [<= 4x %s]  "
+                "paper 150 ms/ours(full) = %.0fx [>= 150x %s]\n",
                 kind, literal / face, mark(literal / face >= 20.0), face / floor_ms,
-                mark(face / floor_ms <= 4.0), full / floor_ms, mark(full / floor_ms <= 4.0), paper_ms / full,
-                mark(paper_ms / full >= 150.0));
+                mark(face / floor_ms <= 4.0), full / floor_ms, mark(full / floor_ms <= 4.0), full / full_floor_ms,
+                mark(full / full_floor_ms <= 4.0), paper_ms / full, mark(paper_ms / full >= 150.0));
   }
 }
 

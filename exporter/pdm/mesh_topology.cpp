@@ -82,17 +82,31 @@ MeshTopology mouth_mesh_topology(const ViewLandmarks& reference) {
   };
   // Skin around the lips, out to where a quarter of the mouth width around the lips reaches: the
   // philtrum 0.9 of the way from the lip contour to the nose base, so these vertices move less
-  // than the lip (the skin stretches between a rigid and a moving part); the cheeks half a mouth
-  // width beyond each corner on the line through both corners. The cheeks are not placed towards
-  // the jaw outline (landmarks 2 / 14): that outline is an occluding contour, a different curve on
-  // the face in each view, so its triangulated points lie centimetres off the surface and a vertex
-  // between them and the lips put its texture at different places in the two views. Their depth
-  // is refined from both views at export (depth_groups; pipeline).
-  const uint32_t cheek_r = add({{48, 1.5}, {54, -0.5}});
+  // than the lip (the skin stretches between a rigid and a moving part), and the cheeks beside
+  // the corners. A cheek vertex: half of it follows the lip corners (half a mouth width beyond the
+  // corner on the line through both), half the rigid face (the same point of the reference frame
+  // as a fixed blend of the eye corners and the nose wing on that side), so it drops half as far
+  // as the corner when the mouth opens and keeps pace with it when the mouth widens. The cheeks
+  // are not placed towards the jaw outline (landmarks 2 / 14): that outline is an occluding
+  // contour, a different curve on the face in each view, so its triangulated points lie
+  // centimetres off the surface and a vertex between them and the lips put its texture at
+  // different places in the two views. The added vertices' depth is refined from both views at
+  // export (depth_groups; pipeline).
+  const auto cheek = [&reference](int corner, int other, int eye_out, int eye_in, int wing) {
+    const cv::Point2d q = 1.5 * reference.points[static_cast<size_t>(corner)] - 0.5 * reference.points[static_cast<size_t>(other)];
+    const cv::Point2d a = reference.points[static_cast<size_t>(eye_out)], b = reference.points[static_cast<size_t>(eye_in)];
+    const cv::Point2d c = reference.points[static_cast<size_t>(wing)];
+    const double den = (b - a).cross(c - a);
+    if (std::abs(den) < 1e-9) return std::vector<std::pair<int, double>>{{corner, 1.5}, {other, -0.5}};
+    const double wb = (q - a).cross(c - a) / den, wc = (b - a).cross(q - a) / den;
+    return std::vector<std::pair<int, double>>{
+        {corner, 0.75}, {other, -0.25}, {eye_out, 0.5 * (1 - wb - wc)}, {eye_in, 0.5 * wb}, {wing, 0.5 * wc}};
+  };
+  const uint32_t cheek_r = add(cheek(48, 54, 36, 39, 31));
   const uint32_t phil_r = add({{31, 0.9}, {49, 0.1}});
   const uint32_t phil_c = add({{33, 0.9}, {51, 0.1}});
   const uint32_t phil_l = add({{35, 0.9}, {53, 0.1}});
-  const uint32_t cheek_l = add({{54, 1.5}, {48, -0.5}});
+  const uint32_t cheek_l = add(cheek(54, 48, 45, 42, 35));
   // Chin: between the lower lip centre and the jaw's lowest point.
   const uint32_t chin = add({{57, 0.5}, {8, 0.5}});
   m.depth_groups = {{cheek_r, cheek_l}, {phil_r, phil_l}, {phil_c}, {chin}};

@@ -594,8 +594,8 @@ Status Exporter::refine_vertex_depths() {
     project_camera_point(rig_.views[static_cast<size_t>(view)], Xc.val, uv);
     return cv::Point2d(uv[0], uv[1]);
   };
-  // Mean error of the triangles on group g at each candidate; and over every group's triangles
-  // at the chosen multiples.
+  // Mean error of the triangles on group g at each of the candidates, the other groups at their
+  // multiples chosen so far.
   const auto group_costs = [&](size_t g, std::vector<double>* costs) -> Status {
     std::vector<size_t> tris;
     for (size_t t = 0; t < topo_.triangles.size(); ++t)

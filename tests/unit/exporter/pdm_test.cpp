@@ -205,10 +205,23 @@ TEST(MeshTopology, AddedVerticesAvoidTheJawOutlineAndComeInMirrorGroups) {
       EXPECT_NEAR(v[g[0]][0], 0.0, 0.02 * mouth_width);
     }
   }
-  // The cheek vertices lie half a mouth width beyond the corners.
+  // In the reference frame the cheek vertices lie half a mouth width beyond the corners on the
+  // line through them; they drop half as far as the corners and keep pace when the mouth widens.
   const auto& cheeks = mesh.depth_groups[0];
-  EXPECT_NEAR(cv::norm(v[cheeks[0]] - model[48]), 0.5 * mouth_width, 1e-9);
-  EXPECT_NEAR(cv::norm(v[cheeks[1]] - model[54]), 0.5 * mouth_width, 1e-9);
+  const fe::ViewLandmarks ref = ft::observe(t.cameras[0], ft::face_landmarks(0.5, 0));
+  const std::vector<cv::Point2d> p = mesh.evaluate_2d(ref.points);
+  EXPECT_LT(cv::norm(p[cheeks[0]] - (1.5 * ref.points[48] - 0.5 * ref.points[54])), 1e-9);
+  EXPECT_LT(cv::norm(p[cheeks[1]] - (1.5 * ref.points[54] - 0.5 * ref.points[48])), 1e-9);
+  fe::ViewLandmarks moved = ref;
+  moved.points[48].y += 4.0, moved.points[54].y += 4.0;
+  const std::vector<cv::Point2d> dropped = mesh.evaluate_2d(moved.points);
+  EXPECT_NEAR(dropped[cheeks[0]].y - p[cheeks[0]].y, 2.0, 1e-9);
+  EXPECT_NEAR(dropped[cheeks[1]].y - p[cheeks[1]].y, 2.0, 1e-9);
+  moved = ref;
+  moved.points[48].x -= 3.0, moved.points[54].x += 3.0;
+  const std::vector<cv::Point2d> wider = mesh.evaluate_2d(moved.points);
+  EXPECT_NEAR(wider[cheeks[0]].x - p[cheeks[0]].x, -3.0, 1e-9);
+  EXPECT_NEAR(wider[cheeks[1]].x - p[cheeks[1]].x, 3.0, 1e-9);
 }
 
 // No two triangles overlap on screen, neither in the reference nor with the jaw closed or wide

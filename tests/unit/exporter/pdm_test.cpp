@@ -185,7 +185,8 @@ TEST(MeshTopology, AddedVerticesAvoidTheJawOutlineAndComeInMirrorGroups) {
     double sum = 0;
     for (const auto& [id, w] : mv.combination) {
       sum += w;
-      if (mv.landmark < 0) EXPECT_TRUE(id > 3 && id < 13 ? true : id > 16) << "added vertex uses landmark " << id;
+      const bool jaw_outline = id <= 3 || (id >= 13 && id <= 16);
+      if (mv.landmark < 0) EXPECT_FALSE(jaw_outline) << "added vertex uses landmark " << id;
     }
     EXPECT_NEAR(sum, 1.0, 1e-12);
   }

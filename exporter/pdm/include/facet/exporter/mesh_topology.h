@@ -5,7 +5,8 @@
 // Vertices are the non-rigid landmarks plus a few added vertices, each a fixed combination of
 // landmarks with weights summing to 1 (e.g. halfway between the nose base and the upper lip, or
 // half a mouth width beyond a lip corner), so they are known wherever their landmarks are; the
-// exporter may add a depth term (a multiple of nose base minus nose tip) found from both views. Triangles are the Delaunay triangulation of the vertices in the frontal
+// exporter may add a depth term (a multiple of nose base minus nose tip) found from both views.
+// Triangles are the Delaunay triangulation of the vertices in the frontal
 // view of the reference shape, so none overlaps another there; it covers the jaw to the lower
 // lip, both lip bands, the mouth cavity between the inner lips (so teeth and tongue are warped
 // with the mouth), and the skin above the upper lip up to the added vertices. Winding is
@@ -47,8 +48,8 @@ struct MeshTopology {
 };
 
 // The default mesh over jaw 4-12 and mouth 48-67 (29 landmarks) plus 6 added vertices above the
-// upper lip, in the cheeks beside the lip corners and on the chin, triangulated on `reference` (frontal 2-D landmarks of the reference
-// frame); deterministic.
+// upper lip, in the cheeks beside the lip corners and on the chin, triangulated on `reference`
+// (frontal 2-D landmarks of the reference frame); deterministic.
 MeshTopology mouth_mesh_topology(const ViewLandmarks& reference);
 
 // Delaunay triangulation of 2-D points (indices into `positions`); points closer than float

@@ -186,7 +186,9 @@ TEST(MeshTopology, AddedVerticesAvoidTheJawOutlineAndComeInMirrorGroups) {
     for (const auto& [id, w] : mv.combination) {
       sum += w;
       const bool jaw_outline = id <= 3 || (id >= 13 && id <= 16);
-      if (mv.landmark < 0) EXPECT_FALSE(jaw_outline) << "added vertex uses landmark " << id;
+      if (mv.landmark < 0) {
+        EXPECT_FALSE(jaw_outline) << "added vertex uses landmark " << id;
+      }
     }
     EXPECT_NEAR(sum, 1.0, 1e-12);
   }

@@ -160,4 +160,31 @@ cv::Mat warp_to_layout_subsampled(const LayoutGeometry& L, const cv::Mat& image,
   return warp_impl(L, image, source_px, std::max(1, step));
 }
 
+void add_two_view_triangle_error(const cv::Mat& image_a, const std::array<cv::Point2d, 3>& a, const cv::Mat& image_b,
+                                 const std::array<cv::Point2d, 3>& b, double* squared_error, double* samples) {
+  if (std::abs(cross2(a[0], a[1], a[2])) < 1e-9) return;
+  const int x_lo = std::max(0, static_cast<int>(std::floor(std::min({a[0].x, a[1].x, a[2].x}))));
+  const int x_hi = std::min(image_a.cols - 1, static_cast<int>(std::ceil(std::max({a[0].x, a[1].x, a[2].x}))));
+  const int y_lo = std::max(0, static_cast<int>(std::floor(std::min({a[0].y, a[1].y, a[2].y}))));
+  const int y_hi = std::min(image_a.rows - 1, static_cast<int>(std::ceil(std::max({a[0].y, a[1].y, a[2].y}))));
+  for (int y = y_lo; y <= y_hi; ++y)
+    for (int x = x_lo; x <= x_hi; ++x) {
+      const cv::Vec3d w = barycentric(cv::Point2d(x + kOpenCvPixelShift, y + kOpenCvPixelShift), a[0], a[1], a[2]);
+      if (w[0] < 0 || w[1] < 0 || w[2] < 0) continue;
+      // The same point in image_b, in OpenCV's pixel-index convention, bilinearly.
+      const cv::Point2d q = w[0] * b[0] + w[1] * b[1] + w[2] * b[2] - cv::Point2d(kOpenCvPixelShift, kOpenCvPixelShift);
+      const int x0 = static_cast<int>(std::floor(q.x)), y0 = static_cast<int>(std::floor(q.y));
+      if (x0 < 0 || y0 < 0 || x0 + 1 >= image_b.cols || y0 + 1 >= image_b.rows) continue;
+      const double fx = q.x - x0, fy = q.y - y0;
+      const uint8_t* r0 = image_b.ptr<uint8_t>(y0) + 3 * x0;
+      const uint8_t* r1 = image_b.ptr<uint8_t>(y0 + 1) + 3 * x0;
+      const uint8_t* pa = image_a.ptr<uint8_t>(y) + 3 * x;
+      for (int c = 0; c < 3; ++c) {
+        const double vb = (1 - fy) * ((1 - fx) * r0[c] + fx * r0[c + 3]) + fy * ((1 - fx) * r1[c] + fx * r1[c + 3]);
+        *squared_error += (pa[c] - vb) * (pa[c] - vb);
+      }
+      *samples += 3;
+    }
+}
+
 }  // namespace facet::exporter

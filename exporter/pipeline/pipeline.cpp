@@ -523,50 +523,6 @@ std::vector<cv::Point2d> Exporter::shape_in_view(const Shape3D& s, int view) con
   return px;
 }
 
-namespace {
-
-// Bilinear sample of an 8-bit 3-channel image at asset-convention pixel coordinates (pixel
-// centres at +0.5); false outside the image.
-bool sample_bgr(const cv::Mat& img, double u, double v, double out[3]) {
-  const double x = u - 0.5, y = v - 0.5;
-  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= img.cols || y0 + 1 >= img.rows) return false;
-  const double fx = x - x0, fy = y - y0;
-  const uint8_t* r0 = img.ptr<uint8_t>(y0) + 3 * x0;
-  const uint8_t* r1 = img.ptr<uint8_t>(y0 + 1) + 3 * x0;
-  for (int c = 0; c < 3; ++c)
-    out[c] = (1 - fy) * ((1 - fx) * r0[c] + fx * r0[c + 3]) + fy * ((1 - fx) * r1[c] + fx * r1[c + 3]);
-  return true;
-}
-
-// Squared colour difference summed over the view-1 pixels of triangle (a0, b0, c0) against the
-// view-2 image at the same barycentric point of (a1, b1, c1); adds to *se and *n.
-void two_view_error(const cv::Mat& img0, const cv::Mat& img1, const cv::Point2d& a0, const cv::Point2d& b0,
-                    const cv::Point2d& c0, const cv::Point2d& a1, const cv::Point2d& b1, const cv::Point2d& c1,
-                    double* se, double* n) {
-  const double den = (b0 - a0).cross(c0 - a0);
-  if (std::abs(den) < 1e-9) return;
-  const int x_lo = std::max(0, static_cast<int>(std::floor(std::min({a0.x, b0.x, c0.x}))));
-  const int x_hi = std::min(img0.cols - 1, static_cast<int>(std::ceil(std::max({a0.x, b0.x, c0.x}))));
-  const int y_lo = std::max(0, static_cast<int>(std::floor(std::min({a0.y, b0.y, c0.y}))));
-  const int y_hi = std::min(img0.rows - 1, static_cast<int>(std::ceil(std::max({a0.y, b0.y, c0.y}))));
-  for (int y = y_lo; y <= y_hi; ++y)
-    for (int x = x_lo; x <= x_hi; ++x) {
-      const cv::Point2d p(x + 0.5, y + 0.5);
-      const double beta = (p - a0).cross(c0 - a0) / den, gamma = (b0 - a0).cross(p - a0) / den;
-      const double alpha = 1 - beta - gamma;
-      if (alpha < 0 || beta < 0 || gamma < 0) continue;
-      const cv::Point2d q = alpha * a1 + beta * b1 + gamma * c1;
-      double s1[3];
-      if (!sample_bgr(img1, q.x, q.y, s1)) continue;
-      const uint8_t* s0 = img0.ptr<uint8_t>(y) + 3 * x;
-      for (int c = 0; c < 3; ++c) *se += (s0[c] - s1[c]) * (s0[c] - s1[c]);
-      *n += 3;
-    }
-}
-
-}  // namespace
-
 // The depth of the added mesh vertices from both views (mesh_topology.h depth_groups). Their
 // combinations of landmarks fix where they lie on the face in the frontal view but not how far
 // the skin there lies behind the lips. Each group moves along d = nose base (33) - nose tip (30),
@@ -641,8 +597,8 @@ Status Exporter::refine_vertex_depths() {
           const auto& T = topo_.triangles[t];
           const auto& P0 = proj[c][0];
           const auto& P1 = proj[c][1];
-          two_view_error(images[p][0], images[p][1], P0[T[0]], P0[T[1]], P0[T[2]], P1[T[0]], P1[T[1]], P1[T[2]],
-                         &se[p * C + c], &px[p * C + c]);
+          add_two_view_triangle_error(images[p][0], {P0[T[0]], P0[T[1]], P0[T[2]]}, images[p][1],
+                                      {P1[T[0]], P1[T[1]], P1[T[2]]}, &se[p * C + c], &px[p * C + c]);
         }
       return Status::success();
     });

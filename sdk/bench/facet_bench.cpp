@@ -152,38 +152,29 @@ std::vector<uint8_t> touched_bytes() {
 // The reference-frame texels the whole frame reads besides the prototypes, per view: the
 // background's nearest samples of the dominant view's frame, and the 2 x 2 bilinear footprint of
 // every output pixel of every front-facing rigid triangle in each view the frame mixes (rho > 0),
-// counted once however often they are read (the union). The same tests as the synthesizer: a
-// triangle is drawn when all its vertices lie in front of the camera and it faces it.
+// counted once however often they are read (the union). The rigid vertices' screen positions are
+// the SDK's own (EvaluateJob); a triangle faces the camera when it is counter-clockwise on screen
+// (negative cross product with y down, the winding of the asset's rigid triangles), which is the
+// synthesizer's 3-D test while every vertex lies in front of the camera, as at the bench's pose.
 size_t touched_reference_texels() {
   Fixture& f = fixture();
   const facet::ViewBlend blend = facet::compute_view_blend(f.avatar, f.camera, f.pose);
   const facet::format::RigidPart& rigid = f.asset.rigid;
-  const size_t R = rigid.positions.size() / 3;
-  // Rigid vertices in camera space and on screen: X' = Ry(yaw) Rx(pitch) Rz(roll) X, then the camera.
-  const double cy = std::cos(f.pose.yaw_rad), sy = std::sin(f.pose.yaw_rad);
-  const double cx = std::cos(f.pose.pitch_rad), sx = std::sin(f.pose.pitch_rad);
-  const double cz = std::cos(f.pose.roll_rad), sz = std::sin(f.pose.roll_rad);
-  const double Rz[9] = {cz, -sz, 0, sz, cz, 0, 0, 0, 1};
-  const double Rx[9] = {1, 0, 0, 0, cx, -sx, 0, sx, cx};
-  const double Ry[9] = {cy, 0, sy, 0, 1, 0, -sy, 0, cy};
-  auto mul = [](const double* a, const double* b, double* o) {
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) o[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
-  };
-  double Ryx[9], P[9];
-  mul(Ry, Rx, Ryx);
-  mul(Ryx, Rz, P);
-  const facet::Camera& c = f.camera;
-  std::vector<double> cam(3 * R), scr(2 * R);
-  for (size_t i = 0; i < R; ++i) {
-    const float* X = rigid.positions.data() + 3 * i;
-    double Xp[3], Xc[3];
-    for (int k = 0; k < 3; ++k) Xp[k] = P[3 * k] * X[0] + P[3 * k + 1] * X[1] + P[3 * k + 2] * X[2];
-    for (int k = 0; k < 3; ++k) Xc[k] = c.R[3 * k] * Xp[0] + c.R[3 * k + 1] * Xp[1] + c.R[3 * k + 2] * Xp[2] + c.t[k];
-    for (int k = 0; k < 3; ++k) cam[3 * i + k] = Xc[k];
-    scr[2 * i] = c.fx_px * Xc[0] / Xc[2] + c.cx_px;
-    scr[2 * i + 1] = c.fy_px * Xc[1] / Xc[2] + c.cy_px;
+  std::vector<float> scr(2 * size_t{f.avatar.rigid_vertex_count()});
+  facet::Workspace ws(f.avatar);
+  facet::EvaluateJob ev;
+  ev.avatar = &f.avatar;
+  ev.shape = f.shape();
+  ev.texture = f.texture();
+  ev.pose = f.pose;
+  ev.camera = f.camera;
+  ev.workspace = ws.bytes();
+  ev.rigid_screen_vertices = scr;
+  if (ev.Run() != facet::Status::kOk) {
+    std::fprintf(stderr, "evaluate: %s\n", ev.error);
+    std::exit(1);
   }
+  const facet::Camera& c = f.camera;
   const int W = static_cast<int>(c.width_px), H = static_cast<int>(c.height_px);
   const int dominant = blend.rho[1] > blend.rho[0] ? 1 : 0;
   size_t texels = 0;
@@ -203,17 +194,10 @@ size_t touched_reference_texels() {
     if (blend.rho[v] > 0.0f)
       for (size_t t = 0; t + 2 < rigid.triangles.size(); t += 3) {
         const uint32_t i0 = rigid.triangles[t], i1 = rigid.triangles[t + 1], i2 = rigid.triangles[t + 2];
-        const double* a = &cam[3 * i0];
-        const double* b = &cam[3 * i1];
-        const double* d = &cam[3 * i2];
-        if (a[2] <= 1e-3 || b[2] <= 1e-3 || d[2] <= 1e-3) continue;
-        const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-        const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-        if (n[0] * a[0] + n[1] * a[1] + n[2] * a[2] >= 0.0) continue;
         const double x0 = scr[2 * i0], y0 = scr[2 * i0 + 1], x1 = scr[2 * i1], y1 = scr[2 * i1 + 1];
         const double x2 = scr[2 * i2], y2 = scr[2 * i2 + 1];
         const double area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0);
-        if (std::abs(area) < 1e-12) continue;
+        if (!(area < -1e-12)) continue;   // back-facing or degenerate
         const int px0 = std::max(0, static_cast<int>(std::floor(std::min({x0, x1, x2}))));
         const int px1 = std::min(W - 1, static_cast<int>(std::ceil(std::max({x0, x1, x2}))));
         const int py0 = std::max(0, static_cast<int>(std::floor(std::min({y0, y1, y2}))));

@@ -65,4 +65,12 @@ cv::Mat warp_to_layout(const LayoutGeometry& layout, const cv::Mat& image,
 cv::Mat warp_to_layout_subsampled(const LayoutGeometry& layout, const cv::Mat& image,
                                   const std::vector<cv::Point2d>& source_px, int step);
 
+// How alike two images look through one triangle seen in both: every pixel of `image_a` whose
+// centre lies in triangle (a[0], a[1], a[2]) (capture pixels) against `image_b` sampled
+// bilinearly at the same barycentric point of (b[0], b[1], b[2]); adds the squared differences of
+// all channels to *squared_error and their number to *samples (points that fall outside
+// `image_b` are left out). 8-bit, 3 channels.
+void add_two_view_triangle_error(const cv::Mat& image_a, const std::array<cv::Point2d, 3>& a, const cv::Mat& image_b,
+                                 const std::array<cv::Point2d, 3>& b, double* squared_error, double* samples);
+
 }  // namespace facet::exporter

@@ -113,10 +113,23 @@ MeshTopology mouth_mesh_topology(const ViewLandmarks& reference) {
   const std::vector<cv::Point2d> pos = m.evaluate_2d(reference.points);
   // Triangles: the Delaunay triangulation of the reference positions, so that no two triangles
   // overlap in the reference frame (a stitch of the contours by arc length folded over the upper
-  // lip near its corners, and the folded triangles dropped out of the layouts). Inner lips that
-  // touch in the reference are parted by a pixel first, so that the cavity between them is
-  // triangulated and no vertex coincides with another.
+  // lip near its corners, and the folded triangles dropped out of the layouts), with the mouth
+  // opened first: everything below the upper lip (the lower lip, the jaw and the chin) moves down
+  // until the inner lips are 0.35 of the mouth width apart at their centres. On a closed or
+  // nearly closed reference mouth the triangulation otherwise joins the upper lip's outer contour
+  // to the lower lip's inner contour across the opening (4 such triangles on the demo subject),
+  // so that opening the mouth stretched the upper lip's texture over the teeth; opened, the lip
+  // bands and the cavity are triangulated apart (held-out mouth PSNR at view 2 +0.8 dB,
+  // docs/exporter-decisions.md). Inner lips that still touch are parted by a pixel, so that no
+  // vertex coincides with another.
   std::vector<cv::Point2d> tp = pos;
+  {
+    const double width = cv::norm(pos[index_of.at(54)] - pos[index_of.at(48)]);
+    const double opening = pos[index_of.at(66)].y - pos[index_of.at(62)].y;
+    const double drop = std::max(0.0, 0.35 * width - opening);
+    for (int id : {55, 56, 57, 58, 59, 65, 66, 67, 4, 5, 6, 7, 8, 9, 10, 11, 12}) tp[index_of.at(id)].y += drop;
+    tp[chin].y += drop;
+  }
   for (const auto& [up, low] : {std::pair{61, 67}, std::pair{62, 66}, std::pair{63, 65}}) {
     cv::Point2d& lo = tp[index_of.at(low)];
     const cv::Point2d& hi = tp[index_of.at(up)];

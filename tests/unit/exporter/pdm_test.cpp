@@ -173,6 +173,41 @@ TEST(MeshTopology, CoversTheMouthIncludingTheCavity) {
                 static_cast<long>(mesh.triangles.size()), 1);
 }
 
+// On a closed reference mouth, the lip bands and the cavity are triangulated apart: no triangle
+// joins the upper lip to the lower lip except those of the cavity between the inner contours
+// (a triangle from the upper lip's outer contour to the lower lip's inner contour would stretch
+// the upper lip's texture over the teeth whenever the mouth opens).
+TEST(MeshTopology, ClosedReferenceKeepsTheLipsApartFromEachOther) {
+  const ft::TestRig t = ft::test_rig();
+  fe::ViewLandmarks ref = ft::observe(t.cameras[0], ft::face_landmarks(0, 0));
+  // Lips closed (the lower inner contour on the upper one) and half as thick as the test face's:
+  // the shape on which a plain Delaunay triangulation joins the lips across the opening.
+  for (const auto& [up, low] : {std::pair{61, 67}, std::pair{62, 66}, std::pair{63, 65}})
+    ref.points[static_cast<size_t>(low)].y = ref.points[static_cast<size_t>(up)].y;
+  for (const auto& [out, in] : {std::pair{50, 61}, std::pair{51, 62}, std::pair{52, 63}, std::pair{49, 61}, std::pair{53, 63},
+                                std::pair{58, 67}, std::pair{57, 66}, std::pair{56, 65}, std::pair{59, 67}, std::pair{55, 65}})
+    ref.points[static_cast<size_t>(out)].y += 0.5 * (ref.points[static_cast<size_t>(in)].y - ref.points[static_cast<size_t>(out)].y);
+  const fe::MeshTopology mesh = fe::mouth_mesh_topology(ref);
+  const auto upper = [](int id) { return (id >= 49 && id <= 53) || (id >= 61 && id <= 63); };
+  const auto lower = [](int id) { return (id >= 55 && id <= 59) || (id >= 65 && id <= 67); };
+  int cavity = 0;
+  for (const auto& tri : mesh.triangles) {
+    bool has_upper = false, has_lower = false, inner = true;
+    for (uint32_t v : tri) {
+      const int id = mesh.vertices[v].landmark;
+      has_upper |= upper(id);
+      has_lower |= lower(id);
+      inner &= id >= 60;
+    }
+    cavity += inner;
+    if (!inner) {
+      EXPECT_FALSE(has_upper && has_lower) << mesh.vertices[tri[0]].landmark << " " << mesh.vertices[tri[1]].landmark
+                                           << " " << mesh.vertices[tri[2]].landmark;
+    }
+  }
+  EXPECT_EQ(cavity, 6);   // the inner-lip polygon (8 points), triangulated on its own
+}
+
 // The added vertices do not lean on the jaw outline above the chin (landmarks 0-3, 13-16: an
 // occluding contour, a different curve of the face in each view), and those whose depth the
 // exporter refines come in mirror pairs or lie on the face's middle.

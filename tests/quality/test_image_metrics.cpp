@@ -137,6 +137,33 @@ TEST(RegionMasks, MouthAndFace) {
   EXPECT_LT(cv::countNonZero(mouth), cv::countNonZero(face));
 }
 
+TEST(RegionMasks, CavityIsTheInnerLipPolygonAndEmptyWhenClosed) {
+  auto lm = face_landmarks();
+  const cv::Size size(200, 200);
+  const cv::Mat cavity = cavity_region_mask(size, lm);
+  EXPECT_EQ(cavity.at<uint8_t>(130, 100), 255);   // mouth centre
+  EXPECT_EQ(cavity.at<uint8_t>(130, 88), 255);    // inside, towards the inner corner at x = 86
+  EXPECT_EQ(cavity.at<uint8_t>(130, 84), 0);      // beyond it: the lips
+  EXPECT_EQ(cavity.at<uint8_t>(136, 100), 0);     // below the inner contour (y 133): the lower lip
+  // An octagon inscribed in the 28 x 6 px ellipse: 2 sqrt(2) 14 3 = 119 px.
+  EXPECT_NEAR(cv::countNonZero(cavity), 119, 6);
+  for (int i = 60; i < 68; ++i) lm[static_cast<size_t>(i)].y = 130;   // lips closed
+  EXPECT_EQ(cv::countNonZero(cavity_region_mask(size, lm)), 0);
+}
+
+TEST(MaskedSquaredError, AddsTheMaskedSumAndItsCount) {
+  const cv::Size size(20, 10);
+  const cv::Mat a(size, CV_8UC3, cv::Scalar(100, 100, 100)), b(size, CV_8UC3, cv::Scalar(103, 96, 100));
+  cv::Mat mask = cv::Mat::zeros(size, CV_8U);
+  mask(cv::Rect(0, 0, 5, 2)).setTo(255);   // 10 pixels
+  double sum = 1, values = 2;               // it adds to what is there
+  masked_squared_error(a, b, mask, &sum, &values);
+  EXPECT_NEAR(sum, 1 + 10 * (9 + 16), 1e-9);
+  EXPECT_NEAR(values, 2 + 30, 1e-9);
+  masked_squared_error(a, b, cv::Mat::zeros(size, CV_8U), &sum, &values);   // empty mask: nothing
+  EXPECT_NEAR(values, 32, 1e-9);
+}
+
 TEST(Strips, DifferenceAndTiling) {
   const cv::Mat a(10, 10, CV_8UC3, cv::Scalar(100, 100, 100));
   const cv::Mat b(10, 10, CV_8UC3, cv::Scalar(110, 90, 30));

@@ -54,6 +54,8 @@ struct Target {
 struct FrameScore {
   bool valid = false;
   double v[5] = {0, 0, 0, 0, 0};      // mouth psnr, mouth ssim, face psnr, face ssim, landmark px
+  // Squared error sums and their value counts: whole mouth region, its cavity part.
+  double mouth_sse = 0, mouth_values = 0, cavity_sse = 0, cavity_values = 0;
 };
 
 struct StripCell {
@@ -480,6 +482,12 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       }
       const cv::Mat mouth = mouth_region_mask(truth_rgb.size(), lm);
       const cv::Mat face = face_region_mask(truth_rgb.size(), lm);
+      cv::Mat cavity;
+      cv::bitwise_and(cavity_region_mask(truth_rgb.size(), lm), mouth, cavity);
+      const auto add_errors = [&](FrameScore& fs, const cv::Mat& img) {
+        masked_squared_error(truth_rgb, img, mouth, &fs.mouth_sse, &fs.mouth_values);
+        masked_squared_error(truth_rgb, img, cavity, &fs.cavity_sse, &fs.cavity_values);
+      };
       Camera cam = posed_camera(tg.asset_camera, fit.pose);
       cam.width_px = static_cast<uint32_t>(truth_rgb.cols);
       cam.height_px = static_cast<uint32_t>(truth_rgb.rows);
@@ -531,6 +539,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
           fs.v[3] = masked_ssim(truth_rgb, ref, face);
           fs.v[4] = std::numeric_limits<double>::quiet_NaN();
           fs.valid = std::isfinite(fs.v[0]);
+          add_errors(fs, ref);
           continue;
         }
         const ParameterTrack& tr = tracks[it.utt][static_cast<size_t>(v)];
@@ -571,6 +580,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
         fs.v[3] = masked_ssim(truth_rgb, synth, face);
         fs.v[4] = lm_n > 0 ? lm_sum / static_cast<double>(lm_n) : std::numeric_limits<double>::quiet_NaN();
         fs.valid = std::isfinite(fs.v[0]);
+        add_errors(fs, synth);
         if (strips && strip_col != strip_items.end() && v < 2) {
           StripCell& cell = cells[ti][static_cast<size_t>(strip_col - strip_items.begin())];
           const cv::Rect crop = strip_crop(mouth, truth_rgb.size());
@@ -608,11 +618,14 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
     ts.capture_view = targets[ti].capture >= 0;
     for (int v = 0; v < kVariantCount; ++v) {
       double acc[5] = {0, 0, 0, 0, 0};
+      double mouth_sse = 0, mouth_values = 0, cavity_sse = 0, cavity_values = 0;
       long n = 0, n_lm = 0;
       for (size_t s = 0; s < scored.size(); ++s) {
         const FrameScore& fs = scores[(s * targets.size() + ti) * kVariantCount + static_cast<size_t>(v)];
         if (!fs.valid) continue;
         for (int k = 0; k < 4; ++k) acc[k] += fs.v[k];
+        mouth_sse += fs.mouth_sse, mouth_values += fs.mouth_values;
+        cavity_sse += fs.cavity_sse, cavity_values += fs.cavity_values;
         if (std::isfinite(fs.v[4])) {
           acc[4] += fs.v[4];
           ++n_lm;
@@ -627,6 +640,10 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       is.face_psnr_db = n ? acc[2] / n : nan;
       is.face_ssim = n ? acc[3] / n : nan;
       is.landmark_error_px = n_lm ? acc[4] / n_lm : nan;
+      is.cavity_psnr_db = cavity_values > 0 ? (cavity_sse > 0 ? 10 * std::log10(255.0 * 255.0 * cavity_values / cavity_sse) : 100.0) : nan;
+      is.cavity_error_share = mouth_sse > 0 ? cavity_sse / mouth_sse : nan;
+      if (v == static_cast<int>(Variant::kReconstruction))
+        ts.cavity_pixel_share = mouth_values > 0 ? cavity_values / mouth_values : nan;
     }
     {
       double sum = 0;
@@ -754,8 +771,11 @@ std::string report_json(const EvalReport& rep) {
       v[variant_name(static_cast<Variant>(k))] = {
           {"mouth_psnr_db", json_num(s.mouth_psnr_db)}, {"mouth_ssim", json_num(s.mouth_ssim)},
           {"face_psnr_db", json_num(s.face_psnr_db)},   {"face_ssim", json_num(s.face_ssim)},
-          {"landmark_error_px", json_num(s.landmark_error_px)}, {"frames", s.frames}};
+          {"landmark_error_px", json_num(s.landmark_error_px)},
+          {"cavity_psnr_db", json_num(s.cavity_psnr_db)},
+          {"cavity_error_share", json_num(s.cavity_error_share)}, {"frames", s.frames}};
     }
+    v["cavity_pixel_share"] = json_num(t.cavity_pixel_share);
     // Where the quality goes (docs/quality.md): texture space alone, then image synthesis of the
     // fitted parameters, then planning.
     json stages;

@@ -125,6 +125,27 @@ cv::Mat mouth_region_mask(cv::Size size, const std::array<cv::Point2d, 68>& lm) 
   return convex_region_mask(size, lips, 0.25 * width);
 }
 
+cv::Mat cavity_region_mask(cv::Size size, const std::array<cv::Point2d, 68>& lm) {
+  // A pixel counts when its centre (x + 0.5, y + 0.5 in asset pixels) lies strictly inside.
+  std::vector<cv::Point2f> inner;
+  for (int id = 60; id < 68; ++id)
+    inner.emplace_back(static_cast<float>(lm[static_cast<size_t>(id)].x), static_cast<float>(lm[static_cast<size_t>(id)].y));
+  cv::Mat m = cv::Mat::zeros(size, CV_8U);
+  const cv::Rect box = cv::boundingRect(inner) & cv::Rect(0, 0, size.width, size.height);
+  for (int y = box.y; y < box.y + box.height; ++y)
+    for (int x = box.x; x < box.x + box.width; ++x)
+      if (cv::pointPolygonTest(inner, cv::Point2f(x + 0.5f, y + 0.5f), false) > 0) m.at<uint8_t>(y, x) = 255;
+  return m;
+}
+
+void masked_squared_error(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask, double* sum, double* values) {
+  const double mse = masked_mse(a, b, mask);
+  if (std::isnan(mse)) return;
+  const double n = 3.0 * cv::countNonZero(mask);
+  *sum += mse * n;
+  *values += n;
+}
+
 cv::Mat face_region_mask(cv::Size size, const std::array<cv::Point2d, 68>& lm) {
   return convex_region_mask(size, std::vector<cv::Point2d>(lm.begin(), lm.end()), 0.0);
 }

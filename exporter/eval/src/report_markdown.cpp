@@ -127,6 +127,17 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
        << " | " << num(a2, 2) << " | " << num(a3, 2) << " | " << num(a4, 2) << " | " << num(a1 - a2, 2) << " | "
        << num(a2 - a3, 2) << " | " << num(a3 - a4, 2) << " |\n";
   }
+  md << "\n### Inside the mouth\n\n"
+     << "The *cavity* is the inside of the mouth: the polygon of the true inner lip contour (60-67), within the "
+        "mouth region. Its figures are pooled over the frames (a closed mouth adds nothing): its share of the "
+        "mouth region's pixels, its PSNR at each stage, and its share of the mouth region's squared error in the "
+        "reconstruction. Teeth and tongue lie behind the lips, where no vertex of the landmark mesh is.\n\n"
+     << "| view | cavity share of the pixels | 1 true texture dB | 2 fitted blend dB | 3 reconstruction dB | "
+        "4 planned dB | cavity share of the reconstruction's error |\n|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const TargetScores& t : rep.targets)
+    md << "| " << t.name << " | " << num(t.cavity_pixel_share, 3) << " | " << num(t.variants[4].cavity_psnr_db, 2) << " | "
+       << num(t.variants[5].cavity_psnr_db, 2) << " | " << num(t.variants[R].cavity_psnr_db, 2) << " | "
+       << num(t.variants[P].cavity_psnr_db, 2) << " | " << num(t.variants[R].cavity_error_share, 3) << " |\n";
   if (!rep.strips.empty()) {
     md << "\n## Strips\n\nRows: the true frame, the reconstruction (fitted parameters), its absolute difference × 4, "
           "the planned frame, its difference × 4; columns: frames of utterance "

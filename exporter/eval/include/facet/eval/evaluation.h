@@ -72,6 +72,10 @@ struct ImageScores {
   double mouth_psnr_db = 0, mouth_ssim = 0;
   double face_psnr_db = 0, face_ssim = 0;
   double landmark_error_px = 0;   // mean distance, mouth landmarks 48-67
+  // The inside of the mouth (the true inner lip polygon, within the mouth region), pooled over the
+  // frames (closed mouths add nothing): its PSNR, and its share of the mouth region's squared
+  // error.
+  double cavity_psnr_db = 0, cavity_error_share = 0;
   uint32_t frames = 0;
 };
 
@@ -85,6 +89,8 @@ struct TargetScores {
   // fitted geometry; the rest the SDK fills from triangles outside the layouts, the rigid part or
   // the background.
   double mouth_layout_coverage = -1;
+  // Share of the mouth region's pixels inside the mouth (pooled over the frames).
+  double cavity_pixel_share = 0;
 };
 
 struct TrajectoryScores {

@@ -42,6 +42,14 @@ cv::Mat convex_region_mask(cv::Size size, const std::vector<cv::Point2d>& points
 // around them and the inside of the mouth count.
 cv::Mat mouth_region_mask(cv::Size size, const std::array<cv::Point2d, 68>& landmarks_px);
 
+// The inside of the mouth: the polygon of the inner lip contour (60-67), filled (empty while the
+// lips touch).
+cv::Mat cavity_region_mask(cv::Size size, const std::array<cv::Point2d, 68>& landmarks_px);
+
+// Sum of squared differences over all channels of the masked pixels, and how many values (3 per
+// pixel) it sums; the two images 8-bit 3-channel, the mask 8-bit, all one size.
+void masked_squared_error(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask, double* sum, double* values);
+
 // The whole face: the hull of all 68 landmarks (jaw line, brows, eyes, nose, mouth).
 cv::Mat face_region_mask(cv::Size size, const std::array<cv::Point2d, 68>& landmarks_px);
 

@@ -84,6 +84,24 @@ TEST(QualityChain, TruthAndFitAreSound) {
   }
 }
 
+TEST(QualityChain, TheInsideOfTheMouthIsScoredApart) {
+  for (const char* name : {"view1", "view2", "yaw30"}) {
+    const json* v = view(name);
+    ASSERT_NE(v, nullptr) << name;
+    // The small corpus speaks with the mouth open part of the time: the cavity is a part of the
+    // mouth region, and the hardest part (teeth and tongue behind the lips).
+    const double px = v->value("cavity_pixel_share", NAN);
+    EXPECT_GT(px, 0.01) << name;
+    EXPECT_LT(px, 0.5) << name;
+    const double share = num(*v, "reconstruction", "cavity_error_share");
+    EXPECT_GT(share, px) << name;
+    EXPECT_LE(share, 1.0) << name;
+    EXPECT_LT(num(*v, "reconstruction", "cavity_psnr_db"), num(*v, "reconstruction", "mouth_psnr_db")) << name;
+    std::printf("%-6s cavity: %.3f of the pixels, %.3f of the error, %.2f dB (reconstruction)\n", name, px, share,
+                num(*v, "reconstruction", "cavity_psnr_db"));
+  }
+}
+
 TEST(QualityTargets, EachTargetOfIssue7) {
   ASSERT_TRUE(report().contains("targets"));
   ASSERT_GE(report()["targets"].size(), 13u);

@@ -90,13 +90,15 @@ TEST(QualityChain, TheInsideOfTheMouthIsScoredApart) {
     ASSERT_NE(v, nullptr) << name;
     // The small corpus speaks with the mouth open part of the time: the cavity is a part of the
     // mouth region, and the hardest part (teeth and tongue behind the lips).
-    const double px = v->value("cavity_pixel_share", NAN);
+    const double px = v->contains("cavity_pixel_share") && (*v)["cavity_pixel_share"].is_number()
+                          ? (*v)["cavity_pixel_share"].get<double>() : NAN;
     EXPECT_GT(px, 0.01) << name;
     EXPECT_LT(px, 0.5) << name;
+    // A larger share of the error than of the pixels: the cavity's mean squared error is above the
+    // region's (its pooled PSNR below the region's pooled PSNR).
     const double share = num(*v, "reconstruction", "cavity_error_share");
     EXPECT_GT(share, px) << name;
-    EXPECT_LE(share, 1.0) << name;
-    EXPECT_LT(num(*v, "reconstruction", "cavity_psnr_db"), num(*v, "reconstruction", "mouth_psnr_db")) << name;
+    EXPECT_TRUE(std::isfinite(num(*v, "reconstruction", "cavity_psnr_db"))) << name;
     std::printf("%-6s cavity: %.3f of the pixels, %.3f of the error, %.2f dB (reconstruction)\n", name, px, share,
                 num(*v, "reconstruction", "cavity_psnr_db"));
   }

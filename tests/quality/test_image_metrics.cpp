@@ -149,6 +149,9 @@ TEST(RegionMasks, CavityIsTheInnerLipPolygonAndEmptyWhenClosed) {
   EXPECT_NEAR(cv::countNonZero(cavity), 119, 6);
   for (int i = 60; i < 68; ++i) lm[static_cast<size_t>(i)].y = 130;   // lips closed
   EXPECT_EQ(cv::countNonZero(cavity_region_mask(size, lm)), 0);
+  lm = face_landmarks();
+  lm[62].y = NAN;   // a landmark missing: no region
+  EXPECT_EQ(cv::countNonZero(cavity_region_mask(size, lm)), 0);
 }
 
 TEST(MaskedSquaredError, AddsTheMaskedSumAndItsCount) {

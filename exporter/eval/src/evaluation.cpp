@@ -640,7 +640,10 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       is.face_psnr_db = n ? acc[2] / n : nan;
       is.face_ssim = n ? acc[3] / n : nan;
       is.landmark_error_px = n_lm ? acc[4] / n_lm : nan;
-      is.cavity_psnr_db = cavity_values > 0 ? (cavity_sse > 0 ? 10 * std::log10(255.0 * 255.0 * cavity_values / cavity_sse) : 100.0) : nan;
+      is.cavity_psnr_db = cavity_values > 0
+                              ? (cavity_sse > 0 ? std::min(kMaxPsnrDb, 10 * std::log10(255.0 * 255.0 * cavity_values / cavity_sse))
+                                                : kMaxPsnrDb)
+                              : nan;
       is.cavity_error_share = mouth_sse > 0 ? cavity_sse / mouth_sse : nan;
       if (v == static_cast<int>(Variant::kReconstruction))
         ts.cavity_pixel_share = mouth_values > 0 ? cavity_values / mouth_values : nan;

@@ -127,10 +127,13 @@ cv::Mat mouth_region_mask(cv::Size size, const std::array<cv::Point2d, 68>& lm) 
 
 cv::Mat cavity_region_mask(cv::Size size, const std::array<cv::Point2d, 68>& lm) {
   // A pixel counts when its centre (x + 0.5, y + 0.5 in asset pixels) lies strictly inside.
-  std::vector<cv::Point2f> inner;
-  for (int id = 60; id < 68; ++id)
-    inner.emplace_back(static_cast<float>(lm[static_cast<size_t>(id)].x), static_cast<float>(lm[static_cast<size_t>(id)].y));
   cv::Mat m = cv::Mat::zeros(size, CV_8U);
+  std::vector<cv::Point2f> inner;
+  for (int id = 60; id < 68; ++id) {
+    const cv::Point2d& p = lm[static_cast<size_t>(id)];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return m;
+    inner.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+  }
   const cv::Rect box = cv::boundingRect(inner) & cv::Rect(0, 0, size.width, size.height);
   for (int y = box.y; y < box.y + box.height; ++y)
     for (int x = box.x; x < box.x + box.width; ++x)

@@ -188,6 +188,7 @@ TEST(MeshTopology, ClosedReferenceKeepsTheLipsApartFromEachOther) {
                                 std::pair{58, 67}, std::pair{57, 66}, std::pair{56, 65}, std::pair{59, 67}, std::pair{55, 65}})
     ref.points[static_cast<size_t>(out)].y += 0.5 * (ref.points[static_cast<size_t>(in)].y - ref.points[static_cast<size_t>(out)].y);
   const fe::MeshTopology mesh = fe::mouth_mesh_topology(ref);
+  const std::vector<cv::Point2d> pos = mesh.evaluate_2d(ref.points);
   const auto upper = [](int id) { return (id >= 49 && id <= 53) || (id >= 61 && id <= 63); };
   const auto lower = [](int id) { return (id >= 55 && id <= 59) || (id >= 65 && id <= 67); };
   int cavity = 0;
@@ -203,6 +204,10 @@ TEST(MeshTopology, ClosedReferenceKeepsTheLipsApartFromEachOther) {
     if (!inner) {
       EXPECT_FALSE(has_upper && has_lower) << mesh.vertices[tri[0]].landmark << " " << mesh.vertices[tri[1]].landmark
                                            << " " << mesh.vertices[tri[2]].landmark;
+      // Triangulated on the opened mouth, the triangles keep their winding on the closed one
+      // (counter-clockwise on screen: negative cross product with y down).
+      EXPECT_LT((pos[tri[1]] - pos[tri[0]]).cross(pos[tri[2]] - pos[tri[0]]), 0.0)
+          << mesh.vertices[tri[0]].landmark << " " << mesh.vertices[tri[1]].landmark << " " << mesh.vertices[tri[2]].landmark;
     }
   }
   EXPECT_EQ(cavity, 6);   // the inner-lip polygon (8 points), triangulated on its own

@@ -11,7 +11,8 @@
 // there and no triangle joins the two lips across the opening; it covers the jaw to the lower lip,
 // both lip bands, the mouth cavity between the inner lips (so teeth and tongue are warped with the
 // mouth), and the skin above the upper lip up to the added vertices. Winding is counter-clockwise
-// on screen in the frontal view of the reference shape.
+// on screen in the frontal view of the opened reference shape; moving the lower part down keeps
+// every triangle's winding but the cavity's, which are degenerate where the reference lips touch.
 //
 //   MeshTopology mesh = mouth_mesh_topology(reference_frontal_landmarks);
 //   std::vector<cv::Point2d> v2d = mesh.evaluate_2d(frame_landmarks);

@@ -89,6 +89,16 @@ struct Fixture {
   }
   facet::Span<const float> shape() const { return {params.data(), avatar.shape_mode_count()}; }
   facet::Span<const float> texture() const { return {params.data() + avatar.shape_mode_count(), avatar.prototype_count()}; }
+  // The frame every benchmark draws: this avatar, parameters, pose and camera, in `ws`.
+  template <class Job>
+  void set_frame(Job* job, facet::Workspace& ws) const {
+    job->avatar = &avatar;
+    job->shape = shape();
+    job->texture = texture();
+    job->pose = pose;
+    job->camera = camera;
+    job->workspace = ws.bytes();
+  }
 };
 
 Fixture& fixture() {
@@ -101,12 +111,7 @@ void synthesize(benchmark::State& state, bool full) {
   facet::Workspace ws(f.avatar);
   std::vector<uint8_t> rgb(size_t{f.camera.width_px} * f.camera.height_px * 3);
   facet::SynthesizeJob job;
-  job.avatar = &f.avatar;
-  job.shape = f.shape();
-  job.texture = f.texture();
-  job.pose = f.pose;
-  job.camera = f.camera;
-  job.workspace = ws.bytes();
+  f.set_frame(&job, ws);
   job.pixels = rgb;
   job.draw_background = full;
   job.draw_rigid = full;
@@ -163,12 +168,7 @@ size_t touched_reference_texels() {
   std::vector<float> scr(2 * size_t{f.avatar.rigid_vertex_count()});
   facet::Workspace ws(f.avatar);
   facet::EvaluateJob ev;
-  ev.avatar = &f.avatar;
-  ev.shape = f.shape();
-  ev.texture = f.texture();
-  ev.pose = f.pose;
-  ev.camera = f.camera;
-  ev.workspace = ws.bytes();
+  f.set_frame(&ev, ws);
   ev.rigid_screen_vertices = scr;
   if (ev.Run() != facet::Status::kOk) {
     std::fprintf(stderr, "evaluate: %s\n", ev.error);
@@ -266,12 +266,7 @@ void BM_Evaluate(benchmark::State& state) {
   std::vector<uint8_t> visible(f.avatar.triangle_count());
   facet::ViewBlend blend;
   facet::EvaluateJob job;
-  job.avatar = &f.avatar;
-  job.shape = f.shape();
-  job.texture = f.texture();
-  job.pose = f.pose;
-  job.camera = f.camera;
-  job.workspace = ws.bytes();
+  f.set_frame(&job, ws);
   job.model_vertices = model;
   job.camera_vertices = cam;
   job.screen_vertices = screen;

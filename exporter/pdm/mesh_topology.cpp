@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
 
 #include <opencv2/imgproc.hpp>
 
@@ -110,6 +111,20 @@ MeshTopology mouth_mesh_topology(const ViewLandmarks& reference) {
   // Chin: between the lower lip centre and the jaw's lowest point.
   const uint32_t chin = add({{57, 0.5}, {8, 0.5}});
   m.depth_groups = {{cheek_r, cheek_l}, {phil_r, phil_l}, {phil_c}, {chin}};
+  // The cavity: halfway between the inner lips at their centre and at both sides, set back by
+  // kCavityDepth nose depths. The inner-lip polygon alone is a membrane at the lips' depth, so at
+  // a view between the cameras each camera's teeth (a few millimetres behind the lips) land at a
+  // different place on it; with its middle set back the teeth move with the parallax they have.
+  // The two-view depth criterion of the other added vertices does not find this depth (it chose
+  // 6 mm in front of the lips at the sides and 27 mm behind at the centre, where the dark of the
+  // throat matches in both views), so it is fixed (docs/exporter-decisions.md).
+  const auto cavity = [](int up, int low) {
+    return std::vector<std::pair<int, double>>{{up, 0.5}, {low, 0.5}, {33, kCavityDepth}, {30, -kCavityDepth}};
+  };
+  const uint32_t cav_r = add(cavity(61, 67));
+  const uint32_t cav_c = add(cavity(62, 66));
+  const uint32_t cav_l = add(cavity(63, 65));
+  m.cavity_vertices = {cav_r, cav_c, cav_l};
   const std::vector<cv::Point2d> pos = m.evaluate_2d(reference.points);
   // Triangles: the Delaunay triangulation of the reference positions, so that no two triangles
   // overlap in the reference frame (a stitch of the contours by arc length folded over the upper
@@ -135,8 +150,33 @@ MeshTopology mouth_mesh_topology(const ViewLandmarks& reference) {
     const cv::Point2d& hi = tp[index_of.at(up)];
     if (lo.y < hi.y + 1.0) lo.y = hi.y + 1.0;
   }
-  m.triangles = delaunay_triangles(tp);
+  // The cavity vertices are left out of the Delaunay triangulation (which would join them to the
+  // outer lip corners across the inner contour's thin ends); the inner-lip polygon's triangles
+  // are replaced by a fixed triangulation of the polygon around them: the upper contour, the
+  // three cavity vertices and the lower contour as three rows, 12 triangles.
+  std::vector<cv::Point2d> outer(tp.begin(), tp.begin() + cav_r);
+  m.triangles = delaunay_triangles(outer);
   std::vector<std::array<uint32_t, 3>>& t = m.triangles;
+  {
+    const auto v = [&index_of](int id) { return index_of.at(id); };
+    std::vector<cv::Point2f> polygon;
+    for (int id = 60; id <= 67; ++id) polygon.emplace_back(tp[v(id)]);
+    t.erase(std::remove_if(t.begin(), t.end(),
+                           [&](const std::array<uint32_t, 3>& tri) {
+                             for (uint32_t k : tri)
+                               if (m.vertices[k].landmark < 60) return false;
+                             const cv::Point2d c = (tp[tri[0]] + tp[tri[1]] + tp[tri[2]]) / 3.0;
+                             return cv::pointPolygonTest(polygon, cv::Point2f(c), false) > 0;
+                           }),
+            t.end());
+    const std::array<std::array<uint32_t, 3>, 12> cavity_triangles = {{
+        {v(60), v(61), cav_r}, {v(60), cav_r, v(67)}, {v(61), v(62), cav_c}, {v(61), cav_c, cav_r},
+        {v(62), v(63), cav_l}, {v(62), cav_l, cav_c}, {v(63), v(64), cav_l}, {v(64), v(65), cav_l},
+        {cav_l, v(65), v(66)}, {cav_l, v(66), cav_c}, {cav_c, v(66), v(67)}, {cav_c, v(67), cav_r}}};
+    for (const auto& [c, up, low] : {std::tuple{cav_r, 61, 67}, std::tuple{cav_c, 62, 66}, std::tuple{cav_l, 63, 65}})
+      tp[c] = 0.5 * (tp[v(up)] + tp[v(low)]);
+    t.insert(t.end(), cavity_triangles.begin(), cavity_triangles.end());
+  }
   // One winding for all: counter-clockwise on screen (positive signed area with y down is
   // clockwise, so we want negative cross products), the cavity's as for parted lips.
   for (auto& tri : t) {

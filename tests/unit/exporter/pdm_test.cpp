@@ -148,7 +148,9 @@ TEST(MeshTopology, CoversTheMouthIncludingTheCavity) {
   const ft::TestRig t = ft::test_rig();
   const fe::ViewLandmarks ref = ft::observe(t.cameras[0], ft::face_landmarks(0.5, 0));
   const fe::MeshTopology mesh = fe::mouth_mesh_topology(ref);
-  EXPECT_EQ(mesh.vertices.size(), 35u);
+  EXPECT_EQ(mesh.vertices.size(), 38u);
+  const std::set<uint32_t> cavity_vertices(mesh.cavity_vertices.begin(), mesh.cavity_vertices.end());
+  EXPECT_EQ(cavity_vertices.size(), 3u);
   std::set<uint32_t> used;
   std::map<std::pair<uint32_t, uint32_t>, int> edges;
   int cavity = 0;
@@ -159,14 +161,14 @@ TEST(MeshTopology, CoversTheMouthIncludingTheCavity) {
       used.insert(tri[static_cast<size_t>(k)]);
       const uint32_t a = tri[static_cast<size_t>(k)], b = tri[static_cast<size_t>((k + 1) % 3)];
       edges[{std::min(a, b), std::max(a, b)}]++;
-      inner &= mesh.vertices[tri[static_cast<size_t>(k)]].landmark >= 60;
+      inner &= mesh.vertices[tri[static_cast<size_t>(k)]].landmark >= 60 || cavity_vertices.count(tri[static_cast<size_t>(k)]);
     }
     cavity += inner;
     // Counter-clockwise on screen: negative cross product with y down.
     EXPECT_LT((pos[tri[1]] - pos[tri[0]]).cross(pos[tri[2]] - pos[tri[0]]), 0.0);
   }
   EXPECT_EQ(used.size(), mesh.vertices.size());
-  EXPECT_GE(cavity, 6);   // the inner-lip polygon (8 points) needs 6 triangles
+  EXPECT_GE(cavity, 12);   // the inner-lip polygon (8 points) around 3 cavity vertices needs 12
   // A manifold disk: every edge in one or two triangles, and V - E + F = 1.
   for (const auto& [e, n] : edges) EXPECT_LE(n, 2) << e.first << "-" << e.second;
   EXPECT_EQ(static_cast<long>(mesh.vertices.size()) - static_cast<long>(edges.size()) +
@@ -191,6 +193,9 @@ TEST(MeshTopology, ClosedReferenceKeepsTheLipsApartFromEachOther) {
   const std::vector<cv::Point2d> pos = mesh.evaluate_2d(ref.points);
   const auto upper = [](int id) { return (id >= 49 && id <= 53) || (id >= 61 && id <= 63); };
   const auto lower = [](int id) { return (id >= 55 && id <= 59) || (id >= 65 && id <= 67); };
+  const auto in_cavity = [&mesh](uint32_t v) {
+    return std::find(mesh.cavity_vertices.begin(), mesh.cavity_vertices.end(), v) != mesh.cavity_vertices.end();
+  };
   int cavity = 0;
   for (const auto& tri : mesh.triangles) {
     bool has_upper = false, has_lower = false, inner = true;
@@ -198,7 +203,7 @@ TEST(MeshTopology, ClosedReferenceKeepsTheLipsApartFromEachOther) {
       const int id = mesh.vertices[v].landmark;
       has_upper |= upper(id);
       has_lower |= lower(id);
-      inner &= id >= 60;
+      inner &= id >= 60 || in_cavity(v);
     }
     cavity += inner;
     if (!inner) {
@@ -210,7 +215,7 @@ TEST(MeshTopology, ClosedReferenceKeepsTheLipsApartFromEachOther) {
           << mesh.vertices[tri[0]].landmark << " " << mesh.vertices[tri[1]].landmark << " " << mesh.vertices[tri[2]].landmark;
     }
   }
-  EXPECT_EQ(cavity, 6);   // the inner-lip polygon (8 points), triangulated on its own
+  EXPECT_EQ(cavity, 12);   // the inner-lip polygon (8 points) and the 3 cavity vertices, on their own
 }
 
 // The added vertices do not lean on the jaw outline above the chin (landmarks 0-3, 13-16: an
@@ -248,6 +253,20 @@ TEST(MeshTopology, AddedVerticesAvoidTheJawOutlineAndComeInMirrorGroups) {
       EXPECT_NEAR(v[g[0]][0], 0.0, 0.02 * mouth_width);
     }
   }
+  // The cavity vertices: halfway between the inner lips (right, centre, left), set back by
+  // kCavityDepth times nose base - nose tip, mirror images of each other at the sides.
+  ASSERT_EQ(mesh.cavity_vertices.size(), 3u);
+  const cv::Vec3d back = fe::kCavityDepth * (model[33] - model[30]);
+  const int pairs[3][2] = {{61, 67}, {62, 66}, {63, 65}};
+  for (size_t k = 0; k < 3; ++k) {
+    const uint32_t c = mesh.cavity_vertices[k];
+    EXPECT_EQ(mesh.vertices[c].landmark, -1);
+    EXPECT_LT(cv::norm(v[c] - (0.5 * (model[pairs[k][0]] + model[pairs[k][1]]) + back)), 1e-9);
+    for (const auto& g : mesh.depth_groups) EXPECT_EQ(std::count(g.begin(), g.end(), c), 0);
+  }
+  EXPECT_NEAR(v[mesh.cavity_vertices[0]][0], -v[mesh.cavity_vertices[2]][0], 0.02 * mouth_width);
+  EXPECT_NEAR(v[mesh.cavity_vertices[1]][0], 0.0, 0.02 * mouth_width);
+  EXPECT_GT(cv::norm(back), 0.0);
   // In the reference frame the cheek vertices lie half a mouth width beyond the corners on the
   // line through them; they drop half as far as the corners and keep pace when the mouth widens.
   const auto& cheeks = mesh.depth_groups[0];
@@ -269,9 +288,16 @@ TEST(MeshTopology, AddedVerticesAvoidTheJawOutlineAndComeInMirrorGroups) {
 
 // No two triangles overlap on screen, neither in the reference nor with the jaw closed or wide
 // open (an overlap folds the texture over itself, and the layouts drop the hidden triangles).
+// The cavity's triangles count once the mouth is open; closed, their set-back vertices lie behind
+// the lower lip, which hides them.
 TEST(MeshTopology, TrianglesDoNotOverlapOnScreen) {
   const ft::TestRig t = ft::test_rig();
   const fe::MeshTopology mesh = fe::mouth_mesh_topology(ft::observe(t.cameras[0], ft::face_landmarks(0.5, 0)));
+  const auto has_cavity_vertex = [&mesh](const std::array<uint32_t, 3>& tri) {
+    for (uint32_t v : tri)
+      if (std::find(mesh.cavity_vertices.begin(), mesh.cavity_vertices.end(), v) != mesh.cavity_vertices.end()) return true;
+    return false;
+  };
   for (const double jaw : {0.0, 0.5, 1.0}) {
     for (const double smile : {-0.5, 0.0, 0.5}) {
       const std::vector<cv::Point2d> pos = mesh.evaluate_2d(ft::observe(t.cameras[0], ft::face_landmarks(jaw, smile)).points);
@@ -283,6 +309,7 @@ TEST(MeshTopology, TrianglesDoNotOverlapOnScreen) {
         for (double x = box.x + 0.25; x < box.x + box.width; x += 0.5) {
           int inside = 0;
           for (const auto& tri : mesh.triangles) {
+            if (jaw == 0.0 && has_cavity_vertex(tri)) continue;
             const cv::Point2d a = pos[tri[0]], b = pos[tri[1]], c = pos[tri[2]], p(x, y);
             // Strictly inside (by a hundredth of a pixel), counter-clockwise with y down.
             const double area = (b - a).cross(c - a);

@@ -41,6 +41,8 @@ struct MeshTopology {
   std::vector<std::array<uint32_t, 3>> triangles;
   // Added vertices whose depth the exporter may move, each group (mirror pairs) by one amount.
   std::vector<std::vector<uint32_t>> depth_groups;
+  // Added vertices inside the mouth cavity (right, centre, left), kCavityDepth behind the lips.
+  std::vector<uint32_t> cavity_vertices;
 
   // Vertex positions from 68 landmark positions (2-D or 3-D).
   std::vector<cv::Point2d> evaluate_2d(const std::array<cv::Point2d, kLandmarkCount>& lm) const;
@@ -49,9 +51,14 @@ struct MeshTopology {
   bool vertex_visible(size_t vertex, const ViewLandmarks& lm) const;
 };
 
-// The default mesh over jaw 4-12 and mouth 48-67 (29 landmarks) plus 6 added vertices above the
-// upper lip, in the cheeks beside the lip corners and on the chin, triangulated on `reference`
-// (frontal 2-D landmarks of the reference frame); deterministic.
+// How far the cavity's added vertices lie behind the inner lips, as a multiple of the nose's
+// depth (nose base 33 - nose tip 30, about 24 mm on the default subject): 6 mm there.
+inline constexpr double kCavityDepth = 0.25;
+
+// The default mesh over jaw 4-12 and mouth 48-67 (29 landmarks) plus 9 added vertices: above the
+// upper lip, in the cheeks beside the lip corners, on the chin, and three in the mouth cavity
+// halfway between the inner lips, kCavityDepth behind them; triangulated on `reference` (frontal
+// 2-D landmarks of the reference frame); deterministic.
 MeshTopology mouth_mesh_topology(const ViewLandmarks& reference);
 
 // Delaunay triangulation of 2-D points (indices into `positions`); points closer than float

@@ -6,11 +6,12 @@
 // landmarks with weights summing to 1 (e.g. halfway between the nose base and the upper lip, or
 // half a mouth width beyond a lip corner), so they are known wherever their landmarks are; the
 // exporter may add a depth term (a multiple of nose base minus nose tip) found from both views.
-// Triangles are the Delaunay triangulation of the vertices in the frontal view of the reference
-// shape with its mouth opened (the lower lip, jaw and chin moved down), so none overlaps another
-// there and no triangle joins the two lips across the opening; it covers the jaw to the lower lip,
-// both lip bands, the mouth cavity between the inner lips (so teeth and tongue are warped with the
-// mouth), and the skin above the upper lip up to the added vertices. Winding is counter-clockwise
+// Triangles are the Delaunay triangulation of the vertices (but the cavity's) in the frontal view
+// of the reference shape with its mouth opened (the lower lip, jaw and chin moved down), so none
+// overlaps another there and no triangle joins the two lips across the opening; it covers the jaw
+// to the lower lip, both lip bands, the mouth cavity between the inner lips (so teeth and tongue
+// are warped with the mouth; triangulated in three rows around the cavity's vertices), and the
+// skin above the upper lip up to the added vertices. Winding is counter-clockwise
 // on screen in the frontal view of the opened reference shape; moving the lower part down keeps
 // every triangle's winding but the cavity's, which are degenerate where the reference lips touch.
 //

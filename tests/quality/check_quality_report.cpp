@@ -104,6 +104,42 @@ TEST(QualityChain, TheInsideOfTheMouthIsScoredApart) {
   }
 }
 
+// The mouth pixels that no layout triangle covers are scored for the variants drawn with the
+// fitted geometry and left unscored (null) for the trajectories'.
+TEST(QualityChain, PixelsOutsideTheMeshAreScoredApart) {
+  for (const char* name : {"view1", "view2", "yaw30"}) {
+    const json* v = view(name);
+    ASSERT_NE(v, nullptr) << name;
+    const double coverage = v->contains("stages") && (*v)["stages"].contains("mouth_layout_coverage") &&
+                                    (*v)["stages"]["mouth_layout_coverage"].is_number()
+                                ? (*v)["stages"]["mouth_layout_coverage"].get<double>() : NAN;
+    ASSERT_TRUE(coverage > 0 && coverage <= 1) << name << " " << coverage;
+    for (const char* variant : {"reconstruction", "true_texture_reference", "fitted_blend_reference"}) {
+      const double share = num(*v, variant, "outside_mesh_error_share");
+      EXPECT_GE(share, 0.0) << name << " " << variant;
+      EXPECT_LE(share, 1.0) << name << " " << variant;
+      // Uncovered pixels with an error have a finite PSNR.
+      if (share > 0) {
+        EXPECT_TRUE(std::isfinite(num(*v, variant, "outside_mesh_psnr_db"))) << name << " " << variant;
+      }
+    }
+    EXPECT_TRUE(std::isnan(num(*v, "planned", "outside_mesh_error_share"))) << name;
+    // The stage references are painted over the reconstruction, so outside the mesh they are the
+    // reconstruction's pixels.
+    const double p_true = num(*v, "true_texture_reference", "outside_mesh_psnr_db");
+    if (std::isfinite(p_true)) {
+      EXPECT_NEAR(p_true, num(*v, "reconstruction", "outside_mesh_psnr_db"), 1e-9) << name;
+    }
+    std::printf("%-6s outside the mesh: %.3f of the pixels, %.3f of the true texture's error, %.3f of the reconstruction's\n",
+                name, 1 - coverage, num(*v, "true_texture_reference", "outside_mesh_error_share"),
+                num(*v, "reconstruction", "outside_mesh_error_share"));
+  }
+  // The half-profile view: the lips' and chin's profile lies partly beyond the mesh.
+  const json* v2 = view("view2");
+  ASSERT_NE(v2, nullptr);
+  EXPECT_GT(num(*v2, "true_texture_reference", "outside_mesh_error_share"), 0.0);
+}
+
 TEST(QualityTargets, EachTargetOfIssue7) {
   ASSERT_TRUE(report().contains("targets"));
   ASSERT_GE(report()["targets"].size(), 13u);

@@ -56,6 +56,9 @@ struct FrameScore {
   double v[5] = {0, 0, 0, 0, 0};      // mouth psnr, mouth ssim, face psnr, face ssim, landmark px
   // Squared error sums and their value counts: whole mouth region, its cavity part.
   double mouth_sse = 0, mouth_values = 0, cavity_sse = 0, cavity_values = 0;
+  // The same over the mouth pixels outside the layout triangles (variants with the fitted geometry).
+  bool outside_scored = false;
+  double outside_sse = 0, outside_values = 0;
 };
 
 struct StripCell {
@@ -527,12 +530,22 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
           }
           cv::Mat ref;
           mixed.convertTo(ref, CV_8UC3);
+          cv::Mat outside;
+          cv::bitwise_and(~covered, mouth, outside);
           if (v == static_cast<int>(Variant::kTrueTexture)) {
             cv::Mat inside;
             cv::bitwise_and(covered, mouth, inside);
             coverage[s * targets.size() + ti] = static_cast<double>(cv::countNonZero(inside)) / std::max(1, cv::countNonZero(mouth));
+            // The reconstruction has the same geometry: its error on the same uncovered pixels.
+            FrameScore& fr = scores[(s * targets.size() + ti) * kVariantCount + static_cast<size_t>(Variant::kReconstruction)];
+            if (fr.valid) {
+              fr.outside_scored = true;
+              masked_squared_error(truth_rgb, recon_rgb, outside, &fr.outside_sse, &fr.outside_values);
+            }
           }
           FrameScore& fs = scores[(s * targets.size() + ti) * kVariantCount + static_cast<size_t>(v)];
+          fs.outside_scored = true;
+          masked_squared_error(truth_rgb, ref, outside, &fs.outside_sse, &fs.outside_values);
           fs.v[0] = masked_psnr(truth_rgb, ref, mouth);
           fs.v[1] = masked_ssim(truth_rgb, ref, mouth);
           fs.v[2] = masked_psnr(truth_rgb, ref, face);
@@ -619,13 +632,18 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
     for (int v = 0; v < kVariantCount; ++v) {
       double acc[5] = {0, 0, 0, 0, 0};
       double mouth_sse = 0, mouth_values = 0, cavity_sse = 0, cavity_values = 0;
-      long n = 0, n_lm = 0;
+      double outside_sse = 0, outside_values = 0, outside_mouth_sse = 0;
+      long n = 0, n_lm = 0, n_outside = 0;
       for (size_t s = 0; s < scored.size(); ++s) {
         const FrameScore& fs = scores[(s * targets.size() + ti) * kVariantCount + static_cast<size_t>(v)];
         if (!fs.valid) continue;
         for (int k = 0; k < 4; ++k) acc[k] += fs.v[k];
         mouth_sse += fs.mouth_sse, mouth_values += fs.mouth_values;
         cavity_sse += fs.cavity_sse, cavity_values += fs.cavity_values;
+        if (fs.outside_scored) {
+          outside_sse += fs.outside_sse, outside_values += fs.outside_values, outside_mouth_sse += fs.mouth_sse;
+          ++n_outside;
+        }
         if (std::isfinite(fs.v[4])) {
           acc[4] += fs.v[4];
           ++n_lm;
@@ -645,6 +663,12 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
                                                 : kMaxPsnrDb)
                               : nan;
       is.cavity_error_share = mouth_sse > 0 ? cavity_sse / mouth_sse : nan;
+      // Over the frames where it was scored; no uncovered pixel gives a share of 0 and no PSNR.
+      is.outside_mesh_psnr_db =
+          outside_values > 0 ? (outside_sse > 0 ? std::min(kMaxPsnrDb, 10 * std::log10(255.0 * 255.0 * outside_values / outside_sse))
+                                                : kMaxPsnrDb)
+                             : nan;
+      is.outside_mesh_error_share = n_outside > 0 && outside_mouth_sse > 0 ? outside_sse / outside_mouth_sse : nan;
       if (v == static_cast<int>(Variant::kReconstruction))
         ts.cavity_pixel_share = mouth_values > 0 ? cavity_values / mouth_values : nan;
     }
@@ -776,7 +800,9 @@ std::string report_json(const EvalReport& rep) {
           {"face_psnr_db", json_num(s.face_psnr_db)},   {"face_ssim", json_num(s.face_ssim)},
           {"landmark_error_px", json_num(s.landmark_error_px)},
           {"cavity_psnr_db", json_num(s.cavity_psnr_db)},
-          {"cavity_error_share", json_num(s.cavity_error_share)}, {"frames", s.frames}};
+          {"cavity_error_share", json_num(s.cavity_error_share)},
+          {"outside_mesh_psnr_db", json_num(s.outside_mesh_psnr_db)},
+          {"outside_mesh_error_share", json_num(s.outside_mesh_error_share)}, {"frames", s.frames}};
     }
     v["cavity_pixel_share"] = json_num(t.cavity_pixel_share);
     // Where the quality goes (docs/quality.md): texture space alone, then image synthesis of the

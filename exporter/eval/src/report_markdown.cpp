@@ -131,13 +131,25 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
      << "The *cavity* is the inside of the mouth: the polygon of the true inner lip contour (60-67), within the "
         "mouth region. Its figures are pooled over the frames (a closed mouth adds nothing): its share of the "
         "mouth region's pixels, its PSNR at each stage, and its share of the mouth region's squared error in the "
-        "reconstruction. Teeth and tongue lie behind the lips, where no vertex of the landmark mesh is.\n\n"
+        "reconstruction. Teeth and tongue lie behind the lips; the mesh has three vertices there, halfway between "
+        "the inner lips and set back by a quarter of the nose's depth.\n\n"
      << "| view | cavity share of the pixels | 1 true texture dB | 2 fitted blend dB | 3 reconstruction dB | "
         "4 planned dB | cavity share of the reconstruction's error |\n|---|---:|---:|---:|---:|---:|---:|\n";
   for (const TargetScores& t : rep.targets)
     md << "| " << t.name << " | " << num(t.cavity_pixel_share, 3) << " | " << num(t.variants[4].cavity_psnr_db, 2) << " | "
        << num(t.variants[5].cavity_psnr_db, 2) << " | " << num(t.variants[R].cavity_psnr_db, 2) << " | "
        << num(t.variants[P].cavity_psnr_db, 2) << " | " << num(t.variants[R].cavity_error_share, 3) << " |\n";
+  md << "\n### Outside the mesh\n\n"
+     << "The mouth region's pixels that no layout triangle covers under the fitted geometry (1 - coverage of them; "
+        "the SDK draws them from the rigid part or the background, which do not move with the mouth): their share "
+        "of the mouth region's squared error and their PSNR, pooled over the frames, with the true texture (stage 1, "
+        "so a share of the ceiling's loss) and in the reconstruction.\n\n"
+     << "| view | share of the pixels | share of the true texture's error | PSNR there, true texture dB | "
+        "share of the reconstruction's error | PSNR there, reconstruction dB |\n|---|---:|---:|---:|---:|---:|\n";
+  for (const TargetScores& t : rep.targets)
+    md << "| " << t.name << " | " << num(t.mouth_layout_coverage >= 0 ? 1.0 - t.mouth_layout_coverage : std::nan(""), 3) << " | " << num(t.variants[4].outside_mesh_error_share, 3)
+       << " | " << num(t.variants[4].outside_mesh_psnr_db, 2) << " | " << num(t.variants[R].outside_mesh_error_share, 3) << " | "
+       << num(t.variants[R].outside_mesh_psnr_db, 2) << " |\n";
   if (!rep.strips.empty()) {
     md << "\n## Strips\n\nRows: the true frame, the reconstruction (fitted parameters), its absolute difference × 4, "
           "the planned frame, its difference × 4; columns: frames of utterance "

@@ -76,6 +76,11 @@ struct ImageScores {
   // frames (closed mouths add nothing): its PSNR, and its share of the mouth region's squared
   // error.
   double cavity_psnr_db = 0, cavity_error_share = 0;
+  // The mouth region's pixels that no layout triangle covers under the fitted geometry (filled
+  // by the SDK from the rigid part or the background: 1 - mouth_layout_coverage of them), pooled
+  // the same way; scored for the variants drawn with the fitted geometry (reconstruction, true
+  // texture, fitted blend), NaN for the others.
+  double outside_mesh_psnr_db = 0, outside_mesh_error_share = 0;
   uint32_t frames = 0;
 };
 

@@ -50,6 +50,7 @@ std::string report_json(const ExportReport& r) {
               {"vertex_depth_two_view_mse_before", r.vertex_depth_error_before},
               {"vertex_depth_two_view_mse_after", r.vertex_depth_error_after},
               {"triangles_visible", r.triangles_visible},
+              {"reference_lifted_px", r.reference_lifted_px},
               {"prototype_reprojection_rms_px", r.prototype_reprojection_rms_px},
               {"symmetry_filled_points", r.symmetry_filled_points},
               {"occluded_triangulated_points", r.occluded_triangulated_points},

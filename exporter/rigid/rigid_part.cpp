@@ -92,4 +92,74 @@ Status build_rigid_part(const std::array<cv::Vec3d, kLandmarkCount>& landmarks,
   return Status::success();
 }
 
+namespace {
+
+// The pixels whose centres the triangles of `px` cover (255), in an image of `size`.
+cv::Mat mesh_footprint(cv::Size size, const std::vector<cv::Point2d>& px, const std::vector<std::array<uint32_t, 3>>& triangles) {
+  cv::Mat footprint = cv::Mat::zeros(size, CV_8U);
+  for (const auto& t : triangles) {
+    if (t[0] >= px.size() || t[1] >= px.size() || t[2] >= px.size()) continue;
+    std::vector<cv::Point> poly;
+    bool finite = true;
+    for (uint32_t v : t) {
+      finite = finite && std::isfinite(px[v].x) && std::isfinite(px[v].y);
+      // Pixel centres at (0.5, 0.5): the integer raster of OpenCV is offset by half a pixel.
+      if (finite) poly.emplace_back(cvRound(px[v].x - 0.5), cvRound(px[v].y - 0.5));
+    }
+    if (finite) cv::fillConvexPoly(footprint, poly, cv::Scalar(255));
+  }
+  return footprint;
+}
+
+}  // namespace
+
+cv::Mat subject_mask(const cv::Mat& frame, const cv::Mat& plate) {
+  if (frame.empty() || plate.size() != frame.size() || plate.type() != CV_8UC3 || frame.type() != CV_8UC3) return {};
+  cv::Mat diff, subject;
+  cv::absdiff(frame, plate, diff);
+  std::vector<cv::Mat> ch;
+  cv::split(diff, ch);
+  cv::compare(cv::max(cv::max(ch[0], ch[1]), ch[2]), 16, subject, cv::CMP_GT);
+  const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));
+  cv::morphologyEx(subject, subject, cv::MORPH_OPEN, k);
+  cv::morphologyEx(subject, subject, cv::MORPH_CLOSE, k);
+  return subject;
+}
+
+int lift_mouth_off_the_set(const cv::Mat& reference, const cv::Mat& plate, const std::vector<cv::Point2d>& mesh_px,
+                           const std::vector<std::array<uint32_t, 3>>& triangles, const std::vector<cv::Mat>& others,
+                           double set_share, cv::Mat* out) {
+  *out = reference.clone();
+  if (reference.empty() || plate.size() != reference.size() || plate.type() != reference.type() || reference.type() != CV_8UC3)
+    return 0;
+  // The non-rigid mesh's footprint, grown by 2 px, and in how many of the others each pixel is the set.
+  cv::Mat footprint = mesh_footprint(reference.size(), mesh_px, triangles);
+  cv::dilate(footprint, footprint, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+  cv::Mat set_count = cv::Mat::zeros(reference.size(), CV_32S);
+  int counted = 0;
+  for (const cv::Mat& m : others) {
+    if (m.size() != reference.size() || m.type() != CV_8U) continue;
+    cv::Mat s32;
+    cv::Mat set = m == 0;
+    set.convertTo(s32, CV_32S, 1.0 / 255.0);
+    set_count += s32;
+    ++counted;
+  }
+  if (counted == 0) return 0;
+  const double need = set_share * counted;
+  int replaced = 0;
+  for (int y = 0; y < reference.rows; ++y) {
+    const uint8_t* f = footprint.ptr<uint8_t>(y);
+    const int32_t* c = set_count.ptr<int32_t>(y);
+    const cv::Vec3b* pl = plate.ptr<cv::Vec3b>(y);
+    cv::Vec3b* o = out->ptr<cv::Vec3b>(y);
+    for (int x = 0; x < reference.cols; ++x)
+      if (f[x] && static_cast<double>(c[x]) >= need && o[x] != pl[x]) {
+        o[x] = pl[x];
+        ++replaced;
+      }
+  }
+  return replaced;
+}
+
 }  // namespace facet::exporter

@@ -101,6 +101,13 @@ TEST(ExportEndToEnd, SmallCorpusExportsValidatesAndLoads) {
   std::printf("two-view colour error of the added vertices' triangles: %.1f -> %.1f\n", depth_before, depth_after);
   EXPECT_GT(depth_before, 0.0);
   EXPECT_LT(depth_after, 0.9 * depth_before);
+  // The synthetic corpus has clean plates: the reference's lips and chin are lifted off the set
+  // in profile, where the open-mouthed frames show the wall; none in the frontal view.
+  const auto& lifted = j["pdm"]["reference_lifted_px"];
+  ASSERT_EQ(lifted.size(), 2u);
+  std::printf("reference pixels lifted off the set: %d (view 1), %d (view 2)\n", lifted[0].get<int>(), lifted[1].get<int>());
+  EXPECT_GE(lifted[0].get<int>(), 0);
+  EXPECT_GT(lifted[1].get<int>(), 0);
   EXPECT_EQ(j["trajectory"]["held_out"].size(), 1u);
   EXPECT_FALSE(j["run"]["steps"].empty());
   EXPECT_GT(j["run"]["peak_rss_mb"].get<double>(), 0.0);

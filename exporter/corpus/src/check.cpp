@@ -263,6 +263,16 @@ int check_corpus(const std::string& dir, const CheckOptions& options, std::vecto
     for (uint32_t f = 0; f < frames; ++f)
       if (!present[f]) missing.push_back(f);
     report_runs(&c, view.frames_dir, missing, "missing");
+    // The optional clean plate: decodable, the view's size.
+    if (corpus.has_plate(v)) {
+      const std::string rel = "plates/view" + std::to_string(v) + ".png";
+      cv::Size size;
+      if (!image_size(corpus.plate_path(v), true, &size))
+        c.add(rel, 0, "clean plate does not decode");
+      else if (static_cast<uint32_t>(size.width) != view.width_px || static_cast<uint32_t>(size.height) != view.height_px)
+        c.add(rel, 0, "clean plate is " + std::to_string(size.width) + "x" + std::to_string(size.height) + ", view " +
+                          std::to_string(v) + " is " + std::to_string(view.width_px) + "x" + std::to_string(view.height_px));
+    }
 
     for (const std::string& name : list_files(corpus.path(view.landmarks_dir))) {
       uint32_t f = 0;

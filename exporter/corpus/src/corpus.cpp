@@ -27,12 +27,10 @@ std::string Corpus::landmarks_path(uint32_t frame, uint32_t view) const {
   return path(join_path(manifest_.views[view].landmarks_dir, frame_file_name(frame, "pts")));
 }
 
-Error Corpus::load_image(uint32_t frame, uint32_t view, cv::Mat* bgr) const {
-  if (frame >= frame_count() || view >= view_count())
-    return Error::make(ErrorCode::kIndexOutOfRange,
-                       "frame " + std::to_string(frame) + " view " + std::to_string(view) + " out of range");
-  const std::string p = image_path(frame, view);
-  if (!file_exists(p)) return Error::make(ErrorCode::kIoError, "missing frame", p);
+namespace {
+
+// Reads an 8-bit BGR image of the size of view `v`.
+Error read_view_image(const std::string& p, const CorpusView& v, cv::Mat* bgr) {
   cv::Mat m;
   try {
     m = cv::imread(p, cv::IMREAD_COLOR);
@@ -40,7 +38,6 @@ Error Corpus::load_image(uint32_t frame, uint32_t view, cv::Mat* bgr) const {
     return Error::make(ErrorCode::kImageDecode, std::string("image does not decode: ") + ex.what(), p);
   }
   if (m.empty()) return Error::make(ErrorCode::kImageDecode, "image does not decode", p);
-  const CorpusView& v = manifest_.views[view];
   if (static_cast<uint32_t>(m.cols) != v.width_px || static_cast<uint32_t>(m.rows) != v.height_px)
     return Error::make(ErrorCode::kImageSize,
                        "image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) + ", the manifest says " +
@@ -48,6 +45,31 @@ Error Corpus::load_image(uint32_t frame, uint32_t view, cv::Mat* bgr) const {
                        p);
   *bgr = std::move(m);
   return Error{};
+}
+
+}  // namespace
+
+Error Corpus::load_image(uint32_t frame, uint32_t view, cv::Mat* bgr) const {
+  if (frame >= frame_count() || view >= view_count())
+    return Error::make(ErrorCode::kIndexOutOfRange,
+                       "frame " + std::to_string(frame) + " view " + std::to_string(view) + " out of range");
+  const std::string p = image_path(frame, view);
+  if (!file_exists(p)) return Error::make(ErrorCode::kIoError, "missing frame", p);
+  return read_view_image(p, manifest_.views[view], bgr);
+}
+
+std::string Corpus::plate_path(uint32_t view) const {
+  if (view >= manifest_.views.size()) return {};
+  return path("plates/view" + std::to_string(view) + ".png");
+}
+
+bool Corpus::has_plate(uint32_t view) const { return view < view_count() && file_exists(plate_path(view)); }
+
+Error Corpus::load_plate(uint32_t view, cv::Mat* bgr) const {
+  if (view >= view_count()) return Error::make(ErrorCode::kIndexOutOfRange, "view " + std::to_string(view) + " out of range");
+  const std::string p = plate_path(view);
+  if (!file_exists(p)) return Error::make(ErrorCode::kIoError, "missing clean plate", p);
+  return read_view_image(p, manifest_.views[view], bgr);
 }
 
 bool Corpus::has_landmarks(uint32_t frame, uint32_t view) const {

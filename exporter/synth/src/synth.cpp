@@ -297,9 +297,9 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
   std::error_code ec;
   fs::create_directories(root, ec);
   if (ec || !fs::is_directory(root)) return Error::make(ErrorCode::kIoError, "cannot create the output directory", root);
-  for (const char* d : {"frames", "landmarks", "alignments", "audio", "chessboard", "truth"}) fs::remove_all(fs::path(root) / d, ec);
+  for (const char* d : {"frames", "landmarks", "alignments", "audio", "chessboard", "truth", "plates"}) fs::remove_all(fs::path(root) / d, ec);
   for (const char* d : {"frames/view0", "frames/view1", "landmarks/view0", "landmarks/view1", "alignments", "audio",
-                        "chessboard/view0", "chessboard/view1", "truth/novel"}) {
+                        "chessboard/view0", "chessboard/view1", "truth/novel", "plates"}) {
     fs::create_directories(fs::path(root) / d, ec);
     if (ec) return Error::make(ErrorCode::kIoError, "cannot create " + std::string(d), root);
   }
@@ -395,6 +395,12 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
   shared.cams = {synth::orbit_camera(0.0, W, H), synth::orbit_camera(kHalfProfileYawDeg, W, H)};
   for (size_t v = 0; v < 2; ++v) {
     shared.backdrops[v] = synth::make_backdrop(W, H, static_cast<int>(v), opt.seed);
+    // The clean plate: the same camera's view of the set without the subject (lossless).
+    std::vector<uint8_t> plate_bgr(shared.backdrops[v].size());
+    for (size_t k = 0; k + 2 < plate_bgr.size(); k += 3)
+      plate_bgr[k] = shared.backdrops[v][k + 2], plate_bgr[k + 1] = shared.backdrops[v][k + 1], plate_bgr[k + 2] = shared.backdrops[v][k];
+    if (!write_image(at("plates/view" + std::to_string(v) + ".png"), W, H, plate_bgr.data(), true))
+      return Error::make(ErrorCode::kIoError, "cannot write the clean plate of view " + std::to_string(v), root);
     std::array<Vec3, 68> rest;
     model.landmarks(Articulation{}, shared.cams[v].centre(), &rest, nullptr, &shared.contour_hints[v]);
   }

@@ -2,6 +2,10 @@
 // its file and line.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+
 #include "corpus_fixture.h"
 #include "facet/exporter/corpus.h"
 
@@ -58,6 +62,25 @@ TEST(CorpusCheck, FramesOfTheWrongSizeOrUndecodable) {
   EXPECT_EQ(c.check(&p, false), 1);
   EXPECT_TRUE(has_problem(p, "frames/view1/000002.png:", "image is 32x24")) << join(p);
   EXPECT_TRUE(has_problem(p, "frames/view0/000006.png:", "does not decode")) << join(p);
+}
+
+TEST(CorpusCheck, CleanPlatesOfTheWrongSizeOrUndecodable) {
+  MiniCorpus c("plates");
+  std::filesystem::create_directories(c.path("plates"));
+  c.write_image("plates/view0.png", 64, 48);
+  std::vector<std::string> p;
+  EXPECT_EQ(c.check(&p), 0) << join(p);   // a plate of the view's size is accepted
+  c.write_image("plates/view0.png", 32, 24);
+  c.write("plates/view1.png", "not a png at all");
+  EXPECT_EQ(c.check(&p), 1);
+  EXPECT_TRUE(has_problem(p, "plates/view0.png:", "clean plate is 32x24, view 0 is 64x48")) << join(p);
+  EXPECT_TRUE(has_problem(p, "plates/view1.png:", "clean plate does not decode")) << join(p);
+  // The reader refuses them as it refuses such frames.
+  Corpus corpus;
+  ASSERT_TRUE(Corpus::open(c.dir(), &corpus).ok());
+  cv::Mat img;
+  EXPECT_EQ(corpus.load_plate(0, &img).code, format::ErrorCode::kImageSize);
+  EXPECT_EQ(corpus.load_plate(1, &img).code, format::ErrorCode::kImageDecode);
 }
 
 TEST(CorpusCheck, MalformedLandmarksWithLine) {

@@ -281,10 +281,39 @@ TEST(SynthCorpus, TwoSentencesWithEveryPart) {
   remove_corpus("main");
 }
 
+// Each view's clean plate is the set without the subject: on lossless frames, the same pixels
+// wherever the subject is not (the corners), and a head-sized part of the frame differs.
+void plates_are_the_set_without_the_subject() {
+  Corpus c;
+  ASSERT_TRUE(Corpus::open(corpus_dir("exact"), &c).ok());
+  for (uint32_t v = 0; v < 2; ++v) {
+    ASSERT_TRUE(c.has_plate(v)) << v;
+    cv::Mat plate, img;
+    ASSERT_TRUE(c.load_plate(v, &plate).ok()) << v;
+    ASSERT_TRUE(c.load_image(0, v, &img).ok()) << v;
+    ASSERT_EQ(plate.size(), img.size());
+    for (const cv::Rect r : {cv::Rect(0, 0, 12, 12), cv::Rect(img.cols - 12, 0, 12, 12)}) {
+      cv::Mat d;
+      cv::absdiff(plate(r), img(r), d);
+      EXPECT_EQ(cv::countNonZero(d.reshape(1)), 0) << "view " << v;
+    }
+    cv::Mat d, grey;
+    cv::absdiff(plate, img, d);
+    cv::cvtColor(d, grey, cv::COLOR_BGR2GRAY);
+    const double share = static_cast<double>(cv::countNonZero(grey > 16)) / static_cast<double>(grey.total());
+    EXPECT_GT(share, 0.05) << "view " << v;
+    EXPECT_LT(share, 0.6) << "view " << v;
+  }
+  EXPECT_FALSE(c.has_plate(2));
+  cv::Mat none;
+  EXPECT_EQ(c.load_plate(2, &none).code, format::ErrorCode::kIndexOutOfRange);
+}
+
 TEST(SynthCorpus, ExactLandmarksOnLosslessFrames) {
   checker_accepts("exact");
   projected_truth_agrees_with_the_landmarks("exact");
   landmarks_lie_on_the_rendered_features();
+  plates_are_the_set_without_the_subject();
   remove_corpus("exact");
 }
 

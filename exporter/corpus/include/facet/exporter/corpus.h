@@ -214,6 +214,13 @@ class Corpus {
   // kImageDecode, kImageSize if it differs from the manifest's size.
   format::Error load_image(uint32_t frame, uint32_t view, cv::Mat* bgr) const;
 
+  // The clean plate of a view (optional): plates/view0.png, plates/view1.png, the same camera's
+  // image of the set without the subject, the size of the view's frames. load_plate: as
+  // load_image (kIoError when absent).
+  std::string plate_path(uint32_t view) const;
+  bool has_plate(uint32_t view) const;
+  format::Error load_plate(uint32_t view, cv::Mat* bgr) const;
+
   // Landmarks are optional per frame: has_landmarks says whether the .pts file exists.
   bool has_landmarks(uint32_t frame, uint32_t view) const;
   format::Error load_landmarks(uint32_t frame, uint32_t view, FrameLandmarks* out) const;

@@ -71,6 +71,8 @@ struct ExportReport {
   std::vector<double> vertex_depth_multiples, vertex_depth_mm;
   double vertex_depth_error_before = -1, vertex_depth_error_after = -1;
   std::array<int, 2> triangles_visible{};
+  // Pixels of each view's reference frame replaced by its clean plate (-1: no plate).
+  std::array<int, 2> reference_lifted_px{-1, -1};
   double prototype_reprojection_rms_px = 0;
   int symmetry_filled_points = 0;
   int occluded_triangulated_points = 0;   // occluded in both views, triangulated from annotations

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <map>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -31,5 +32,22 @@ namespace facet::exporter {
 Status build_rigid_part(const std::array<cv::Vec3d, kLandmarkCount>& landmarks,
                         const std::map<int, cv::Vec3d>& mean_non_rigid,
                         const std::array<ModelCamera, 2>& cameras, format::RigidPart* out);
+
+// Where a frame shows the subject: the pixels that differ from the clean plate of its view by
+// more than 16 levels in some channel, opened and closed by 2 px (255; 0 for the set).
+// frame, plate: 8-bit BGR of one size (else an empty Mat).
+cv::Mat subject_mask(const cv::Mat& frame, const cv::Mat& plate);
+
+// The reference frame of a view with the subject's mouth and jaw lifted off the set where other
+// frames show the set: the pixels inside the non-rigid mesh's footprint in that frame (`mesh_px`,
+// its `triangles` drawn, grown by 2 px) that are the set (subject_mask 0) in at least
+// `set_share` of the `others` (subject masks of other frames of the view) take the plate's
+// pixels. The reference frame is the background and the rigid part's texture: where a
+// synthesized mouth or jaw does not reach (a lowered chin or lip in profile), the set shows
+// there, as in those frames, instead of the reference's lips and chin. reference, plate: 8-bit
+// BGR of one size. Returns the pixels replaced.
+int lift_mouth_off_the_set(const cv::Mat& reference, const cv::Mat& plate, const std::vector<cv::Point2d>& mesh_px,
+                           const std::vector<std::array<uint32_t, 3>>& triangles, const std::vector<cv::Mat>& others,
+                           double set_share, cv::Mat* out);
 
 }  // namespace facet::exporter

@@ -146,10 +146,12 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
         "so a share of the ceiling's loss) and in the reconstruction.\n\n"
      << "| view | share of the pixels | share of the true texture's error | PSNR there, true texture dB | "
         "share of the reconstruction's error | PSNR there, reconstruction dB |\n|---|---:|---:|---:|---:|---:|\n";
-  for (const TargetScores& t : rep.targets)
-    md << "| " << t.name << " | " << num(t.mouth_layout_coverage >= 0 ? 1.0 - t.mouth_layout_coverage : std::nan(""), 3) << " | " << num(t.variants[4].outside_mesh_error_share, 3)
-       << " | " << num(t.variants[4].outside_mesh_psnr_db, 2) << " | " << num(t.variants[R].outside_mesh_error_share, 3) << " | "
+  for (const TargetScores& t : rep.targets) {
+    const double uncovered = t.mouth_layout_coverage >= 0 ? 1.0 - t.mouth_layout_coverage : std::nan("");
+    md << "| " << t.name << " | " << num(uncovered, 3) << " | " << num(t.variants[4].outside_mesh_error_share, 3) << " | "
+       << num(t.variants[4].outside_mesh_psnr_db, 2) << " | " << num(t.variants[R].outside_mesh_error_share, 3) << " | "
        << num(t.variants[R].outside_mesh_psnr_db, 2) << " |\n";
+  }
   if (!rep.strips.empty()) {
     md << "\n## Strips\n\nRows: the true frame, the reconstruction (fitted parameters), its absolute difference × 4, "
           "the planned frame, its difference × 4; columns: frames of utterance "

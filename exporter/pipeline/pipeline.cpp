@@ -773,6 +773,18 @@ Status Exporter::step_layouts() {
     subject_.prototypes[static_cast<size_t>(v)].assign(N, cv::Mat());
     rep_->triangles_visible[static_cast<size_t>(v)] = static_cast<int>(vis.size());
   }
+  // With a clean plate, the reference's mouth and jaw are lifted off the set where at least a
+  // quarter of the other prototype frames show the set (rigid_part.h): in profile, the lips and
+  // chin of the closed reference mouth stood where an open one leaves the wall visible. The other
+  // frames' subject masks are taken as they are decoded for the layouts.
+  std::array<cv::Mat, 2> plates;
+  std::array<std::vector<cv::Mat>, 2> subject_masks;
+  for (uint32_t v = 0; v < 2; ++v) {
+    if (!corpus_.has_plate(v)) continue;
+    const format::Error e = corpus_.load_plate(v, &plates[v]);
+    if (!e.ok()) return Status::error("corpus", e.to_string());
+    subject_masks[v].assign(N > 0 ? N - 1 : 0, cv::Mat());
+  }
   Status st = parallel_for(static_cast<long>(N) * 2, opt_.threads, "layout", [&](long k) {
     const size_t p = static_cast<size_t>(k / 2);
     const int v = static_cast<int>(k % 2);
@@ -782,32 +794,19 @@ Status Exporter::step_layouts() {
     subject_.prototypes[static_cast<size_t>(v)][p] =
         warp_to_layout(subject_.layouts[static_cast<size_t>(v)], img, shape_in_view(proto_shapes_[p], v));
     if (p == 0) subject_.reference_frames[static_cast<size_t>(v)] = img;
+    else if (!plates[static_cast<size_t>(v)].empty())
+      subject_masks[static_cast<size_t>(v)][p - 1] = subject_mask(img, plates[static_cast<size_t>(v)]);
     return Status::success();
   });
   if (!st.ok()) return st;
-  // With a clean plate, the reference's mouth and jaw are lifted off the set where at least a
-  // quarter of the other prototype frames show the set (rigid_part.h): in profile, the lips and
-  // chin of the closed reference mouth stood where an open one leaves the wall visible.
-  for (int v = 0; v < 2; ++v) {
-    if (!corpus_.has_plate(static_cast<uint32_t>(v))) continue;
-    cv::Mat plate;
-    const format::Error e = corpus_.load_plate(static_cast<uint32_t>(v), &plate);
-    if (!e.ok()) return Status::error("corpus", e.to_string());
+  for (size_t v = 0; v < 2; ++v) {
+    if (plates[v].empty()) continue;
     cv::Mat lifted;
-    std::vector<cv::Mat> others(N > 0 ? N - 1 : 0);
-    st = parallel_for(static_cast<long>(others.size()), opt_.threads, "layout", [&](long k) {
-      cv::Mat img;
-      Status s = load_image(proto_frames_[static_cast<size_t>(k) + 1], v, &img);
-      if (!s.ok()) return s;
-      others[static_cast<size_t>(k)] = subject_mask(img, plate);
-      return Status::success();
-    });
-    if (!st.ok()) return st;
-    const int n = lift_mouth_off_the_set(subject_.reference_frames[static_cast<size_t>(v)], plate,
-                                         shape_in_view(proto_shapes_[0], v), topo_.triangles, others, 0.25, &lifted);
-    subject_.reference_frames[static_cast<size_t>(v)] = lifted;
-    rep_->reference_lifted_px[static_cast<size_t>(v)] = n;
-    say(cv::format("  clean plate of view %d: %d px of the reference's mouth and jaw lifted off the set", v + 1, n));
+    const int n = lift_mouth_off_the_set(subject_.reference_frames[v], plates[v], shape_in_view(proto_shapes_[0], static_cast<int>(v)),
+                                         topo_.triangles, subject_masks[v], 0.25, &lifted);
+    subject_.reference_frames[v] = lifted;
+    rep_->reference_lifted_px[v] = n;
+    say(cv::format("  clean plate of view %d: %d px of the reference's mouth and jaw lifted off the set", static_cast<int>(v) + 1, n));
   }
   build_texture_basis();
   say(cv::format("  layouts %dx%d; visible triangles %d (frontal) / %d (half-profile)", opt_.layout_size.width,

@@ -270,23 +270,25 @@ void AvatarRenderer::build_meshes(Span<const float> rigid_uv0, Span<const float>
   // positions (for the near-plane test), the corner number and its UVs into both reference frames.
   const Span<const float> rp = a.rigid_positions();
   const Span<const uint32_t> rt = a.rigid_triangles();
+  const Span<const uint8_t> rin0 = a.rigid_triangle_in_view(0), rin1 = a.rigid_triangle_in_view(1);
   std::vector<float> rigid;
-  rigid.reserve(rt.size * 14);
+  rigid.reserve(rt.size * 16);
   for (size_t t = 0; t + 2 < rt.size; t += 3)
     for (int c = 0; c < 3; ++c) {
       for (int k = 0; k < 3; ++k)
         for (int d = 0; d < 3; ++d) rigid.push_back(rp[3 * size_t{rt[t + k]} + d]);
       const size_t i = rt[t + c];
+      const float in0 = t / 3 < rin0.size ? rin0[t / 3] : 1.0f, in1 = t / 3 < rin1.size ? rin1[t / 3] : 1.0f;
       rigid.insert(rigid.end(), {static_cast<float>(c), rigid_uv0[2 * i], rigid_uv0[2 * i + 1], rigid_uv1[2 * i],
-                                 rigid_uv1[2 * i + 1]});
+                                 rigid_uv1[2 * i + 1], in0, in1});
     }
-  rigid_vertex_count_ = static_cast<uint32_t>(rigid.size() / 14);
+  rigid_vertex_count_ = static_cast<uint32_t>(rigid.size() / 16);
   glGenVertexArrays(1, &vao_rigid_);
   glBindVertexArray(vao_rigid_);
   glGenBuffers(1, &vbo_rigid_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_rigid_);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(rigid.size() * sizeof(float)), rigid.data(), GL_STATIC_DRAW);
-  const GLsizei rs = 14 * sizeof(float);
+  const GLsizei rs = 16 * sizeof(float);
   auto attrib = [rs](GLuint loc, GLint n, size_t offset_floats) {
     glEnableVertexAttribArray(loc);
     glVertexAttribPointer(loc, n, GL_FLOAT, GL_FALSE, rs, reinterpret_cast<void*>(offset_floats * sizeof(float)));
@@ -297,6 +299,7 @@ void AvatarRenderer::build_meshes(Span<const float> rigid_uv0, Span<const float>
   attrib(5, 1, 9);
   attrib(1, 2, 10);
   attrib(2, 2, 12);
+  attrib(6, 2, 14);
   glGenBuffers(1, &ibo_rigid_);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_rigid_);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(size_t{rigid_vertex_count_} * sizeof(uint32_t)), nullptr,
@@ -506,7 +509,7 @@ bool AvatarRenderer::render(const FrameInput& f, const Overlays& overlays, std::
   if (rigid_vertex_count_) {
     glUseProgram(rigid_.id);
     set_camera_uniforms(rigid_, f, Af);
-    glUniform1f(rigid_.loc("u_rigid_view1"), std::floor(rho[1] * 256.0f + 0.5f) / 256.0f);
+    glUniform1f(rigid_.loc("u_rho1"), rho[1]);
     glUniform4f(rigid_.loc("u_flat_colour"), 0, 0, 0, 0);
     glBindVertexArray(vao_rigid_);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(rigid_vertex_count_), GL_UNSIGNED_INT, nullptr);

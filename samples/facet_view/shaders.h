@@ -127,32 +127,41 @@ layout(location = 4) in vec3 a_p2;
 layout(location = 5) in float a_corner;    // which of them this GL vertex is (0, 1, 2)
 layout(location = 1) in vec2 a_uv0;        // normalized, into view 0's reference frame
 layout(location = 2) in vec2 a_uv1;
+layout(location = 6) in vec2 a_in_view;    // Avatar::rigid_triangle_in_view of views 0 and 1
 noperspective out vec2 v_uv0;
 noperspective out vec2 v_uv1;
+flat out vec2 v_in_view;
 void main() {
   vec3 p = a_corner < 0.5 ? a_p0 : (a_corner < 1.5 ? a_p1 : a_p2);
   gl_Position = behind_near(a_p0, a_p1, a_p2) ? kOutside : project(p);
   v_uv0 = a_uv0;
   v_uv1 = a_uv1;
+  v_in_view = a_in_view;
 }
 )";
 
 constexpr const char* kRigidFragment = R"(
 uniform sampler2D u_reference0;
 uniform sampler2D u_reference1;
-uniform float u_rigid_view1;   // rho[1] quantized to 1/256
+uniform float u_rho1;   // rho[1]
 uniform vec4 u_flat_colour;
 noperspective in vec2 v_uv0;
 noperspective in vec2 v_uv1;
+flat in vec2 v_in_view;
 out vec4 o_colour;
 void main() {
   if (u_flat_colour.a > 0.0) {
     o_colour = u_flat_colour;
     return;
   }
+  // As the CPU: rho over the views that texture the triangle (both by rho if neither does),
+  // view 1's weight quantized to 1/256.
+  float r0 = v_in_view.x * (1.0 - u_rho1), r1 = v_in_view.y * u_rho1;
+  float w1 = r0 + r1 > 0.0 ? r1 / (r0 + r1) : u_rho1;
+  w1 = floor(w1 * 256.0 + 0.5) / 256.0;
   vec3 c = vec3(0.0);
-  if (u_rigid_view1 < 1.0) c += (1.0 - u_rigid_view1) * textureLod(u_reference0, v_uv0, 0.0).rgb;
-  if (u_rigid_view1 > 0.0) c += u_rigid_view1 * textureLod(u_reference1, v_uv1, 0.0).rgb;
+  if (w1 < 1.0) c += (1.0 - w1) * textureLod(u_reference0, v_uv0, 0.0).rgb;
+  if (w1 > 0.0) c += w1 * textureLod(u_reference1, v_uv1, 0.0).rgb;
   o_colour = vec4(c, 1.0);
 }
 )";

@@ -19,6 +19,7 @@
 #include <Eigen/Cholesky>
 
 #include "avatar_data.h"
+#include "frame_geometry.h"
 #include "facet/format/asset.h"
 #include "facet/format/gltf_io.h"
 #include "facet/format/image_codec.h"
@@ -395,6 +396,39 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     }
   }
 
+  // Per view, the rigid triangles it textures: those that face its capture camera (the same test
+  // as a frame's, on the capture camera; a turned-away triangle's UVs in that view land on
+  // whatever lies in front of it in the reference frame) with all three texture coordinates in
+  // [0, 1] (a vertex the view does not see has coordinates outside, extension README).
+  std::vector<uint8_t> rigid_in_view[kViewCount];
+  for (size_t v = 0; v < kViewCount; ++v) {
+    const std::vector<float>& uv = v == 0 ? a.rigid.uv0 : a.rigid.uv1;
+    const auto inside = [&uv](uint32_t i) {
+      const float x = uv[2 * size_t{i}], y = uv[2 * size_t{i} + 1];
+      return x >= 0.0f && x <= 1.0f && y >= 0.0f && y <= 1.0f;
+    };
+    const Camera cam = to_camera(a.cameras[v]);
+    rigid_in_view[v].assign(RT, 0);
+    const auto to_cam = [&](uint32_t i, double out[3]) {
+      const float* x = a.rigid.positions.data() + 3 * size_t{i};
+      for (int r = 0; r < 3; ++r)
+        out[r] = cam.R[3 * r] * x[0] + cam.R[3 * r + 1] * x[1] + cam.R[3 * r + 2] * x[2] + cam.t[static_cast<size_t>(r)];
+    };
+    for (uint32_t t = 0; t < RT; ++t) {
+      double p0[3], p1[3], p2[3];
+      to_cam(a.rigid.triangles[3 * size_t{t}], p0);
+      to_cam(a.rigid.triangles[3 * size_t{t} + 1], p1);
+      to_cam(a.rigid.triangles[3 * size_t{t} + 2], p2);
+      const double e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+      const double e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+      const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+      const bool in_front = p0[2] > kNearPlaneM && p1[2] > kNearPlaneM && p2[2] > kNearPlaneM;
+      const uint32_t* tri = a.rigid.triangles.data() + 3 * size_t{t};
+      const bool textured = inside(tri[0]) && inside(tri[1]) && inside(tri[2]);
+      rigid_in_view[v][t] = in_front && textured && n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2] < 0.0 ? 1 : 0;
+    }
+  }
+
   // Per view and 3-D triangle, the layout texel spans its samples can touch, so that a frame
   // merges them instead of finding them again.
   std::vector<uint32_t> span_start[kViewCount];
@@ -458,6 +492,8 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     const uint32_t* rtri = p.copy(a.rigid.triangles.data(), a.rigid.triangles.size());
     const float* ruv0 = p.copy(a.rigid.uv0.data(), a.rigid.uv0.size());
     const float* ruv1 = p.copy(a.rigid.uv1.data(), a.rigid.uv1.size());
+    const uint8_t* rin0 = p.copy(rigid_in_view[0].data(), RT);
+    const uint8_t* rin1 = p.copy(rigid_in_view[1].data(), RT);
     const float* coeffs = p.copy(a.prototype_shape_coefficients.data(), a.prototype_shape_coefficients.size());
     const float* means = p.copy(a.phonemes.means.data(), a.phonemes.means.size());
     const float* vars = p.copy(a.phonemes.variances.data(), a.phonemes.variances.size());
@@ -525,6 +561,8 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       d->rigid_triangles = rtri;
       d->rigid_uv[0] = ruv0;
       d->rigid_uv[1] = ruv1;
+      d->rigid_in_view[0] = rin0;
+      d->rigid_in_view[1] = rin1;
       d->prototype_coefficients = coeffs;
       d->class_means = means;
       d->class_variances = vars;
@@ -621,6 +659,10 @@ Span<const float> Avatar::rigid_positions() const {
 Span<const uint32_t> Avatar::rigid_triangles() const {
   return FACET_Q(Span<const uint32_t>(data_->rigid_triangles, 3 * size_t{data_->rigid_triangle_count}),
                  Span<const uint32_t>());
+}
+Span<const uint8_t> Avatar::rigid_triangle_in_view(uint32_t view) const {
+  if (!data_ || view >= kViewCount || !data_->rigid_in_view[view]) return {};
+  return Span<const uint8_t>(data_->rigid_in_view[view], data_->rigid_triangle_count);
 }
 Span<const float> Avatar::prototype_shape_coefficients(uint32_t prototype) const {
   if (!data_ || prototype >= data_->prototype_count) return {};

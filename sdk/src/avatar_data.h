@@ -54,6 +54,8 @@ struct Avatar::Data {
   const float* rigid_positions = nullptr;    // 3R
   const uint32_t* rigid_triangles = nullptr; // 3RT
   const float* rigid_uv[2] = {nullptr, nullptr};  // 2R each, normalized
+  // RT each: 1 if the rigid triangle faces the view's capture camera (its UVs there show it).
+  const uint8_t* rigid_in_view[2] = {nullptr, nullptr};
   const float* prototype_coefficients = nullptr;  // N x K
   const float* class_means = nullptr;        // C x D
   const float* class_variances = nullptr;    // C x D

@@ -280,11 +280,19 @@ __attribute__((target("avx2"), always_inline)) inline void rigid_span_avx2(
         std::memcpy(dst + 4 * done, tmp, static_cast<size_t>(4 * n));
       }
     } else {
-      // 24 bytes in pixel order; a partial group as two overlapping fixed-size copies.
+      // 24 bytes in pixel order: a whole group stored straight from the register (16 + 8 bytes;
+      // a round trip through memory would make the loads wait for the wide store), a partial
+      // group as two overlapping fixed-size copies.
       const __m256i packed = _mm256_permutevar8x32_epi32(_mm256_shuffle_epi8(px, pack3),
                                                          _mm256_setr_epi32(0, 1, 2, 4, 5, 6, 3, 7));
-      _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), packed);
       uint8_t* d = dst + 3 * done;
+      if (n == 8) {
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(d), _mm256_castsi256_si128(packed));
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(d + 16), _mm256_extracti128_si256(packed, 1));
+        for (int i = 0; i < nv; ++i) u[i] = _mm256_add_epi32(u[i], su[i]), v[i] = _mm256_add_epi32(v[i], sv[i]);
+        continue;
+      }
+      _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), packed);
       const int len = 3 * n;
       if (len >= 16) {
         std::memcpy(d, tmp, 16);
@@ -373,11 +381,18 @@ __attribute__((target("avx2"))) int face_span_avx2(const Sampler* const colour[2
     for (int i = 0; i < nv; ++i) u[i] = _mm256_add_epi32(u[i], su[i]), v[i] = _mm256_add_epi32(v[i], sv[i]);
     if (_mm256_testz_si256(alpha, alpha)) continue;   // nothing of the face on these pixels
     alignas(32) uint8_t tmp[32] = {};
-    std::memcpy(tmp, out, static_cast<size_t>(C) * n);
     __m256i d;
-    if (C == 4) {
+    if (C == 3 && n == 8) {
+      // A whole group read straight from dst: bytes 0-15 and 16-23, the second half (bytes 12-23)
+      // put together in registers (a copy through memory would make the loads wait for it).
+      const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(out));
+      const __m128i hi = _mm_alignr_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(out + 16)), lo, 12);
+      d = _mm256_shuffle_epi8(_mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1), unpack3);
+    } else if (C == 4) {
+      std::memcpy(tmp, out, static_cast<size_t>(C) * n);
       d = _mm256_load_si256(reinterpret_cast<const __m256i*>(tmp));
     } else {
+      std::memcpy(tmp, out, static_cast<size_t>(C) * n);
       const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(tmp));
       const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(tmp + 12));
       d = _mm256_shuffle_epi8(_mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1), unpack3);
@@ -399,6 +414,11 @@ __attribute__((target("avx2"))) int face_span_avx2(const Sampler* const colour[2
       px = _mm256_or_si256(px, _mm256_blendv_epi8(old_a, _mm256_set1_epi32(static_cast<int>(0xFF000000u)), drawn));
       _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), px);
       std::memcpy(out, tmp, static_cast<size_t>(4 * n));
+    } else if (n == 8) {
+      const __m256i packed = _mm256_permutevar8x32_epi32(_mm256_shuffle_epi8(px, pack3),
+                                                         _mm256_setr_epi32(0, 1, 2, 4, 5, 6, 3, 7));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm256_castsi256_si128(packed));
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(out + 16), _mm256_extracti128_si256(packed, 1));
     } else {
       _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), _mm256_shuffle_epi8(px, pack3));
       std::memcpy(out, tmp, static_cast<size_t>(3 * std::min(n, 4)));
@@ -706,22 +726,30 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
     order[count++] = t;
   }
   std::sort(order, order + count, [depth](uint32_t x, uint32_t y) { return depth[x] > depth[y]; });
-  int views[2], nv = 0;
-  uint32_t q[2] = {0, 0};
-  for (int v = 0; v < 2; ++v)
-    if (rho[v] > 0.0f) views[nv++] = v;
-  if (nv == 2) {
-    q[1] = static_cast<uint32_t>(std::lround(rho[1] * 256.0f));
-    q[0] = 256u - q[1];
-    if (q[1] == 0 || q[0] == 0) nv = 1, views[0] = q[1] ? 1 : 0;
-  }
   Sampler samplers[2] = {
       Sampler(d.views[0].reference, static_cast<int>(d.views[0].reference_width_px),
               static_cast<int>(d.views[0].reference_height_px), 3),
       Sampler(d.views[1].reference, static_cast<int>(d.views[1].reference_width_px),
               static_cast<int>(d.views[1].reference_height_px), 3)};
   for (uint32_t k = 0; k < count; ++k) {
-    const uint32_t* tri = d.rigid_triangles + 3 * order[k];
+    const uint32_t t = order[k];
+    const uint32_t* tri = d.rigid_triangles + 3 * t;
+    // The views by rho, restricted to those whose capture camera the triangle faces (if neither
+    // does, both by rho).
+    float r[2] = {rho[0], rho[1]};
+    if (d.rigid_in_view[0] && d.rigid_in_view[1]) {
+      const float r0 = d.rigid_in_view[0][t] ? rho[0] : 0.0f, r1 = d.rigid_in_view[1][t] ? rho[1] : 0.0f;
+      if (r0 + r1 > 0.0f) r[0] = r0 / (r0 + r1), r[1] = r1 / (r0 + r1);
+    }
+    int views[2], nv = 0;
+    uint32_t q[2] = {0, 0};
+    for (int v = 0; v < 2; ++v)
+      if (r[v] > 0.0f) views[nv++] = v;
+    if (nv == 2) {
+      q[1] = static_cast<uint32_t>(std::lround(r[1] * 256.0f));
+      q[0] = 256u - q[1];
+      if (q[1] == 0 || q[0] == 0) nv = 1, views[0] = q[1] ? 1 : 0;
+    }
     const float* s0 = g.rigid_screen + 2 * tri[0];
     const float* s1 = g.rigid_screen + 2 * tri[1];
     const float* s2 = g.rigid_screen + 2 * tri[2];

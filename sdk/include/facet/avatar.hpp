@@ -136,6 +136,10 @@ class Avatar {
   Span<const uint32_t> triangles() const;          // 3M indices into the non-rigid vertices
   Span<const float> rigid_positions() const;       // 3 per rigid vertex, model space, metres
   Span<const uint32_t> rigid_triangles() const;
+  // One flag per rigid triangle: 1 if the view's reference frame textures it (the triangle faces
+  // the view's capture camera and its texture coordinates there lie in [0, 1]). Synthesis mixes a
+  // rigid triangle's views by rho over the views that texture it (by rho over both if neither).
+  Span<const uint8_t> rigid_triangle_in_view(uint32_t view) const;
   // K coefficients (standard deviations) of prototype i; empty span if i >= N.
   Span<const float> prototype_shape_coefficients(uint32_t prototype) const;
 

@@ -226,6 +226,43 @@ TEST(Synthesize, NovelPosesBetweenTheViewsUseBoth) {
   EXPECT_EQ(px, a0);  // deterministic
 }
 
+TEST(Synthesize, RigidTrianglesTakeTheirTextureOnlyFromTheViewsThatSeeThem) {
+  // The synthetic rigid part is an ellipsoid cap round the head: its back faces away from the
+  // frontal camera, its front faces it.
+  const facet::Avatar& a = small_avatar();
+  const facet::Span<const uint8_t> in0 = a.rigid_triangle_in_view(0);
+  ASSERT_EQ(in0.size, a.rigid_triangle_count());
+  size_t seen = 0;
+  for (size_t t = 0; t < in0.size; ++t) seen += in0[t];
+  EXPECT_GT(seen, 0u);
+  EXPECT_LT(seen, in0.size);
+  EXPECT_EQ(a.rigid_triangle_in_view(2).size, 0u);
+
+  // Of the triangles that face the frontal camera, texture coordinates outside [0, 1] in view 1
+  // take every one out of view 1: then what they are does not matter, and at a pose between the
+  // views the rigid part differs from the two-view blend of the asset as it was, but not at the
+  // frontal view (rho = (1, 0)).
+  auto without_view1 = [&in0](float uv) {
+    facet::format::Asset asset = facet_test::small_asset();
+    std::vector<uint32_t> kept;
+    for (size_t t = 0; t < in0.size; ++t)
+      if (in0[t]) kept.insert(kept.end(), asset.rigid.triangles.begin() + 3 * t, asset.rigid.triangles.begin() + 3 * t + 3);
+    asset.rigid.triangles = kept;
+    for (float& x : asset.rigid.uv1) x = uv;
+    facet::Avatar out;
+    EXPECT_TRUE(facet::Avatar::create(asset, &out).ok());
+    return out;
+  };
+  const facet::Avatar b = without_view1(-1.0f), c = without_view1(2.5f), kept = without_view1(0.5f);
+  for (size_t t = 0; t < b.rigid_triangle_in_view(1).size; ++t) EXPECT_EQ(b.rigid_triangle_in_view(1)[t], 0);
+  const std::vector<float> p = reference_parameters(a);
+  const facet::Camera cam = a.capture_camera(0);
+  const facet::Pose between{-0.39f, 0.0f, 0.0f};
+  EXPECT_EQ(synthesize(b, p, between, cam, 3, true, true), synthesize(c, p, between, cam, 3, true, true));
+  EXPECT_NE(synthesize(kept, p, between, cam, 3, true, true), synthesize(b, p, between, cam, 3, true, true));
+  EXPECT_EQ(synthesize(kept, p, {}, cam, 3, true, true), synthesize(b, p, {}, cam, 3, true, true));
+}
+
 TEST(Synthesize, OccludedTriangleIsHiddenInTheImage) {
   // Z-folded strip (see test_evaluate.cpp): cell 2 lies behind cell 0; with painter's order the
   // pixels where both project show cell 0's texture. Render with prototype 1 only and compare to

@@ -588,6 +588,8 @@ Error read_extension(const Json& doc, const Json& ext, const tinygltf::Model& m,
     }
     FACET_TRY(read_image_ref(m, vj, "mask", vp, &v.mask));
     FACET_TRY(read_image_ref(m, vj, "referenceFrame", vp, &v.reference_frame));
+    if (member(vj, "backgroundFrame") != nullptr)
+      FACET_TRY(read_image_ref(m, vj, "backgroundFrame", vp, &v.background_frame));
     const Json* pr = nullptr;
     FACET_TRY(get_array(vj, "prototypes", vp, &pr));
     if (pr->size() != N)

@@ -358,6 +358,8 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
                {"prototypes", proto_refs[vi]},
                {"referenceFrame", frame_refs[vi]}};
     if (!v.triangles.empty()) vj["triangles"] = b.add_indices(v.triangles, 0);
+    if (!v.background_frame.encoded.empty())
+      vj["backgroundFrame"] = image_ref(v.background_frame, add_image(v.background_frame));
     views_ext.push_back(std::move(vj));
   }
   json protos_ext = {{"count", N}, {"reference", a.reference_prototype}, {"frameIds", a.prototype_frame_ids}};
@@ -412,7 +414,8 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
   }
 
   const bool uses_1_1 = !a.phonemes.smoothness_weights.empty() || !a.phonemes.shape_covariances.empty();
-  const uint32_t minor = std::max(a.version_minor, uses_1_1 ? 1u : 0u);
+  const bool uses_1_2 = !a.views[0].background_frame.encoded.empty() || !a.views[1].background_frame.encoded.empty();
+  const uint32_t minor = std::max(a.version_minor, uses_1_2 ? 2u : uses_1_1 ? 1u : 0u);
   json ext = {{"version", std::to_string(a.version_major) + "." + std::to_string(minor)},
               {"subject", {{"name", a.subject.name}, {"language", a.subject.language},
                            {"landmarkMarkup", a.subject.landmark_markup}, {"generator", a.subject.generator}}},

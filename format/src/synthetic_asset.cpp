@@ -369,7 +369,7 @@ Asset make_synthetic_asset(const SyntheticAssetOptions& options) {
     std::vector<uint8_t> ref_px;
     decode_image(v.prototypes[a.reference_prototype], &ref_px);
     const size_t FW = cam.image_width_px, FH = cam.image_height_px;
-    std::vector<uint8_t> frame(FW * FH * 3);
+    std::vector<uint8_t> frame(FW * FH * 3), plate(FW * FH * 3);
     // Camera centre in model space: C = -R^T t.
     const glm::dvec3 cc(-(cam.R[0] * cam.t[0] + cam.R[3] * cam.t[1] + cam.R[6] * cam.t[2]),
                         -(cam.R[1] * cam.t[0] + cam.R[4] * cam.t[1] + cam.R[7] * cam.t[2]),
@@ -386,6 +386,9 @@ Asset make_synthetic_asset(const SyntheticAssetOptions& options) {
         const double qa = glm::dot(d2, d2), qb = 2.0 * glm::dot(o2, d2), qc = glm::dot(o2, o2) - 1.0;
         const double disc = qb * qb - 4.0 * qa * qc;
         double r = 0.30 + 0.2 * y / FH, g = 0.35 + 0.2 * y / FH, b = 0.45 + 0.1 * x / FW;
+        plate[3 * (y * FW + x)] = static_cast<uint8_t>(std::lround(r * 255.0));
+        plate[3 * (y * FW + x) + 1] = static_cast<uint8_t>(std::lround(g * 255.0));
+        plate[3 * (y * FW + x) + 2] = static_cast<uint8_t>(std::lround(b * 255.0));
         if (disc >= 0) {
           const double tt = (-qb - std::sqrt(disc)) / (2.0 * qa);
           const glm::dvec3 hit = cc + tt * d;
@@ -407,6 +410,9 @@ Asset make_synthetic_asset(const SyntheticAssetOptions& options) {
     }
     v.reference_frame = make_png(std::string(view_names[vi]) + "_reference_frame", frame, cam.image_width_px,
                                  cam.image_height_px, 3);
+    if (o.background_frames)
+      v.background_frame = make_png(std::string(view_names[vi]) + "_background_frame", plate, cam.image_width_px,
+                                    cam.image_height_px, 3);
   }
 
   // --- Rigid part: the rest of the head as a coarse ellipsoid cap behind and above the mouth. ---

@@ -286,6 +286,8 @@ ValidationReport validate(const Asset& a) {
     if (v.mask.channels != 1) r.add("FACET_LAYOUT_INCOMPLETE", Severity::kError, vp + "/mask/channels", "the mask must have 1 channel");
     const Camera& c = a.cameras[vi];
     check_image(&r, v.reference_frame, c.image_width_px, c.image_height_px, vp + "/referenceFrame", "reference frame");
+    if (!v.background_frame.encoded.empty())
+      check_image(&r, v.background_frame, c.image_width_px, c.image_height_px, vp + "/backgroundFrame", "background frame");
   }
 
   // Prototypes.

@@ -64,7 +64,10 @@ bool link(const std::string& vs, const std::string& fs, const char* name, GLuint
 }
 
 // Texture units, bound once at init and shared by every program.
-enum Unit : int { kUnitMorph = 0, kUnitPrototypes0, kUnitPrototypes1, kUnitMask0, kUnitMask1, kUnitReference0, kUnitReference1 };
+enum Unit : int {
+  kUnitMorph = 0, kUnitPrototypes0, kUnitPrototypes1, kUnitMask0, kUnitMask1, kUnitReference0, kUnitReference1,
+  kUnitBackground0, kUnitBackground1
+};
 
 GLuint make_texture(GLenum target) {
   GLuint t = 0;
@@ -120,8 +123,9 @@ AvatarRenderer::~AvatarRenderer() {
   for (const Program* p : {&face_, &rigid_, &background_, &overlay_})
     if (p->id) glDeleteProgram(p->id);
   const GLuint textures[] = {tex_morph_, tex_prototypes_[0], tex_prototypes_[1], tex_mask_[0],
-                             tex_mask_[1], tex_reference_[0], tex_reference_[1]};
-  glDeleteTextures(7, textures);
+                             tex_mask_[1], tex_reference_[0], tex_reference_[1], tex_background_[0],
+                             tex_background_[1]};
+  glDeleteTextures(9, textures);
   const GLuint buffers[] = {vbo_face_, ibo_face_, vbo_rigid_, ibo_rigid_, vbo_overlay_};
   glDeleteBuffers(5, buffers);
   const GLuint arrays[] = {vao_face_, vao_rigid_, vao_empty_, vao_overlay_};
@@ -198,6 +202,12 @@ void AvatarRenderer::upload_textures() {
     tex_reference_[v] = make_texture(GL_TEXTURE_2D);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, static_cast<GLsizei>(ref.width_px), static_cast<GLsizei>(ref.height_px), 0,
                  GL_RGB, GL_UNSIGNED_BYTE, ref.pixels);
+    // The background (the set without the subject where the asset has it, else the same frame).
+    const ImageView bg = a.background_frame(v);
+    glActiveTexture(GL_TEXTURE0 + kUnitBackground0 + v);
+    tex_background_[v] = make_texture(GL_TEXTURE_2D);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, static_cast<GLsizei>(bg.width_px), static_cast<GLsizei>(bg.height_px), 0,
+                 GL_RGB, GL_UNSIGNED_BYTE, bg.pixels);
   }
   glActiveTexture(GL_TEXTURE0);
 }
@@ -484,7 +494,7 @@ bool AvatarRenderer::render(const FrameInput& f, const Overlays& overlays, std::
 
   // Background: the reference frame of the dominant view.
   glUseProgram(background_.id);
-  glUniform1i(background_.loc("u_background"), rho[1] > rho[0] ? kUnitReference1 : kUnitReference0);
+  glUniform1i(background_.loc("u_background"), rho[1] > rho[0] ? kUnitBackground1 : kUnitBackground0);
   glUniform2i(background_.loc("u_output_size"), static_cast<GLint>(width_), static_cast<GLint>(height_));
   glBindVertexArray(vao_empty_);
   glDrawArrays(GL_TRIANGLES, 0, 3);

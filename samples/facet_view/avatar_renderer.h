@@ -95,7 +95,8 @@ class AvatarRenderer {
   std::vector<float> face_depth_, rigid_depth_;
   std::vector<uint32_t> face_order_, rigid_order_, index_scratch_;
   Program face_, rigid_, background_, overlay_;
-  unsigned tex_morph_ = 0, tex_prototypes_[2] = {0, 0}, tex_mask_[2] = {0, 0}, tex_reference_[2] = {0, 0};
+  unsigned tex_morph_ = 0, tex_prototypes_[2] = {0, 0}, tex_mask_[2] = {0, 0}, tex_reference_[2] = {0, 0},
+           tex_background_[2] = {0, 0};
   unsigned vao_face_ = 0, vbo_face_ = 0, ibo_face_ = 0, ibo_rigid_ = 0, vao_rigid_ = 0, vbo_rigid_ = 0, vao_empty_ = 0;
   unsigned vao_overlay_ = 0, vbo_overlay_ = 0;
   unsigned fbo_ = 0, rb_colour_ = 0;

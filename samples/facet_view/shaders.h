@@ -5,7 +5,7 @@
 //  - face.frag: the shape-normalized prototypes of each view as a texture array blended by the
 //    SDK's texture weights (eq. 15-16 in the shared layout), the two views mixed, the feathered mask
 //    as alpha;
-//  - rigid.*: the rigid head part from the two reference frames; background.frag: the reference
+//  - rigid.*: the rigid head part from the two reference frames; background.frag: the background
 //    frame of the dominant view, nearest-sampled exactly as the CPU scales it.
 // Texture coordinates are `noperspective`: the paper's warp is piecewise affine in the image, not
 // perspective-correct, and the CPU synthesizer maps each triangle affinely.

@@ -3,6 +3,7 @@
 #include "facet/avatar.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <climits>
 #include <cstring>
@@ -241,6 +242,7 @@ format::ValidationReport validate_without_image_pass(const format::Asset& a, con
     for (auto& im : v.prototypes) std::vector<uint8_t>().swap(im.encoded);
     std::vector<uint8_t>().swap(v.mask.encoded);
     std::vector<uint8_t>().swap(v.reference_frame.encoded);
+    std::vector<uint8_t>().swap(v.background_frame.encoded);
   }
   format::ValidationReport r = format::validate(copy);
   format::ValidationReport out;
@@ -326,6 +328,16 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     tasks.push_back({&vl.mask, vl.width_px, vl.height_px, 1, vp + "/mask", "mask", {}, {}});
     tasks.push_back({&vl.reference_frame, a.cameras[v].image_width_px, a.cameras[v].image_height_px, 3,
                      vp + "/referenceFrame", "reference frame", {}, {}});
+  }
+  // The optional background frames after all of them.
+  std::array<int, kViewCount> background_task;
+  for (size_t v = 0; v < kViewCount; ++v) {
+    background_task[v] = -1;
+    if (a.views[v].background_frame.encoded.empty()) continue;
+    background_task[v] = static_cast<int>(tasks.size());
+    tasks.push_back({&a.views[v].background_frame, a.cameras[v].image_width_px, a.cameras[v].image_height_px, 3,
+                     "/extensions/FACET_talking_head/views/" + std::to_string(v) + "/backgroundFrame", "background frame",
+                     {}, {}});
   }
   decode_all(&tasks);
   format::ValidationReport report = validate_without_image_pass(a, tasks);
@@ -534,6 +546,11 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       vd.prototypes = pr;
       vd.reference = p.copy(task_pixels(v, N + 1).data(), task_pixels(v, N + 1).size());
       p.place<uint8_t>(8);   // the samplers read 8 bytes at a texel pair: two past the last texel
+      if (background_task[v] >= 0) {
+        const std::vector<uint8_t>& bg = tasks[static_cast<size_t>(background_task[v])].pixels;
+        vd.background = p.copy(bg.data(), bg.size());
+        p.place<uint8_t>(8);   // the background fill reads 4 bytes at a pixel
+      }
       vd.reference_width_px = a.cameras[v].image_width_px;
       vd.reference_height_px = a.cameras[v].image_height_px;
     }
@@ -699,6 +716,12 @@ ImageView Avatar::reference_frame(uint32_t view) const {
   const ViewData& v = data_->views[view];
   return {v.reference, v.reference_width_px, v.reference_height_px, 3};
 }
+ImageView Avatar::background_frame(uint32_t view) const {
+  if (!data_ || view >= kViewCount) return {};
+  const ViewData& v = data_->views[view];
+  return {v.background ? v.background : v.reference, v.reference_width_px, v.reference_height_px, 3};
+}
+bool Avatar::has_background_frames() const { return data_ && data_->views[0].background && data_->views[1].background; }
 
 int32_t Avatar::phoneme_class(const char* symbol) const {
   if (!data_ || !symbol) return -1;

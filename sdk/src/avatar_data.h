@@ -26,6 +26,7 @@ struct ViewData {
   const uint8_t* prototypes = nullptr;        // N images of W x H x 3, prototype_stride apart
   size_t prototype_stride = 0;                // >= W * H * 3 + 32 (padded, see avatar.cpp)
   const uint8_t* reference = nullptr;         // ref_w x ref_h x 3
+  const uint8_t* background = nullptr;        // ref_w x ref_h x 3, or null (the asset has none)
   uint32_t reference_width_px = 0;
   uint32_t reference_height_px = 0;
 };

@@ -597,7 +597,8 @@ __attribute__((target("avx2"))) void background_groups_ssse3(const uint8_t* src_
 }
 #endif
 
-// Background: the reference frame of a view resampled (nearest) to the output. Source column
+// Background: the background frame of a view (the reference frame where the asset has none)
+// resampled (nearest) to the output. Source column
 // sx = floor((2x + 1) rw / (2 W)) and row sy likewise; the column offsets are found once per chunk
 // of output columns and reused on every row, and a row whose source row repeats the previous one
 // is a copy of it. With AVX2 (for its byte shuffle) four pixels are one 16-byte load, shuffle and
@@ -656,7 +657,7 @@ void fill_background(const ViewData& v, const Output& o) {
       }
       prev_sy = sy;
       prev_dst = dst;
-      const uint8_t* src_row = v.reference + static_cast<size_t>(sy) * rw * 3;
+      const uint8_t* src_row = (v.background ? v.background : v.reference) + static_cast<size_t>(sy) * rw * 3;
       if (identity) {
         std::memcpy(dst, src_row, static_cast<size_t>(rw) * 3);
         continue;

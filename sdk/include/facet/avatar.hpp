@@ -152,7 +152,11 @@ class Avatar {
   // is prototype i: the texture weight T[i] multiplies it.
   ImageView prototype_image(uint32_t view, uint32_t prototype) const;
   ImageView mask_image(uint32_t view) const;       // layout-sized, 1 channel, feathered edge
-  ImageView reference_frame(uint32_t view) const;  // capture-sized RGB (rigid part, background)
+  ImageView reference_frame(uint32_t view) const;  // capture-sized RGB (the rigid part's texture)
+  // The background synthesis draws for the view: the asset's background frame (the set without
+  // the subject) where it has one, else the reference frame. Capture-sized RGB.
+  ImageView background_frame(uint32_t view) const;
+  bool has_background_frames() const;   // both views have a background frame of their own
 
   // --- phonemes ---
   // Class of a phoneme symbol: exact match in the inventory, else the match after dropping stress

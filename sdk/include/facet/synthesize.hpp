@@ -8,7 +8,8 @@
 // algorithm, far to near) so occluded parts are hidden; mixes the two views by rho (eq. 14);
 // composites the non-rigid part, alpha = the view's feathered mask, over the rigid head part
 // (warped from the reference frames through its UVs, depth ordered) and the background (the
-// reference frame of the dominant view, scaled to the output size).
+// background frame of the dominant view, its reference frame where the asset has none, scaled
+// to the output size).
 //
 //   facet::SynthesizeJob job;
 //   job.avatar = &avatar;

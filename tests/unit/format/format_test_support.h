@@ -72,6 +72,7 @@ inline void expect_same_asset(const Asset& a, const Asset& b) {
     EXPECT_EQ(v.triangles, w.triangles);
     expect_same_image(v.mask, w.mask, "mask");
     expect_same_image(v.reference_frame, w.reference_frame, "reference frame");
+    expect_same_image(v.background_frame, w.background_frame, "background frame");
     ASSERT_EQ(v.prototypes.size(), w.prototypes.size());
     for (size_t p2 = 0; p2 < v.prototypes.size(); ++p2) expect_same_image(v.prototypes[p2], w.prototypes[p2], "prototype");
   }

@@ -70,6 +70,33 @@ TEST(GltfIoRoundTrip, SmoothnessWeightsAndTheVersionTheyNeed) {
   EXPECT_EQ(validate(d).num_errors(), 0) << validate(d).to_text();
 }
 
+// views[i].backgroundFrame (1.2): round-trips, and only an asset that has one declares 1.2.
+TEST(GltfIoRoundTrip, BackgroundFramesAndTheVersionTheyNeed) {
+  SyntheticAssetOptions o;
+  o.background_frames = true;
+  const Asset a = make_synthetic_asset(o);
+  ASSERT_FALSE(a.views[1].background_frame.encoded.empty());
+  std::vector<uint8_t> glb;
+  const Asset b = round_trip(a, &glb);
+  const GlbParts parts = GlbParts::split(glb);
+  const auto& ext = parts.json["extensions"]["FACET_talking_head"];
+  EXPECT_EQ(ext["version"], "1.2");
+  EXPECT_TRUE(ext["views"][0].contains("backgroundFrame"));
+  EXPECT_NE(ext["views"][1]["backgroundFrame"]["index"], ext["views"][1]["referenceFrame"]["index"]);
+  Asset expected = a;
+  expected.version_minor = 2;
+  testing::expect_same_asset(expected, b);
+  const ValidationReport r = validate(b);
+  EXPECT_EQ(r.num_errors(), 0) << r.to_text();
+  EXPECT_EQ(r.num_warnings(), 0) << r.to_text();
+  // Without them: no member, and the version the rest needs.
+  std::vector<uint8_t> plain;
+  ASSERT_TRUE(write_glb(make_synthetic_asset({}), &plain).ok());
+  const GlbParts pp = GlbParts::split(plain);
+  EXPECT_FALSE(pp.json["extensions"]["FACET_talking_head"]["views"][0].contains("backgroundFrame"));
+  EXPECT_EQ(pp.json["extensions"]["FACET_talking_head"]["version"], "1.0");
+}
+
 TEST(GltfIoRoundTrip, DracoRigidPartIsLossless) {
   SyntheticAssetOptions o;
   o.draco_rigid = true;

@@ -127,6 +127,14 @@ TEST(Validate, ImagesDecodableAndOfDeclaredSize) {
   a = good();
   a.views[1].reference_frame.height_px = 121;
   expect_issue(a, "FACET_IMAGE_SIZE_MISMATCH", kExt + "/views/1/referenceFrame");
+  // An optional background frame is checked like the reference frame.
+  a = good();
+  a.views[0].background_frame = a.views[0].mask;   // 64x48 where the camera's 160x120 is needed
+  expect_issue(a, "FACET_IMAGE_SIZE_MISMATCH", kExt + "/views/0/backgroundFrame");
+  a = good();
+  a.views[1].background_frame = a.views[1].reference_frame;
+  a.views[1].background_frame.encoded.resize(50);
+  expect_issue(a, "FACET_IMAGE_UNDECODABLE", kExt + "/views/1/backgroundFrame");
 }
 
 TEST(Validate, FiniteNumbers) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "sdk_test_support.h"
@@ -116,6 +117,41 @@ TEST(Synthesize, BackgroundIsTheReferenceFrameAndTheFaceIsDrawnOverIt) {
   size_t changed = 0;
   for (uint8_t v : face_only) changed += v != 9;
   EXPECT_GT(changed, 3000u);
+}
+
+// With background frames (the set without the subject), the background is the dominant view's
+// background frame, and the reference frame still textures the rigid part.
+TEST(Synthesize, BackgroundFrameReplacesTheReferenceFrameAsTheBackground) {
+  facet::format::SyntheticAssetOptions o = facet_test::small_options();
+  o.background_frames = true;
+  facet::Avatar a;
+  ASSERT_TRUE(facet::Avatar::create(facet::format::make_synthetic_asset(o), &a).ok());
+  ASSERT_TRUE(a.has_background_frames());
+  EXPECT_FALSE(small_avatar().has_background_frames());
+  const facet::ImageView bg = a.background_frame(0), ref = a.reference_frame(0);
+  ASSERT_NE(bg.pixels, ref.pixels);
+  // Same pixels as the reference frame where it shows the set, different ones where the head is.
+  size_t differ = 0;
+  for (size_t i = 0; i < size_t{bg.width_px} * bg.height_px * 3; ++i) differ += bg.pixels[i] != ref.pixels[i];
+  EXPECT_GT(differ, 1000u);
+  EXPECT_EQ(std::memcmp(bg.pixels, ref.pixels, 30), 0);
+  const facet::Camera cam = a.capture_camera(0);
+  const std::vector<float> p = reference_parameters(a);
+  const std::vector<uint8_t> bg_only = synthesize(a, p, {}, cam, 3, true, false, 0, 0);
+  for (size_t i = 0; i < bg_only.size(); ++i) {
+    // Away from the face (drawn on top), the output is the background frame.
+    const size_t x = (i / 3) % cam.width_px, y = (i / 3) / cam.width_px;
+    if (x < 20 || y < 10) {
+      ASSERT_EQ(bg_only[i], bg.pixels[i]) << "pixel " << x << ", " << y;
+    }
+  }
+  // The rigid part is drawn from the reference frame: with it, the head is back.
+  const std::vector<uint8_t> with_rigid = synthesize(a, p, {}, cam, 3, true, true, 0, 0);
+  const std::vector<uint8_t> before = synthesize(small_avatar(), p, {}, cam, 3, true, true, 0, 0);
+  size_t same_head = 0, head = 0;
+  for (size_t i = 0; i < with_rigid.size(); ++i)
+    if (bg.pixels[i] != ref.pixels[i]) head++, same_head += with_rigid[i] == before[i];
+  EXPECT_GT(same_head, head * 9 / 10);
 }
 
 // At any output size the background is the nearest resampling of the reference frame: source

@@ -35,12 +35,13 @@
 namespace facet::format {
 
 // Version of the FACET_talking_head extension that this library reads (newer minor versions are
-// read with a warning). 1.1 added phonemes.smoothnessWeights and phonemes.shapeCovariances.
+// read with a warning). 1.1 added phonemes.smoothnessWeights and phonemes.shapeCovariances, 1.2
+// the views' backgroundFrame.
 constexpr uint32_t kExtensionVersionMajor = 1;
-constexpr uint32_t kExtensionVersionMinor = 1;
+constexpr uint32_t kExtensionVersionMinor = 2;
 // The oldest minor version that can hold an asset; the writer declares 1.1 only for an asset that
-// uses smoothnessWeights or shapeCovariances, so assets without them stay readable as 1.0 by
-// older readers.
+// uses smoothnessWeights or shapeCovariances and 1.2 only for one with a background frame, so
+// assets without them stay readable as 1.0 by older readers.
 constexpr uint32_t kExtensionVersionMinorBase = 0;
 constexpr const char* kExtensionName = "FACET_talking_head";
 
@@ -82,8 +83,12 @@ struct ViewLayout {
   // prototype_count shape-normalized prototype images, each width_px x height_px, RGB.
   std::vector<Image> prototypes;
   // The reference (neutral) capture frame of this view, full camera size, RGB; gives the rigid
-  // part and the background (paper section 5).
+  // part and, without a background frame, the background (paper section 5).
   Image reference_frame;
+  // Optional (empty `encoded`: none): the set without the subject (a clean plate) seen by this
+  // camera, full camera size, RGB; the background, so that a turned head does not uncover the
+  // captured head of the reference frame.
+  Image background_frame;
 };
 
 // The non-rigid 3-D point distribution model (paper section 2.2, eq. 4-8).

@@ -36,6 +36,7 @@ struct SyntheticAssetOptions {
   uint32_t phoneme_class_count = 6;    // 2..6: sil, aa, iy, uw, m, f (first n of them)
   uint64_t seed = 1;                   // varies prototype coefficients and patterns
   bool draco_rigid = false;            // sets Asset::draco_rigid
+  bool background_frames = false;      // each view gets a background frame: its backdrop alone
 };
 
 // Builds the asset. Out-of-range options are clamped to the nearest valid value.

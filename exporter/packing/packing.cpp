@@ -96,6 +96,10 @@ Status pack_asset(const TrainedSubject& s, format::Asset* out) {
     }
     st = encode_image(s.reference_frames[v], vn + "_reference", &fl.reference_frame);
     if (!st.ok()) return st;
+    if (!s.background_frames[v].empty()) {
+      st = encode_image(s.background_frames[v], vn + "_background", &fl.background_frame);
+      if (!st.ok()) return st;
+    }
   }
   for (uint32_t i = 0; i < N; ++i)
     for (uint32_t k = 0; k < K; ++k)

@@ -179,6 +179,8 @@ class Exporter {
   std::array<cv::Vec3d, kLandmarkCount> rigid_model_{};
   std::array<cv::Vec3d, kLandmarkCount> reference_model_{};
   TrainedSubject subject_;
+  cv::Mat silhouette_;              // head_shell: the subject in the frontal reference frame
+  std::array<cv::Mat, 2> plates_;   // head_shell: the clean plates of both views
   std::unique_ptr<ShapeFitter> fitter_;
   TextureBasis basis_;
   std::array<std::vector<int>, 2> texel_;          // byte offsets of the masked layout texels per view
@@ -799,6 +801,13 @@ Status Exporter::step_layouts() {
     return Status::success();
   });
   if (!st.ok()) return st;
+  // head_shell, with clean plates of both views: the rigid part reaches out to the subject's
+  // outline in the frontal reference frame, and the background frames leave out what it draws
+  // (rigid_part.h).
+  if (opt_.head_shell && !plates[0].empty() && !plates[1].empty()) {
+    plates_ = plates;
+    silhouette_ = subject_mask(subject_.reference_frames[0], plates[0]);
+  }
   for (size_t v = 0; v < 2; ++v) {
     if (plates[v].empty()) continue;
     cv::Mat lifted;
@@ -1285,8 +1294,21 @@ Status Exporter::step_rigid_and_pack() {
       mean_nr[topo_.vertices[v].landmark] = {pdm_.mean[3 * static_cast<Eigen::Index>(v)],
                                              pdm_.mean[3 * static_cast<Eigen::Index>(v) + 1],
                                              pdm_.mean[3 * static_cast<Eigen::Index>(v) + 2]};
-  Status st = build_rigid_part(rigid_model_, mean_nr, cams_, &subject_.rigid);
+  Status st = build_rigid_part(rigid_model_, mean_nr, cams_, &subject_.rigid, silhouette_);
   if (!st.ok()) return st;
+  if (!silhouette_.empty()) {
+    // The backgrounds: the reference frames without what the head draws in their views.
+    std::vector<cv::Vec3d> mean(topo_.vertices.size());
+    for (size_t v = 0; v < mean.size(); ++v)
+      for (int c = 0; c < 3; ++c) mean[v][c] = pdm_.mean[3 * static_cast<Eigen::Index>(v) + c];
+    for (int v = 0; v < 2; ++v) {
+      std::vector<cv::Point2d> face_px;
+      for (const auto& X : mean) face_px.push_back(project(cams_[static_cast<size_t>(v)], X));
+      subject_.background_frames[static_cast<size_t>(v)] = background_without_subject(
+          subject_.reference_frames[static_cast<size_t>(v)], plates_[static_cast<size_t>(v)], subject_.rigid, v,
+          cams_[static_cast<size_t>(v)], face_px, subject_.layouts[static_cast<size_t>(v)].triangles);
+    }
+  }
   subject_.name = corpus_.manifest().subject;
   subject_.language = corpus_.manifest().language;
   subject_.generator = "facet-export 0.1.0";

@@ -12,7 +12,8 @@ namespace facet::exporter {
 
 Status build_rigid_part(const std::array<cv::Vec3d, kLandmarkCount>& landmarks,
                         const std::map<int, cv::Vec3d>& mean_non_rigid,
-                        const std::array<ModelCamera, 2>& cameras, format::RigidPart* out) {
+                        const std::array<ModelCamera, 2>& cameras, format::RigidPart* out,
+                        const cv::Mat& silhouette) {
   std::vector<cv::Vec3d> pos;
   std::vector<int32_t> ids;
   for (int i = 0; i < kLandmarkCount; ++i) {
@@ -34,6 +35,42 @@ Status build_rigid_part(const std::array<cv::Vec3d, kLandmarkCount>& landmarks,
     const double side = id == 0 ? -1.0 : 1.0;
     pos.push_back(p + cv::Vec3d(side * 0.12 * iod, 0.25 * iod, -0.3 * iod));
     ids.push_back(-1);
+  }
+  // The shell: points along the subject's outline in the frontal reference frame, on the plane
+  // through the ear-level jaw points (0, 16) that faces the frontal camera.
+  const size_t first_shell = pos.size();
+  if (!silhouette.empty()) {
+    std::vector<std::vector<cv::Point>> contours;
+    cv::Mat m = silhouette.clone();
+    cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    size_t best = 0;
+    for (size_t i = 1; i < contours.size(); ++i)
+      if (cv::contourArea(contours[i]) > cv::contourArea(contours[best])) best = i;
+    if (!contours.empty() && cv::contourArea(contours[best]) > 0.01 * static_cast<double>(silhouette.total())) {
+      const std::vector<cv::Point>& c = contours[best];
+      const ModelCamera& cam = cameras[0];
+      const cv::Matx33d Rt = cam.R.t();
+      const cv::Vec3d centre = -(Rt * cam.t);                        // camera centre, model space
+      const cv::Vec3d axis(cam.R(2, 0), cam.R(2, 1), cam.R(2, 2));  // its optical axis
+      const cv::Vec3d on_plane = 0.5 * (landmarks[0] + landmarks[16]);
+      const double step = std::max(4.0, cv::arcLength(c, true) / kShellPoints);
+      double walked = step;
+      for (size_t i = 0; i < c.size(); ++i) {
+        const cv::Point& a = c[i];
+        const cv::Point& b = c[(i + 1) % c.size()];
+        walked += std::hypot(b.x - a.x, b.y - a.y);
+        if (walked < step) continue;
+        walked = 0;
+        const cv::Point2d n = undistort_to_normalized(cam.intrinsics, cv::Point2d(a.x + 0.5, a.y + 0.5));
+        const cv::Vec3d ray = Rt * cv::Vec3d(n.x, n.y, 1.0);
+        const double den = axis.dot(ray);
+        if (std::abs(den) < 1e-9) continue;
+        const double lambda = axis.dot(on_plane - centre) / den;
+        if (!(lambda > 0)) continue;
+        pos.push_back(centre + lambda * ray);
+        ids.push_back(-1);
+      }
+    }
   }
   // Delaunay in the frontal projection.
   std::vector<cv::Point2d> px;
@@ -75,6 +112,13 @@ Status build_rigid_part(const std::array<cv::Vec3d, kLandmarkCount>& landmarks,
     std::array<uint32_t, 3> tri{static_cast<uint32_t>(a), static_cast<uint32_t>(b), static_cast<uint32_t>(c)};
     const double cr = (px[tri[1]] - px[tri[0]]).cross(px[tri[2]] - px[tri[0]]);
     if (std::abs(cr) < 1e-6) continue;
+    // With a shell, a triangle whose centre lies on the set (across a concave stretch of the
+    // outline, e.g. between the ear and the neck) is left out.
+    if (pos.size() > first_shell) {
+      const cv::Point2d g = (px[tri[0]] + px[tri[1]] + px[tri[2]]) / 3.0;
+      const int gx = static_cast<int>(std::floor(g.x)), gy = static_cast<int>(std::floor(g.y));
+      if (gx < 0 || gy < 0 || gx >= silhouette.cols || gy >= silhouette.rows || silhouette.at<uint8_t>(gy, gx) == 0) continue;
+    }
     if (cr > 0) std::swap(tri[1], tri[2]);   // counter-clockwise on screen
     r.triangles.insert(r.triangles.end(), tri.begin(), tri.end());
   }
@@ -124,6 +168,30 @@ cv::Mat subject_mask(const cv::Mat& frame, const cv::Mat& plate) {
   cv::morphologyEx(subject, subject, cv::MORPH_OPEN, k);
   cv::morphologyEx(subject, subject, cv::MORPH_CLOSE, k);
   return subject;
+}
+
+cv::Mat background_without_subject(const cv::Mat& reference, const cv::Mat& plate, const format::RigidPart& rigid,
+                                   int view, const ModelCamera& camera, const std::vector<cv::Point2d>& face_px,
+                                   const std::vector<std::array<uint32_t, 3>>& face_triangles) {
+  if (reference.empty() || plate.size() != reference.size() || plate.type() != reference.type()) return reference.clone();
+  cv::Mat covered = mesh_footprint(reference.size(), face_px, face_triangles);
+  const std::vector<float>& uv = view == 0 ? rigid.uv0 : rigid.uv1;
+  std::vector<cv::Point2d> px;
+  for (size_t i = 0; 3 * i + 2 < rigid.positions.size(); ++i)
+    px.push_back(project(camera, cv::Vec3d(rigid.positions[3 * i], rigid.positions[3 * i + 1], rigid.positions[3 * i + 2])));
+  std::vector<std::array<uint32_t, 3>> drawn;
+  for (size_t t = 0; t + 2 < rigid.triangles.size(); t += 3) {
+    const std::array<uint32_t, 3> tri{rigid.triangles[t], rigid.triangles[t + 1], rigid.triangles[t + 2]};
+    bool textured = true;
+    for (uint32_t i : tri)
+      textured = textured && uv[2 * i] >= 0 && uv[2 * i] <= 1 && uv[2 * i + 1] >= 0 && uv[2 * i + 1] <= 1;
+    if (textured && (px[tri[1]] - px[tri[0]]).cross(px[tri[2]] - px[tri[0]]) < 0) drawn.push_back(tri);
+  }
+  cv::bitwise_or(covered, mesh_footprint(reference.size(), px, drawn), covered);
+  cv::erode(covered, covered, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+  cv::Mat out = reference.clone();
+  plate.copyTo(out, covered);
+  return out;
 }
 
 int lift_mouth_off_the_set(const cv::Mat& reference, const cv::Mat& plate, const std::vector<cv::Point2d>& mesh_px,

@@ -2,7 +2,7 @@
 //
 //   facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--modes N|auto]
 //                [--hull-prototypes N] [--prototype-rounds N] [--texel-cache-mb N] [--hold-out N]
-//                [--sample-means] [--draco] [--threads N] [--quiet]
+//                [--sample-means] [--draco] [--head-shell] [--threads N] [--quiet]
 //   facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB
 //                -o calibration.yml
 //
@@ -44,7 +44,7 @@ constexpr int kExitUsage = 64;
 const char* const kUsage =
     "usage: facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--hull-prototypes N]\n"
     "                    [--prototype-rounds N] [--texel-cache-mb N] [--modes N|auto]\n"
-    "                    [--hold-out N] [--sample-means] [--draco] [--threads N] [--quiet]\n"
+    "                    [--hold-out N] [--sample-means] [--draco] [--head-shell] [--threads N] [--quiet]\n"
     "       facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB\n"
     "                    -o calibration.yml\n"
     "\n"
@@ -66,6 +66,9 @@ const char* const kUsage =
     "  --sample-means       keep the phoneme classes' sample means instead of refining them for the\n"
     "                       trajectory planner\n"
     "  --draco              Draco-compress the rigid head primitive\n"
+    "  --head-shell         with clean plates of both views: the rigid part reaches out to the\n"
+    "                       subject's outline (hair, ears, neck) and the background leaves out what\n"
+    "                       the head draws, so a turned head does not show its captured image twice\n"
     "  --threads N          worker threads (default: the number of cores)\n"
     "  --quiet              no progress lines\n"
     "calibrate options:\n"
@@ -288,6 +291,8 @@ int run_export_command(int argc, char** argv) {
       opt.refine_means = false;
     } else if (a == "--draco") {
       opt.draco = true;
+    } else if (a == "--head-shell") {
+      opt.head_shell = true;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
     } else if (!a.empty() && a[0] == '-') {

@@ -2,7 +2,10 @@
 // the SDK loads the asset; the report holds the figures issue 4 asks for.
 #include <sys/stat.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -12,6 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "facet/avatar.hpp"
+#include "facet/synthesize.hpp"
+#include "facet/workspace.hpp"
 #include "tool_runner.h"
 
 using facet::testing_support::line_with;
@@ -185,6 +190,82 @@ TEST(ExportEndToEnd, RefinedPrototypesKeepTheReferenceAndFitTheFramesCloser) {
   std::printf("training texture RMS median: recorded prototypes %.3f, refined (%d rounds) %.3f\n", before, rounds,
               after);
   EXPECT_LT(after, 0.9 * before);
+}
+
+// --head-shell: the rigid part reaches out to the subject's outline and the asset carries
+// background frames (the reference frames without what the head draws). At the frontal view the
+// frame is still the captured head; turned towards the half-profile camera, the background no
+// longer shows a second, captured head: fewer pixels differ from the clean plate than with the
+// default asset, whose background is the half-profile reference frame there.
+TEST(ExportEndToEnd, HeadShellCarriesTheWholeHeadAndTheBackgroundLeavesItOut) {
+#ifndef FACET_E2E_HAVE_CORPUS
+  GTEST_SKIP() << "facet-corpus is not built, so there is no synthetic corpus";
+#endif
+  ASSERT_TRUE(exists(kCorpus + "/manifest.json")) << "the e2e.synth_small_corpus fixture did not run";
+  const std::string out = std::string(FACET_E2E_DIR) + "/export_shell";
+  ::mkdir(out.c_str(), 0755);
+  facet::Avatar plain, shell;
+  for (const bool with_shell : {false, true}) {
+    const std::string glb = out + (with_shell ? "/shell.glb" : "/plain.glb");
+    std::vector<std::string> cmd = {FACET_EXPORT_BIN, kCorpus, "-o", glb, "--hold-out", "1", "--threads", "2", "--quiet"};
+    if (with_shell) cmd.push_back("--head-shell");
+    const ToolRun run = run_tool(cmd, 600);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const facet::Error err = facet::Avatar::load_file(glb, with_shell ? &shell : &plain);
+    ASSERT_TRUE(err.ok()) << err.message;
+  }
+  EXPECT_FALSE(plain.has_background_frames());
+  ASSERT_TRUE(shell.has_background_frames());
+  EXPECT_GE(shell.rigid_vertex_count(), plain.rigid_vertex_count() + 32);
+  // The background of view 1 is the set where the head is drawn and the reference frame at the
+  // image's top-left corner (the set in both).
+  const facet::ImageView bg = shell.background_frame(0), ref = shell.reference_frame(0);
+  size_t differ = 0;
+  for (size_t i = 0; i < size_t{bg.width_px} * bg.height_px * 3; ++i) differ += bg.pixels[i] != ref.pixels[i];
+  EXPECT_GT(differ, size_t{bg.width_px} * bg.height_px / 20);
+  EXPECT_EQ(bg.pixels[0], ref.pixels[0]);
+
+  auto render = [](const facet::Avatar& a, float yaw) {
+    std::vector<float> p(a.parameter_count(), 0.0f);
+    const auto s = a.prototype_shape_coefficients(a.reference_prototype());
+    for (size_t k = 0; k < s.size; ++k) p[k] = s[k];
+    p[a.shape_mode_count() + a.reference_prototype()] = 1.0f;
+    const facet::Camera cam = a.capture_camera(0);
+    facet::Workspace ws(a);
+    std::vector<uint8_t> px(size_t{cam.width_px} * cam.height_px * 3);
+    facet::SynthesizeJob job;
+    job.avatar = &a;
+    job.shape = facet::Span<const float>(p.data(), a.shape_mode_count());
+    job.texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
+    job.pose = {yaw, 0.0f, 0.0f};
+    job.camera = cam;
+    job.workspace = ws.bytes();
+    job.pixels = px;
+    EXPECT_EQ(job.Run(), facet::Status::kOk) << job.error;
+    return px;
+  };
+  // Frontal: the reference frame again (PSNR over the whole frame).
+  const std::vector<uint8_t> front = render(shell, 0.0f);
+  double se = 0;
+  for (size_t i = 0; i < front.size(); ++i) se += (front[i] - ref.pixels[i]) * double(front[i] - ref.pixels[i]);
+  const double psnr = 10 * std::log10(255.0 * 255.0 * front.size() / std::max(se, 1.0));
+  // Turned a third of a radian past halfway to the half-profile camera: pixels unlike the set.
+  const facet::ImageView plate = shell.background_frame(0);
+  auto unlike_set = [&](const std::vector<uint8_t>& img) {
+    size_t n = 0;
+    for (size_t i = 0; i + 2 < img.size(); i += 3) {
+      int d = 0;
+      for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(img[i + c]) - int(plate.pixels[i + c])));
+      n += d > 16;
+    }
+    return n;
+  };
+  const float turned = -0.6f;
+  const size_t head_plain = unlike_set(render(plain, turned)), head_shell = unlike_set(render(shell, turned));
+  std::printf("head shell: frontal PSNR %.2f dB; at yaw %.1f rad, %zu px unlike the set (default asset %zu)\n", psnr,
+              turned, head_shell, head_plain);
+  EXPECT_GT(psnr, 32.0);
+  EXPECT_LT(head_shell, 0.9 * static_cast<double>(head_plain));
 }
 
 TEST(ExportEndToEnd, RefusesABrokenCorpusWithTheChecksMessages) {

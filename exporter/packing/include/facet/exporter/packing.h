@@ -37,6 +37,7 @@ struct TrainedSubject {
   std::array<LayoutGeometry, 2> layouts;
   std::array<std::vector<cv::Mat>, 2> prototypes;  // BGR layout images, N per view
   std::array<cv::Mat, 2> reference_frames;         // BGR capture images
+  std::array<cv::Mat, 2> background_frames;        // BGR clean plates, or empty (none)
   std::vector<uint32_t> prototype_frames;          // N corpus frame indices
   uint32_t reference_prototype = 0;
   TrajectoryModel trajectory;

@@ -47,6 +47,11 @@ struct ExportOptions {
   // instead, with the same result (--texel-cache-mb).
   double texel_cache_mb = 1024;
   bool draco = false;                 // Draco-compress the rigid primitive (--draco)
+  // With clean plates of both views (corpus plates/): the rigid part reaches out to the subject's
+  // outline in the frontal view (hair, ears, neck) and the asset carries background frames, the
+  // reference frames without what the head draws there, so that a head turned between the views
+  // does not show its captured image a second time (--head-shell; docs/exporter-decisions.md).
+  bool head_shell = false;
   int threads = 2;
   double variance_kept = 0.95;        // texture space and PDM
   int max_texture_components = 64;

@@ -5,8 +5,9 @@
 //
 // Vertices: every landmark of the reference frame's 3-D shape (the non-rigid ones at the mean
 // shape, so the rigid mesh closes under the mouth), plus forehead points above the brows and two
-// points beyond the outer jaw; triangles: Delaunay in the frontal view; UVs: the projections into
-// each capture camera, normalized by the image size, so the reference frames are its textures.
+// points beyond the outer jaw, and with a frontal silhouette a shell out to the subject's
+// outline; triangles: Delaunay in the frontal view; UVs: the projections into each capture
+// camera, normalized by the image size, so the reference frames are its textures.
 //
 //   format::RigidPart rigid;
 //   Status st = build_rigid_part(reference_model_landmarks, mean_nonrigid, cameras, &rigid);
@@ -29,9 +30,29 @@ namespace facet::exporter {
 
 // `landmarks`: 68 model-space points of the reference frame (rigid ones used as they are);
 // `mean_non_rigid`: iBUG id -> mean-shape position of the non-rigid landmarks (replaces theirs).
+//
+// `silhouette` (optional, 8-bit, frontal capture size): where the frontal reference frame shows
+// the subject (subject_mask against the clean plate). With it the mesh reaches out to the
+// subject's outline in the frontal view (hair, ears, neck) as a shell: about kShellPoints points
+// along the outline, on the plane through the jaw's ear-level points 0 and 16 that faces the
+// frontal camera, no triangle whose centre lies on the set (ExportOptions::head_shell).
 Status build_rigid_part(const std::array<cv::Vec3d, kLandmarkCount>& landmarks,
                         const std::map<int, cv::Vec3d>& mean_non_rigid,
-                        const std::array<ModelCamera, 2>& cameras, format::RigidPart* out);
+                        const std::array<ModelCamera, 2>& cameras, format::RigidPart* out,
+                        const cv::Mat& silhouette = cv::Mat());
+
+// Points of the rigid shell along the subject's outline.
+inline constexpr int kShellPoints = 64;
+
+// The background of a view for synthesis: its reference frame with the plate's pixels wherever
+// the head as drawn in that view covers it (the rigid triangles that face the camera and that
+// the view textures, and the non-rigid mesh `face_px` / `face_triangles` in that view), shrunk by
+// 2 px; the rest of the reference frame (what the rigid part does not reach, such as the back of
+// the head in profile) stays, so the capture view itself is unchanged while a turned head no
+// longer uncovers its own captured image. reference, plate: 8-bit BGR of one size.
+cv::Mat background_without_subject(const cv::Mat& reference, const cv::Mat& plate, const format::RigidPart& rigid,
+                                   int view, const ModelCamera& camera, const std::vector<cv::Point2d>& face_px,
+                                   const std::vector<std::array<uint32_t, 3>>& face_triangles);
 
 // Where a frame shows the subject: the pixels that differ from the clean plate of its view by
 // more than 16 levels in some channel, opened and closed by 2 px (255; 0 for the set).

@@ -1306,7 +1306,7 @@ Status Exporter::step_rigid_and_pack() {
       for (const auto& X : mean) face_px.push_back(project(cams_[static_cast<size_t>(v)], X));
       subject_.background_frames[static_cast<size_t>(v)] = background_without_subject(
           subject_.reference_frames[static_cast<size_t>(v)], plates_[static_cast<size_t>(v)], subject_.rigid, v,
-          cams_[static_cast<size_t>(v)], face_px, subject_.layouts[static_cast<size_t>(v)].triangles);
+          cams_[static_cast<size_t>(v)], face_px, subject_.layouts[static_cast<size_t>(v)].triangles, v == 0 ? 3 : -2);
     }
   }
   subject_.name = corpus_.manifest().subject;

@@ -172,7 +172,7 @@ cv::Mat subject_mask(const cv::Mat& frame, const cv::Mat& plate) {
 
 cv::Mat background_without_subject(const cv::Mat& reference, const cv::Mat& plate, const format::RigidPart& rigid,
                                    int view, const ModelCamera& camera, const std::vector<cv::Point2d>& face_px,
-                                   const std::vector<std::array<uint32_t, 3>>& face_triangles) {
+                                   const std::vector<std::array<uint32_t, 3>>& face_triangles, int grow_px) {
   if (reference.empty() || plate.size() != reference.size() || plate.type() != reference.type()) return reference.clone();
   cv::Mat covered = mesh_footprint(reference.size(), face_px, face_triangles);
   const std::vector<float>& uv = view == 0 ? rigid.uv0 : rigid.uv1;
@@ -188,7 +188,10 @@ cv::Mat background_without_subject(const cv::Mat& reference, const cv::Mat& plat
     if (textured && (px[tri[1]] - px[tri[0]]).cross(px[tri[2]] - px[tri[0]]) < 0) drawn.push_back(tri);
   }
   cv::bitwise_or(covered, mesh_footprint(reference.size(), px, drawn), covered);
-  cv::erode(covered, covered, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+  const int g = std::abs(grow_px);
+  const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * g + 1, 2 * g + 1));
+  if (grow_px > 0) cv::dilate(covered, covered, k);
+  if (grow_px < 0) cv::erode(covered, covered, k);
   cv::Mat out = reference.clone();
   plate.copyTo(out, covered);
   return out;

@@ -46,13 +46,16 @@ inline constexpr int kShellPoints = 64;
 
 // The background of a view for synthesis: its reference frame with the plate's pixels wherever
 // the head as drawn in that view covers it (the rigid triangles that face the camera and that
-// the view textures, and the non-rigid mesh `face_px` / `face_triangles` in that view), shrunk by
-// 2 px; the rest of the reference frame (what the rigid part does not reach, such as the back of
-// the head in profile) stays, so the capture view itself is unchanged while a turned head no
-// longer uncovers its own captured image. reference, plate: 8-bit BGR of one size.
+// the view textures, and the non-rigid mesh `face_px` / `face_triangles` in that view), that
+// region grown by `grow_px` (shrunk for a negative value); the rest of the reference frame (what
+// the rigid part does not reach, such as the back of the head in profile) stays, so the capture
+// view itself is kept while a turned head no longer uncovers its own captured image. The
+// exporter grows it by 3 px in the frontal view, whose whole outline the shell reaches (so the
+// outline's last pixels go too), and shrinks it by 2 px in the half-profile view, where the
+// background still draws the back of the head. reference, plate: 8-bit BGR of one size.
 cv::Mat background_without_subject(const cv::Mat& reference, const cv::Mat& plate, const format::RigidPart& rigid,
                                    int view, const ModelCamera& camera, const std::vector<cv::Point2d>& face_px,
-                                   const std::vector<std::array<uint32_t, 3>>& face_triangles);
+                                   const std::vector<std::array<uint32_t, 3>>& face_triangles, int grow_px);
 
 // Where a frame shows the subject: the pixels that differ from the clean plate of its view by
 // more than 16 levels in some channel, opened and closed by 2 px (255; 0 for the set).

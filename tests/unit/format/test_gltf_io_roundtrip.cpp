@@ -82,7 +82,9 @@ TEST(GltfIoRoundTrip, BackgroundFramesAndTheVersionTheyNeed) {
   const auto& ext = parts.json["extensions"]["FACET_talking_head"];
   EXPECT_EQ(ext["version"], "1.2");
   EXPECT_TRUE(ext["views"][0].contains("backgroundFrame"));
-  EXPECT_NE(ext["views"][1]["backgroundFrame"]["index"], ext["views"][1]["referenceFrame"]["index"]);
+  ASSERT_TRUE(ext["views"][1].contains("backgroundFrame"));
+  ASSERT_TRUE(ext["views"][1]["backgroundFrame"].contains("image"));
+  EXPECT_NE(ext["views"][1]["backgroundFrame"]["image"], ext["views"][1]["referenceFrame"]["image"]);
   Asset expected = a;
   expected.version_minor = 2;
   testing::expect_same_asset(expected, b);

@@ -431,13 +431,9 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       to_cam(a.rigid.triangles[3 * size_t{t}], p0);
       to_cam(a.rigid.triangles[3 * size_t{t} + 1], p1);
       to_cam(a.rigid.triangles[3 * size_t{t} + 2], p2);
-      const double e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
-      const double e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
-      const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-      const bool in_front = p0[2] > kNearPlaneM && p1[2] > kNearPlaneM && p2[2] > kNearPlaneM;
       const uint32_t* tri = a.rigid.triangles.data() + 3 * size_t{t};
       const bool textured = inside(tri[0]) && inside(tri[1]) && inside(tri[2]);
-      rigid_in_view[v][t] = in_front && textured && n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2] < 0.0 ? 1 : 0;
+      rigid_in_view[v][t] = textured && faces_camera(p0, p1, p2) ? 1 : 0;
     }
   }
 

@@ -167,12 +167,7 @@ FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, 
     const float* a = cam + 3 * tri[0];
     const float* b = cam + 3 * tri[1];
     const float* c = cam + 3 * tri[2];
-    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    const float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-    const float facing = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
-    const bool in_front = a[2] > kNearPlaneM && b[2] > kNearPlaneM && c[2] > kNearPlaneM;
-    front[t] = (facing < 0.0f && in_front) ? 1 : 0;
+    front[t] = faces_camera(a, b, c) ? 1 : 0;
     depth[t] = (a[2] + b[2] + c[2]) * (1.0f / 3.0f);
   }
 

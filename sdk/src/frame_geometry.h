@@ -44,4 +44,17 @@ void normalize_texture_weights(const float* in, uint32_t n, uint32_t reference, 
 // Near plane (metres): vertices closer than this to the camera plane count as behind it.
 constexpr float kNearPlaneM = 1e-4f;
 
+// Whether the triangle of camera-space corners a, b, c (xyz each) faces the camera: all three in
+// front of the near plane and the glTF counter-clockwise normal pointing towards the camera
+// centre (the origin). Faces, rigid part and (at load) the rigid part against the capture cameras.
+template <class T>
+inline bool faces_camera(const T* a, const T* b, const T* c) {
+  const T near = static_cast<T>(kNearPlaneM);
+  if (!(a[2] > near && b[2] > near && c[2] > near)) return false;
+  const T e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const T e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const T n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  return n[0] * a[0] + n[1] * a[1] + n[2] * a[2] < T(0);
+}
+
 }  // namespace facet

@@ -718,11 +718,7 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
     const float* a = g.rigid_camera + 3 * tri[0];
     const float* b = g.rigid_camera + 3 * tri[1];
     const float* c = g.rigid_camera + 3 * tri[2];
-    if (a[2] <= kNearPlaneM || b[2] <= kNearPlaneM || c[2] <= kNearPlaneM) continue;
-    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    const float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-    if (n[0] * a[0] + n[1] * a[1] + n[2] * a[2] >= 0.0f) continue;
+    if (!faces_camera(a, b, c)) continue;
     depth[t] = a[2] + b[2] + c[2];
     order[count++] = t;
   }

@@ -12,7 +12,8 @@ file(MAKE_DIRECTORY ${facet_e2e_dir})
 
 function(facet_e2e_executable name)
   add_executable(${name} ${ARGN} tool_runner.cpp)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../unit/exporter)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../unit/exporter
+                                                 ${CMAKE_CURRENT_SOURCE_DIR}/../unit/sdk)
   target_link_libraries(${name} PRIVATE facet::exporter facet::sdk nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     FACET_EXPORT_BIN="$<TARGET_FILE:facet-export>"

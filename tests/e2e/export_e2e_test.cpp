@@ -15,8 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "facet/avatar.hpp"
-#include "facet/synthesize.hpp"
-#include "facet/workspace.hpp"
+#include "sdk_test_support.h"
 #include "tool_runner.h"
 
 using facet::testing_support::line_with;
@@ -226,23 +225,8 @@ TEST(ExportEndToEnd, HeadShellCarriesTheWholeHeadAndTheBackgroundLeavesItOut) {
   EXPECT_EQ(bg.pixels[0], ref.pixels[0]);
 
   auto render = [](const facet::Avatar& a, float yaw) {
-    std::vector<float> p(a.parameter_count(), 0.0f);
-    const auto s = a.prototype_shape_coefficients(a.reference_prototype());
-    for (size_t k = 0; k < s.size; ++k) p[k] = s[k];
-    p[a.shape_mode_count() + a.reference_prototype()] = 1.0f;
-    const facet::Camera cam = a.capture_camera(0);
-    facet::Workspace ws(a);
-    std::vector<uint8_t> px(size_t{cam.width_px} * cam.height_px * 3);
-    facet::SynthesizeJob job;
-    job.avatar = &a;
-    job.shape = facet::Span<const float>(p.data(), a.shape_mode_count());
-    job.texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
-    job.pose = {yaw, 0.0f, 0.0f};
-    job.camera = cam;
-    job.workspace = ws.bytes();
-    job.pixels = px;
-    EXPECT_EQ(job.Run(), facet::Status::kOk) << job.error;
-    return px;
+    return facet_test::synthesize(a, facet_test::reference_parameters(a), {yaw, 0.0f, 0.0f}, a.capture_camera(0), 3,
+                                  true, true);
   };
   // Frontal: the reference frame again (PSNR over the whole frame).
   const std::vector<uint8_t> front = render(shell, 0.0f);

@@ -1,4 +1,5 @@
-// Shared fixtures of the sdk unit tests: a small synthetic avatar built once per process.
+// Shared fixtures of the sdk unit tests (and the e2e tests): a small synthetic avatar built once
+// per process, reference parameters, one synthesized frame.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -43,6 +44,31 @@ inline std::vector<float> reference_parameters(const facet::Avatar& a) {
   for (size_t k = 0; k < s.size; ++k) p[k] = s[k];
   p[a.shape_mode_count() + a.reference_prototype()] = 1.0f;
   return p;
+}
+
+// One frame of `a` with parameters p (shape then texture) at `pose`, as SynthesizeJob draws it
+// into a buffer filled with `fill` (row stride `stride`, 0: packed).
+inline std::vector<uint8_t> synthesize(const facet::Avatar& a, const std::vector<float>& p, facet::Pose pose,
+                                       const facet::Camera& cam, uint32_t channels, bool background, bool rigid,
+                                       size_t stride = 0, uint8_t fill = 0) {
+  facet::Workspace ws(a);
+  const size_t row = size_t{cam.width_px} * channels;
+  const size_t st = stride ? stride : row;
+  std::vector<uint8_t> px((cam.height_px - 1) * st + row, fill);
+  facet::SynthesizeJob job;
+  job.avatar = &a;
+  job.shape = facet::Span<const float>(p.data(), a.shape_mode_count());
+  job.texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
+  job.pose = pose;
+  job.camera = cam;
+  job.workspace = ws.bytes();
+  job.pixels = px;
+  job.channels = channels;
+  job.row_stride_bytes = stride;
+  job.draw_background = background;
+  job.draw_rigid = rigid;
+  EXPECT_EQ(job.Run(), facet::Status::kOk) << job.error;
+  return px;
 }
 
 }  // namespace facet_test

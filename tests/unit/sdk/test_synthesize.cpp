@@ -13,6 +13,7 @@ namespace {
 
 using facet_test::reference_parameters;
 using facet_test::small_avatar;
+using facet_test::synthesize;
 
 // Float bilinear sample (texel centres at i + 0.5, clamped), channel c.
 double sample(const facet::ImageView& img, double u, double v, int c) {
@@ -24,28 +25,6 @@ double sample(const facet::ImageView& img, double u, double v, int c) {
   return (1 - fy) * ((1 - fx) * px(x0, y0) + fx * px(x0 + 1, y0)) + fy * ((1 - fx) * px(x0, y0 + 1) + fx * px(x0 + 1, y0 + 1));
 }
 
-std::vector<uint8_t> synthesize(const facet::Avatar& a, const std::vector<float>& p, facet::Pose pose,
-                                const facet::Camera& cam, uint32_t channels, bool background, bool rigid,
-                                size_t stride = 0, uint8_t fill = 0) {
-  facet::Workspace ws(a);
-  const size_t row = size_t{cam.width_px} * channels;
-  const size_t st = stride ? stride : row;
-  std::vector<uint8_t> px((cam.height_px - 1) * st + row, fill);
-  facet::SynthesizeJob job;
-  job.avatar = &a;
-  job.shape = facet::Span<const float>(p.data(), a.shape_mode_count());
-  job.texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
-  job.pose = pose;
-  job.camera = cam;
-  job.workspace = ws.bytes();
-  job.pixels = px;
-  job.channels = channels;
-  job.row_stride_bytes = stride;
-  job.draw_background = background;
-  job.draw_rigid = rigid;
-  EXPECT_EQ(job.Run(), facet::Status::kOk) << job.error;
-  return px;
-}
 
 TEST(Synthesize, ReferenceViewReproducesTheReferencePrototype) {
   const facet::Avatar& a = small_avatar();

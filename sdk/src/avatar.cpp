@@ -30,6 +30,33 @@
 namespace facet {
 namespace {
 
+// The x-range [*xmin, *xmax] of triangle a, b, c within the band of rows lo <= y <= hi; false if
+// the triangle misses the band.
+bool triangle_band_range(const float* a, const float* b, const float* c, float lo, float hi, float* xmin,
+                         float* xmax) {
+  *xmin = 1e30f, *xmax = -1e30f;
+  const float* e[3][2] = {{a, b}, {b, c}, {c, a}};
+  for (auto& edge : e) {
+    const float* p = edge[0];
+    const float* q = edge[1];
+    const float dy = q[1] - p[1];
+    float t0 = 0.0f, t1 = 1.0f;
+    if (std::fabs(dy) < 1e-12f) {
+      if (p[1] < lo || p[1] > hi) continue;
+    } else {
+      float ta = (lo - p[1]) / dy, tb = (hi - p[1]) / dy;
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      if (t0 > t1) continue;
+    }
+    const float xa = p[0] + t0 * (q[0] - p[0]), xb = p[0] + t1 * (q[0] - p[0]);
+    *xmin = std::min({*xmin, xa, xb});
+    *xmax = std::max({*xmax, xa, xb});
+  }
+  return *xmin <= *xmax;
+}
+
 // Marks the layout texels a layout triangle's samples can touch: per texel row j, the x-range of
 // the triangle within the band [j - 1, j + 2], dilated by 2 texels. Only rows first_row ..
 // last_row are visited.
@@ -40,29 +67,10 @@ void mark_layout_spans(const float* a, const float* b, const float* c, int W, in
   const int j1 = std::min(H - 1, static_cast<int>(std::ceil(std::min(ymax, static_cast<float>(H) + 4.0f))) + 2);
   *first_row = j0;
   *last_row = j1;
-  const float* e[3][2] = {{a, b}, {b, c}, {c, a}};
   for (int j = j0; j <= j1; ++j) {
-    const float lo = static_cast<float>(j) - 1.0f, hi = static_cast<float>(j) + 2.0f;
-    float xmin = 1e30f, xmax = -1e30f;
-    for (auto& edge : e) {
-      const float* p = edge[0];
-      const float* q = edge[1];
-      const float dy = q[1] - p[1];
-      float t0 = 0.0f, t1 = 1.0f;
-      if (std::fabs(dy) < 1e-12f) {
-        if (p[1] < lo || p[1] > hi) continue;
-      } else {
-        float ta = (lo - p[1]) / dy, tb = (hi - p[1]) / dy;
-        if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(t0, ta);
-        t1 = std::min(t1, tb);
-        if (t0 > t1) continue;
-      }
-      const float xa = p[0] + t0 * (q[0] - p[0]), xb = p[0] + t1 * (q[0] - p[0]);
-      xmin = std::min({xmin, xa, xb});
-      xmax = std::max({xmax, xa, xb});
-    }
-    if (xmin > xmax) continue;
+    float xmin, xmax;
+    if (!triangle_band_range(a, b, c, static_cast<float>(j) - 1.0f, static_cast<float>(j) + 2.0f, &xmin, &xmax))
+      continue;
     const int x0 = std::max(0, static_cast<int>(std::floor(std::max(xmin, -4.0f) - 0.5f)) - 2);
     const int x1 = std::min(W - 1, static_cast<int>(std::floor(std::min(xmax, static_cast<float>(W) + 4.0f) - 0.5f)) + 3);
     if (x0 > x1) continue;
@@ -71,8 +79,43 @@ void mark_layout_spans(const float* a, const float* b, const float* c, int W, in
   }
 }
 
+// Whether the mask (W x H) is 255 on every texel a bilinear sample inside layout triangle a, b, c
+// reads: a sample at (u, v) reads texels floor(u - 0.5) and the next, likewise in v (clamped to the
+// image), so texel row j serves samples with v in [j - 0.5, j + 1.5), each row's texels from
+// floor(xmin - 0.5) to floor(xmax - 0.5) + 1 of the triangle in that band. A margin of 1/16 texel
+// on every side covers pixels a frame draws on a triangle's very edge.
+bool footprint_opaque(const float* a, const float* b, const float* c, int W, int H, const uint8_t* mask) {
+  constexpr float kMargin = 1.0f / 16.0f;
+  const float ymin = std::min({a[1], b[1], c[1]}), ymax = std::max({a[1], b[1], c[1]});
+  if (!(ymin > -4.0f && ymax < static_cast<float>(H) + 4.0f)) return false;
+  const int j0 = std::max(0, static_cast<int>(std::floor(ymin - 0.5f - kMargin)));
+  const int j1 = std::min(H - 1, static_cast<int>(std::floor(ymax - 0.5f + kMargin)) + 1);
+  for (int j = j0; j <= j1; ++j) {
+    float xmin, xmax;
+    if (!triangle_band_range(a, b, c, static_cast<float>(j) - 0.5f - kMargin, static_cast<float>(j) + 1.5f + kMargin,
+                             &xmin, &xmax))
+      continue;
+    if (!(xmin > -4.0f && xmax < static_cast<float>(W) + 4.0f)) return false;
+    const int x0 = std::max(0, static_cast<int>(std::floor(xmin - 0.5f - kMargin)));
+    const int x1 = std::min(W - 1, static_cast<int>(std::floor(xmax - 0.5f + kMargin)) + 1);
+    for (int x = x0; x <= x1; ++x)
+      if (mask[static_cast<size_t>(j) * static_cast<size_t>(W) + static_cast<size_t>(x)] != 255) return false;
+  }
+  return true;
+}
 
 constexpr size_t kBlockAlignment = 64;
+
+// A rigid triangle goes on view b's canvas only if its area in the other view's reference frame is
+// at most this many times its area in view b's.
+constexpr float kCanvasMaxAreaRatio = 2.0f;
+
+// A rigid canvas while the avatar is made (avatar_data.h, RigidCanvasData).
+struct RigidCanvas {
+  std::vector<uint8_t> on, other;
+  std::vector<uint32_t> span_start;
+  std::vector<int32_t> span_row0, spans;
+};
 
 size_t align_up(size_t v, size_t a) { return (v + a - 1) / a * a; }
 
@@ -437,6 +480,127 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     }
   }
 
+  // The canvases: for each view b, the rigid triangles both views texture get the other view's
+  // texels warped into view b's reference frame, each through its affine map between its texture
+  // coordinates in the two views (the other reference sampled bilinearly at the centre of each
+  // texel of view b the triangle covers, then at the texels round it that its samples can touch).
+  // A frame whose dominant view is b blends view b's reference with this image by rho over the
+  // texels its front-facing triangles touch, and samples that once per pixel where it sampled both
+  // views: only the lesser view's share is resampled twice. Triangles that overlap another in
+  // view b (a fold of the mesh there: one texel, two places in the other view) stay off it, and so
+  // do those the other view has many more texels of.
+  RigidCanvas canvases[kViewCount];
+  const auto build_canvas = [&](size_t b) {
+    RigidCanvas& cv = canvases[b];
+    const size_t o = 1 - b;
+    const int Wb = static_cast<int>(a.cameras[b].image_width_px), Hb = static_cast<int>(a.cameras[b].image_height_px);
+    const int Wo = static_cast<int>(a.cameras[o].image_width_px), Ho = static_cast<int>(a.cameras[o].image_height_px);
+    const std::vector<float>& uvb = b == 0 ? a.rigid.uv0 : a.rigid.uv1;
+    const std::vector<float>& uvo = b == 0 ? a.rigid.uv1 : a.rigid.uv0;
+    cv.on.assign(RT, 0);
+    cv.span_start.assign(RT + 1, 0);
+    cv.span_row0.assign(RT, 0);
+    std::vector<std::array<float, 6>> to_other(RT), corners(RT);
+    uint32_t candidates = 0;
+    for (uint32_t t = 0; t < RT; ++t) {
+      if (!rigid_in_view[0][t] || !rigid_in_view[1][t]) continue;
+      const uint32_t* tri = a.rigid.triangles.data() + 3 * size_t{t};
+      float pb[3][2], po[3][2];
+      for (int k = 0; k < 3; ++k) {
+        pb[k][0] = uvb[2 * size_t{tri[k]}] * static_cast<float>(Wb);
+        pb[k][1] = uvb[2 * size_t{tri[k]} + 1] * static_cast<float>(Hb);
+        po[k][0] = uvo[2 * size_t{tri[k]}] * static_cast<float>(Wo);
+        po[k][1] = uvo[2 * size_t{tri[k]} + 1] * static_cast<float>(Ho);
+      }
+      if (!affine_from(pb[0], pb[1], pb[2], po[0], po[1], po[2], to_other[t].data())) continue;
+      const float* m = to_other[t].data();
+      if (std::fabs(m[0] * m[4] - m[1] * m[3]) > kCanvasMaxAreaRatio) continue;
+      corners[t] = {pb[0][0], pb[0][1], pb[1][0], pb[1][1], pb[2][0], pb[2][1]};
+      cv.on[t] = 1;
+      ++candidates;
+    }
+    if (!candidates) return;
+    const size_t texels = static_cast<size_t>(Wb) * static_cast<size_t>(Hb);
+    const auto scan = [&](uint32_t t, auto&& fn) {
+      const float* c = corners[t].data();
+      scan_triangle(c, c + 2, c + 4, Wb, Hb, fn);
+    };
+    {
+      std::vector<int32_t> owner(texels, -1);
+      for (uint32_t t = 0; t < RT; ++t) {
+        if (!cv.on[t]) continue;
+        scan(t, [&](int y, int xa, int xb) {
+          for (int x = xa; x <= xb; ++x) {
+            int32_t& w = owner[static_cast<size_t>(y) * static_cast<size_t>(Wb) + static_cast<size_t>(x)];
+            if (w < 0) w = static_cast<int32_t>(t);
+            else cv.on[t] = 2, cv.on[static_cast<size_t>(w)] = 2;
+          }
+        });
+      }
+    }
+    for (uint8_t& c : cv.on) c = c == 1 ? 1 : 0;
+    if (std::find(cv.on.begin(), cv.on.end(), 1) == cv.on.end()) return;
+    cv.other.assign(texels * 3, 0);
+    const uint8_t* ref_o = task_pixels(o, N + 1).data();
+    std::vector<uint8_t> written(texels, 0);
+    const auto fill = [&](uint32_t t, int x, int y) {
+      const size_t i = static_cast<size_t>(y) * static_cast<size_t>(Wb) + static_cast<size_t>(x);
+      if (written[i]) return;
+      written[i] = 1;
+      const float* m = to_other[t].data();
+      const float cx = static_cast<float>(x) + 0.5f, cy = static_cast<float>(y) + 0.5f;
+      const float u = std::clamp(m[0] * cx + m[1] * cy + m[2] - 0.5f, 0.0f, static_cast<float>(Wo - 1));
+      const float v = std::clamp(m[3] * cx + m[4] * cy + m[5] - 0.5f, 0.0f, static_cast<float>(Ho - 1));
+      const int x0 = std::min(static_cast<int>(u), Wo - 2), y0 = std::min(static_cast<int>(v), Ho - 2);
+      const float fx = u - static_cast<float>(x0), fy = v - static_cast<float>(y0);
+      const uint8_t* r0 = ref_o + (static_cast<size_t>(y0) * static_cast<size_t>(Wo) + static_cast<size_t>(x0)) * 3;
+      const uint8_t* r1 = r0 + static_cast<size_t>(Wo) * 3;
+      for (int c = 0; c < 3; ++c) {
+        const float top = r0[c] + fx * (static_cast<float>(r0[c + 3]) - r0[c]);
+        const float bot = r1[c] + fx * (static_cast<float>(r1[c + 3]) - r1[c]);
+        cv.other[3 * i + static_cast<size_t>(c)] = static_cast<uint8_t>(std::lround(top + fy * (bot - top)));
+      }
+    };
+    // Each texel from the triangle that covers it, then the texels round the triangles.
+    for (uint32_t t = 0; t < RT; ++t) {
+      if (!cv.on[t]) continue;
+      scan(t, [&](int y, int xa, int xb) {
+        for (int x = xa; x <= xb; ++x) fill(t, x, y);
+      });
+    }
+    std::vector<int32_t> rows(2 * static_cast<size_t>(Hb));
+    for (int j = 0; j < Hb; ++j) rows[2 * static_cast<size_t>(j)] = INT_MAX, rows[2 * static_cast<size_t>(j) + 1] = -1;
+    for (uint32_t t = 0; t < RT; ++t) {
+      cv.span_start[t + 1] = cv.span_start[t];
+      if (!cv.on[t]) continue;
+      const float* c = corners[t].data();
+      int first = 0, last = -1;
+      mark_layout_spans(c, c + 2, c + 4, Wb, Hb, rows.data(), &first, &last);
+      cv.span_row0[t] = last >= first ? first : 0;
+      for (int j = first; j <= last; ++j) {
+        int32_t* r = rows.data() + 2 * static_cast<size_t>(j);
+        cv.spans.push_back(r[0]);
+        cv.spans.push_back(r[1]);
+        for (int x = r[0]; x <= r[1]; ++x) fill(t, x, j);
+        r[0] = INT_MAX, r[1] = -1;
+      }
+      cv.span_start[t + 1] = static_cast<uint32_t>(cv.spans.size() / 2);
+    }
+  };
+  {
+    // The second canvas on a helper thread where there is one (each writes only its own).
+    std::thread helper;
+    if (std::thread::hardware_concurrency() > 1) {
+      try {
+        helper = std::thread(build_canvas, size_t{1});
+      } catch (const std::system_error&) {
+      }
+    }
+    build_canvas(0);
+    if (helper.joinable()) helper.join();
+    else build_canvas(1);
+  }
+
   // Per view and 3-D triangle, the layout texel spans its samples can touch, so that a frame
   // merges them instead of finding them again.
   std::vector<uint32_t> span_start[kViewCount];
@@ -461,6 +625,19 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
         r[0] = INT_MAX, r[1] = -1;
       }
       span_start[v][t + 1] = static_cast<uint32_t>(spans[v].size() / 2);
+    }
+  }
+  // Per view and 3-D triangle: is the mask 255 on every texel its samples read (its pixels then
+  // replace what lies beneath, and the mask need not be sampled)?
+  std::vector<uint8_t> opaque[kViewCount];
+  for (size_t v = 0; v < kViewCount; ++v) {
+    const int W = static_cast<int>(a.views[v].width_px), H = static_cast<int>(a.views[v].height_px);
+    const float* lv = a.views[v].vertices_px.data();
+    opaque[v].assign(M, 0);
+    for (uint32_t t = 0; t < M; ++t) {
+      const uint32_t* tri = a.shape.triangles.data() + 3 * size_t{t};
+      opaque[v][t] = footprint_opaque(lv + 2 * size_t{tri[0]}, lv + 2 * size_t{tri[1]}, lv + 2 * size_t{tri[2]}, W, H,
+                                      task_pixels(v, N).data()) ? 1 : 0;
     }
   }
 
@@ -502,6 +679,18 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     const float* ruv1 = p.copy(a.rigid.uv1.data(), a.rigid.uv1.size());
     const uint8_t* rin0 = p.copy(rigid_in_view[0].data(), RT);
     const uint8_t* rin1 = p.copy(rigid_in_view[1].data(), RT);
+    RigidCanvasData canvas_data[kViewCount];
+    for (size_t b = 0; b < kViewCount; ++b) {
+      const RigidCanvas& cv = canvases[b];
+      if (cv.other.empty()) continue;
+      RigidCanvasData& cd = canvas_data[b];
+      cd.on = p.copy(cv.on.data(), RT);
+      cd.other = p.copy(cv.other.data(), cv.other.size());
+      p.place<uint8_t>(8);   // the samplers read 8 bytes at a texel pair
+      cd.span_start = p.copy(cv.span_start.data(), cv.span_start.size());
+      cd.span_row0 = p.copy(cv.span_row0.data(), cv.span_row0.size());
+      cd.spans = p.copy(cv.spans.data(), cv.spans.size());
+    }
     const float* coeffs = p.copy(a.prototype_shape_coefficients.data(), a.prototype_shape_coefficients.size());
     const float* means = p.copy(a.phonemes.means.data(), a.phonemes.means.size());
     const float* vars = p.copy(a.phonemes.variances.data(), a.phonemes.variances.size());
@@ -530,6 +719,7 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       vd.triangle_span_start = p.copy(span_start[v].data(), span_start[v].size());
       vd.triangle_span_row0 = p.copy(span_row0[v].data(), span_row0[v].size());
       vd.triangle_spans = p.copy(spans[v].data(), spans[v].size());
+      vd.triangle_opaque = p.copy(opaque[v].data(), M);
       vd.mask = p.copy(task_pixels(v, N).data(), task_pixels(v, N).size());
       vd.prototype_stride = prototype_stride_bytes(vl.width_px, vl.height_px);
       uint8_t* pr = p.place<uint8_t>(vd.prototype_stride * N);
@@ -576,6 +766,7 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       d->rigid_uv[1] = ruv1;
       d->rigid_in_view[0] = rin0;
       d->rigid_in_view[1] = rin1;
+      for (size_t b = 0; b < kViewCount; ++b) d->rigid_canvas[b] = canvas_data[b];
       d->prototype_coefficients = coeffs;
       d->class_means = means;
       d->class_variances = vars;

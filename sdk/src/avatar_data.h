@@ -22,6 +22,9 @@ struct ViewData {
   const uint32_t* triangle_span_start = nullptr;  // M + 1
   const int32_t* triangle_span_row0 = nullptr;    // M
   const int32_t* triangle_spans = nullptr;        // 2 * start[M]
+  // M: 1 if the mask is 255 on every texel of the triangle's spans, so that its pixels take the
+  // blended colour as they are (alpha 255) wherever it is drawn from this view.
+  const uint8_t* triangle_opaque = nullptr;
   const uint8_t* mask = nullptr;              // W x H
   const uint8_t* prototypes = nullptr;        // N images of W x H x 3, prototype_stride apart
   size_t prototype_stride = 0;                // >= W * H * 3 + 32 (padded, see avatar.cpp)
@@ -29,6 +32,17 @@ struct ViewData {
   const uint8_t* background = nullptr;        // ref_w x ref_h x 3, or null (the asset has none)
   uint32_t reference_width_px = 0;
   uint32_t reference_height_px = 0;
+};
+
+// A rigid canvas of view b (Avatar::Data::rigid_canvas). `other` is null when no triangle is on it;
+// else it is view b's reference size (RGB, padded) and each triangle on it has its texel spans in
+// view b's reference frame as the view layouts' triangles have theirs.
+struct RigidCanvasData {
+  const uint8_t* on = nullptr;          // RT: 1 if the triangle is on the canvas
+  const uint8_t* other = nullptr;       // ref_w(b) x ref_h(b) x 3
+  const uint32_t* span_start = nullptr; // RT + 1
+  const int32_t* span_row0 = nullptr;   // RT
+  const int32_t* spans = nullptr;       // 2 * span_start[RT]
 };
 
 struct Avatar::Data {
@@ -57,6 +71,10 @@ struct Avatar::Data {
   const float* rigid_uv[2] = {nullptr, nullptr};  // 2R each, normalized
   // RT each: 1 if the rigid triangle faces the view's capture camera (its UVs there show it).
   const uint8_t* rigid_in_view[2] = {nullptr, nullptr};
+  // Per view b, the canvas (found at load, avatar.cpp): the rigid triangles both views texture,
+  // the other view's reference frame warped there into view b's, so that a frame whose dominant
+  // view is b blends the two once and samples the blend once per pixel.
+  RigidCanvasData rigid_canvas[2];
   const float* prototype_coefficients = nullptr;  // N x K
   const float* class_means = nullptr;        // C x D
   const float* class_variances = nullptr;    // C x D
@@ -73,6 +91,9 @@ struct Avatar::Data {
   ViewData views[kViewCount];
   size_t workspace_bytes = 0;
 };
+
+// Largest output frame side (camera width_px / height_px) a job accepts.
+constexpr uint32_t kMaxFrameSidePx = 16384;
 
 // The occlusion test's screen grid has at most this many cells per side.
 constexpr uint32_t kOcclusionGridSide = 32;
@@ -92,6 +113,9 @@ struct WorkspaceLayout {
   size_t rigid_order = 0;       // RT uint32
   size_t blended[kViewCount] = {0, 0};    // W x H x 3 uint8 per view
   size_t row_spans[kViewCount] = {0, 0};  // 2H int32 per view
+  size_t opaque_rows = 0;       // 2 kMaxFrameSidePx int16: per output row, pixels the face covers opaquely
+  size_t canvas = 0;            // the larger ref_w x ref_h x 3 of views with a canvas, + 32 uint8
+  size_t canvas_rows = 0;       // 2 ref_h int32 (the larger of those views)
   size_t accumulator = 0;       // N uint16: the quantized weights of the active prototypes
   size_t blend_rows = 0;        // N pointers: their rows
   size_t active_weights = 0;    // N ActiveWeight

@@ -95,7 +95,7 @@ Status validate_frame_inputs(const Avatar* avatar, Span<const float> shape, Span
     return fail(Status::kNonFinite, "pose: NaN or infinity");
   if (!camera_finite(camera)) return fail(Status::kNonFinite, "camera: NaN or infinity");
   if (!(camera.fx_px > 0) || !(camera.fy_px > 0)) return fail(Status::kInvalidArgument, "camera: fx_px, fy_px must be > 0");
-  if (camera.width_px == 0 || camera.height_px == 0 || camera.width_px > 16384 || camera.height_px > 16384)
+  if (camera.width_px == 0 || camera.height_px == 0 || camera.width_px > kMaxFrameSidePx || camera.height_px > kMaxFrameSidePx)
     return fail(Status::kInvalidArgument, "camera: width_px/height_px must be in 1..16384");
   if (workspace.size < d.workspace_bytes || !workspace.data)
     return fail(Status::kWorkspaceTooSmall, "workspace: smaller than avatar workspace_bytes()");

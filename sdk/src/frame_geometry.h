@@ -2,6 +2,8 @@
 // SynthesizeJob. Everything writes into the caller's workspace; nothing allocates.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -55,6 +57,68 @@ inline bool faces_camera(const T* a, const T* b, const T* c) {
   const T e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
   const T n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
   return n[0] * a[0] + n[1] * a[1] + n[2] * a[2] < T(0);
+}
+
+// Calls fn(y, x_begin, x_end_inclusive) for each row of pixels whose centres lie in the triangle,
+// clipped to [0, W) x [0, H). Left edges inclusive, right edges exclusive, so triangles sharing
+// an edge do not both draw its pixels.
+template <class Fn>
+__attribute__((always_inline)) inline void scan_triangle(const float* p0, const float* p1, const float* p2, int W, int H, Fn&& fn) {
+  const float area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p1[1] - p0[1]) * (p2[0] - p0[0]);
+  if (!(std::fabs(area) > 1e-8f)) return;
+  const float sgn = area > 0 ? 1.0f : -1.0f;
+  const float ymin = std::min({p0[1], p1[1], p2[1]}), ymax = std::max({p0[1], p1[1], p2[1]});
+  const int ya = std::max(0, static_cast<int>(std::ceil(std::max(ymin, -1.0f) - 0.5f)));
+  const int yb = std::min(H - 1, static_cast<int>(std::floor(std::min(ymax, static_cast<float>(H) + 1.0f) - 0.5f)));
+  // Per edge a -> b, interior: sgn ((bx - ax) (yc - ay) - (by - ay) (x - ax)) >= 0, i.e. x on one
+  // side of ax + (yc - ay) (bx - ax) / (by - ay): a right bound where sgn (by - ay) > 0, a left one
+  // where < 0; a horizontal edge bounds rows (sgn (bx - ax) (yc - ay) >= 0).
+  const float* e[3][2] = {{p0, p1}, {p1, p2}, {p2, p0}};
+  float slope[3], ax[3], ay[3], flat[3];
+  int kind[3];   // 1: right bound, -1: left bound, 0: horizontal
+  for (int i = 0; i < 3; ++i) {
+    const float* a = e[i][0];
+    const float* b = e[i][1];
+    const float B = sgn * (b[1] - a[1]);
+    kind[i] = B > 0 ? 1 : B < 0 ? -1 : 0;
+    ax[i] = a[0], ay[i] = a[1];
+    slope[i] = kind[i] ? (b[0] - a[0]) / (b[1] - a[1]) : 0.0f;
+    flat[i] = sgn * (b[0] - a[0]);
+  }
+  for (int y = ya; y <= yb; ++y) {
+    const float yc = static_cast<float>(y) + 0.5f;
+    float xl = -1.0f, xr = static_cast<float>(W) + 1.0f;
+    bool empty = false;
+    for (int i = 0; i < 3; ++i) {
+      const float x = ax[i] + (yc - ay[i]) * slope[i];
+      if (kind[i] > 0) xr = std::min(xr, x);
+      else if (kind[i] < 0) xl = std::max(xl, x);
+      else if (flat[i] * (yc - ay[i]) < 0) empty = true;
+    }
+    if (empty || !(xl < xr)) continue;
+    const int xa = std::max(0, static_cast<int>(std::ceil(xl - 0.5f)));
+    const int xb = std::min(W - 1, static_cast<int>(std::ceil(xr - 0.5f)) - 1);
+    if (xa <= xb) fn(y, xa, xb);
+  }
+}
+
+// Affine map screen (x, y) -> source (u, v) of a triangle: u = a[0] x + a[1] y + a[2],
+// v = a[3] x + a[4] y + a[5]. False for a degenerate target triangle.
+inline bool affine_from(const float* s0, const float* s1, const float* s2, const float* t0, const float* t1,
+                 const float* t2, float a[6]) {
+  const float x10 = s1[0] - s0[0], y10 = s1[1] - s0[1], x20 = s2[0] - s0[0], y20 = s2[1] - s0[1];
+  const float det = x10 * y20 - x20 * y10;
+  if (!(std::fabs(det) > 1e-10f)) return false;
+  const float inv = 1.0f / det;
+  for (int c = 0; c < 2; ++c) {
+    const float d1 = t1[c] - t0[c], d2 = t2[c] - t0[c];
+    const float ax = (d1 * y20 - d2 * y10) * inv;
+    const float ay = (d2 * x10 - d1 * x20) * inv;
+    a[3 * c] = ax;
+    a[3 * c + 1] = ay;
+    a[3 * c + 2] = t0[c] - ax * s0[0] - ay * s0[1];
+  }
+  return true;
 }
 
 }  // namespace facet

@@ -6,11 +6,16 @@
 //     found (row spans of each layout triangle, dilated for the bilinear footprint), and only those
 //     are blended over the prototypes with non-zero weight (eq. 3 / 15-16 in the shared layout;
 //     sRGB-encoded values, weights quantized to 1/256 with an exact sum of 256);
-//  3. background (reference frame of the dominant view) and the rigid part (its triangles warped
-//     from the reference frames through their UVs, far to near);
+//  3. background (background frame, else reference frame, of the dominant view) and the rigid
+//     part: its triangles warped from the reference frames through their UVs, far to near. Where
+//     both views texture a triangle, the dominant view's reference frame and the other view's
+//     warped into it at load (the canvas, avatar_data.h) are blended once by rho over the texels
+//     the front-facing triangles touch, and each pixel samples that blend once; pixels that opaque
+//     non-rigid triangles will replace are not drawn;
 //  4. the non-rigid triangles warped piecewise-affinely from the blended layouts, far to near
 //     (painter's algorithm handles the occlusion of eq. 12-13), views mixed by rho, composited with
-//     the feathered mask as alpha.
+//     the feathered mask as alpha (triangles whose masks are 255 wherever they sample are stored
+//     without it).
 #include "facet/synthesize.hpp"
 
 #include <algorithm>
@@ -29,8 +34,9 @@
 #define FACET_SYNTH_SSE2 0
 #endif
 // AVX2 kernels for the warps, compiled for AVX2 with a target attribute and chosen at run time,
-// so the library itself still runs on any x86-64.
-#if FACET_SYNTH_SSE2 && (defined(__GNUC__) || defined(__clang__))
+// so the library itself still runs on any x86-64. FACET_SDK_NO_AVX2 builds without them (the
+// SSE2 and scalar paths, which give the same pixels).
+#if FACET_SYNTH_SSE2 && (defined(__GNUC__) || defined(__clang__)) && !defined(FACET_SDK_NO_AVX2)
 #include <immintrin.h>
 #define FACET_SYNTH_AVX2 1
 #else
@@ -75,58 +81,6 @@ uint32_t quantize_weights(const float* w, uint32_t n, ActiveWeight* out) {
   for (uint32_t i = 0; i < n; ++i)
     if (out[i].q > 0) out[count++] = out[i];
   return count;
-}
-
-// Calls fn(y, x_begin, x_end_inclusive) for each row of pixels whose centres lie in the triangle,
-// clipped to [0, W) x [0, H). Left edges inclusive, right edges exclusive, so triangles sharing
-// an edge do not both draw its pixels.
-template <class Fn>
-__attribute__((always_inline)) inline void scan_triangle(const float* p0, const float* p1, const float* p2, int W, int H, Fn&& fn) {
-  const float area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p1[1] - p0[1]) * (p2[0] - p0[0]);
-  if (!(std::fabs(area) > 1e-8f)) return;
-  const float sgn = area > 0 ? 1.0f : -1.0f;
-  const float ymin = std::min({p0[1], p1[1], p2[1]}), ymax = std::max({p0[1], p1[1], p2[1]});
-  const int ya = std::max(0, static_cast<int>(std::ceil(std::max(ymin, -1.0f) - 0.5f)));
-  const int yb = std::min(H - 1, static_cast<int>(std::floor(std::min(ymax, static_cast<float>(H) + 1.0f) - 0.5f)));
-  const float* e[3][2] = {{p0, p1}, {p1, p2}, {p2, p0}};
-  for (int y = ya; y <= yb; ++y) {
-    const float yc = static_cast<float>(y) + 0.5f;
-    float xl = -1.0f, xr = static_cast<float>(W) + 1.0f;
-    bool empty = false;
-    for (auto& edge : e) {
-      const float* a = edge[0];
-      const float* b = edge[1];
-      // Interior: sgn * ((bx - ax) (yc - ay) - (by - ay) (x - ax)) >= 0.
-      const float A = sgn * (b[0] - a[0]) * (yc - a[1]);
-      const float B = sgn * (b[1] - a[1]);
-      if (B > 0) xr = std::min(xr, a[0] + A / B);
-      else if (B < 0) xl = std::max(xl, a[0] + A / B);
-      else if (A < 0) empty = true;
-    }
-    if (empty || !(xl < xr)) continue;
-    const int xa = std::max(0, static_cast<int>(std::ceil(xl - 0.5f)));
-    const int xb = std::min(W - 1, static_cast<int>(std::ceil(xr - 0.5f)) - 1);
-    if (xa <= xb) fn(y, xa, xb);
-  }
-}
-
-// Affine map screen (x, y) -> source (u, v) of a triangle: u = a[0] x + a[1] y + a[2],
-// v = a[3] x + a[4] y + a[5]. False for a degenerate target triangle.
-bool affine_from(const float* s0, const float* s1, const float* s2, const float* t0, const float* t1,
-                 const float* t2, float a[6]) {
-  const float x10 = s1[0] - s0[0], y10 = s1[1] - s0[1], x20 = s2[0] - s0[0], y20 = s2[1] - s0[1];
-  const float det = x10 * y20 - x20 * y10;
-  if (!(std::fabs(det) > 1e-10f)) return false;
-  const float inv = 1.0f / det;
-  for (int c = 0; c < 2; ++c) {
-    const float d1 = t1[c] - t0[c], d2 = t2[c] - t0[c];
-    const float ax = (d1 * y20 - d2 * y10) * inv;
-    const float ay = (d2 * x10 - d1 * x20) * inv;
-    a[3 * c] = ax;
-    a[3 * c + 1] = ay;
-    a[3 * c + 2] = t0[c] - ax * s0[0] - ay * s0[1];
-  }
-  return true;
 }
 
 // Bilinear sampler over an 8-bit image with `C` channels, coordinates in 16.16 fixed point of
@@ -346,10 +300,58 @@ __attribute__((target("avx2"))) inline __m256i bilinear8_grey(const Sampler& s, 
   return _mm256_srli_epi32(v, 16);
 }
 
+// The n (<= 8) pixels at dst with colour col (channel c in col[c]) composited over them by alpha
+// (0..255), as the scalar loop does: (col a + dst (255 - a) + 127) / 255, and for RGBA alpha 255
+// where alpha > 0, the old alpha elsewhere. Returns the pixels as 32-bit lanes R | G << 8 | B << 16
+// (| A << 24).
+template <int C>
+__attribute__((target("avx2"), always_inline)) inline __m256i composite8(const __m256i col[3], __m256i alpha,
+                                                                        const uint8_t* dst, int n) {
+  const __m256i b255 = _mm256_set1_epi32(255), r127 = _mm256_set1_epi32(127), one = _mm256_set1_epi32(1);
+  const __m256i unpack3 = _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1,
+                                           0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1);
+  alignas(32) uint8_t tmp[32] = {};
+  __m256i d;
+  if (C == 3 && n == 8) {
+    // A whole group read straight from dst: bytes 0-15 and 16-23, the second half (bytes 12-23)
+    // put together in registers (a copy through memory would make the loads wait for it).
+    const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(dst));
+    const __m128i hi = _mm_alignr_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(dst + 16)), lo, 12);
+    d = _mm256_shuffle_epi8(_mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1), unpack3);
+  } else if (C == 4) {
+    std::memcpy(tmp, dst, static_cast<size_t>(C) * n);
+    d = _mm256_load_si256(reinterpret_cast<const __m256i*>(tmp));
+  } else {
+    std::memcpy(tmp, dst, static_cast<size_t>(C) * n);
+    const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(tmp));
+    const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(tmp + 12));
+    d = _mm256_shuffle_epi8(_mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1), unpack3);
+  }
+  const __m256i a = _mm256_min_epi32(alpha, b255), ia = _mm256_sub_epi32(b255, a);
+  __m256i px = _mm256_setzero_si256();
+  for (int ch = 0; ch < 3; ++ch) {
+    const __m128i sh = _mm_cvtsi32_si128(8 * ch);
+    const __m256i dc = _mm256_and_si256(_mm256_srl_epi32(d, sh), b255);
+    // x / 255 for x < 65535 as (x + 1 + (x >> 8)) >> 8.
+    const __m256i x = _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(col[ch], a), _mm256_mullo_epi32(dc, ia)), r127);
+    const __m256i o = _mm256_srli_epi32(_mm256_add_epi32(_mm256_add_epi32(x, one), _mm256_srli_epi32(x, 8)), 8);
+    px = _mm256_or_si256(px, _mm256_sll_epi32(o, sh));
+  }
+  if (C == 4) {
+    // Alpha 255 where the face was drawn, the old value elsewhere.
+    const __m256i drawn = _mm256_cmpgt_epi32(alpha, _mm256_setzero_si256());
+    const __m256i old_a = _mm256_and_si256(d, _mm256_set1_epi32(static_cast<int>(0xFF000000u)));
+    px = _mm256_or_si256(px, _mm256_blendv_epi8(old_a, _mm256_set1_epi32(static_cast<int>(0xFF000000u)), drawn));
+  }
+  return px;
+}
+
 // Non-rigid pixels of one span, eight at a time: colour from the blended layouts and alpha from
 // the masks of the views in use, mixed by q, composited over dst exactly as the scalar loop does
-// (alpha 0 keeps dst, 255 replaces it, else (col a + dst (255 - a) + 127) / 255). Returns count.
-template <int C>
+// (alpha 0 keeps dst, 255 replaces it, else (col a + dst (255 - a) + 127) / 255). Opaque: the
+// triangle's masks are 255 on every texel its samples touch, so alpha is 255 and the colour is
+// stored as it is, without sampling the masks or reading dst. Returns count.
+template <int C, bool Opaque>
 __attribute__((target("avx2"))) int face_span_avx2(const Sampler* const colour[2], const Sampler* const mask[2],
                                                    int nv, const uint32_t q[2], const int32_t fu[2],
                                                    const int32_t fv[2], const int32_t du[2], const int32_t dv[2],
@@ -357,61 +359,37 @@ __attribute__((target("avx2"))) int face_span_avx2(const Sampler* const colour[2
   __m256i u[2], v[2], su[2], sv[2];
   span_lanes(nv, fu, fv, du, dv, u, v, su, sv);
   const __m256i q0 = _mm256_set1_epi32(static_cast<int>(q[0])), q1 = _mm256_set1_epi32(static_cast<int>(q[1]));
-  const __m256i r128 = _mm256_set1_epi32(128), b255 = _mm256_set1_epi32(255), r127 = _mm256_set1_epi32(127);
-  const __m256i one = _mm256_set1_epi32(1);
+  const __m256i r128 = _mm256_set1_epi32(128), b255 = _mm256_set1_epi32(255);
   const __m256i pack3 = _mm256_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1,
                                          0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
-  const __m256i unpack3 = _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1,
-                                           0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1);
   for (int done = 0; done < count; done += 8) {
     const int n = std::min(8, count - done);
     uint8_t* out = dst + static_cast<size_t>(C) * done;
-    __m256i col[3], alpha = bilinear8_grey(*mask[0], u[0], v[0]);
+    __m256i col[3], alpha = Opaque ? b255 : bilinear8_grey(*mask[0], u[0], v[0]);
     bilinear8_rgb(*colour[0], u[0], v[0], col);
     if (nv == 2) {
       __m256i c1[3];
       bilinear8_rgb(*colour[1], u[1], v[1], c1);
-      const __m256i a1 = bilinear8_grey(*mask[1], u[1], v[1]);
       for (int ch = 0; ch < 3; ++ch)
         col[ch] = _mm256_srli_epi32(
             _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(col[ch], q0), _mm256_mullo_epi32(c1[ch], q1)), r128), 8);
-      alpha = _mm256_srli_epi32(
-          _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(alpha, q0), _mm256_mullo_epi32(a1, q1)), r128), 8);
+      if (!Opaque) {
+        const __m256i a1 = bilinear8_grey(*mask[1], u[1], v[1]);
+        alpha = _mm256_srli_epi32(
+            _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(alpha, q0), _mm256_mullo_epi32(a1, q1)), r128), 8);
+      }
     }
     for (int i = 0; i < nv; ++i) u[i] = _mm256_add_epi32(u[i], su[i]), v[i] = _mm256_add_epi32(v[i], sv[i]);
-    if (_mm256_testz_si256(alpha, alpha)) continue;   // nothing of the face on these pixels
     alignas(32) uint8_t tmp[32] = {};
-    __m256i d;
-    if (C == 3 && n == 8) {
-      // A whole group read straight from dst: bytes 0-15 and 16-23, the second half (bytes 12-23)
-      // put together in registers (a copy through memory would make the loads wait for it).
-      const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(out));
-      const __m128i hi = _mm_alignr_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(out + 16)), lo, 12);
-      d = _mm256_shuffle_epi8(_mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1), unpack3);
-    } else if (C == 4) {
-      std::memcpy(tmp, out, static_cast<size_t>(C) * n);
-      d = _mm256_load_si256(reinterpret_cast<const __m256i*>(tmp));
+    __m256i px;
+    if (Opaque) {
+      px = _mm256_or_si256(col[0], _mm256_or_si256(_mm256_slli_epi32(col[1], 8), _mm256_slli_epi32(col[2], 16)));
+      if (C == 4) px = _mm256_or_si256(px, _mm256_set1_epi32(static_cast<int>(0xFF000000u)));
     } else {
-      std::memcpy(tmp, out, static_cast<size_t>(C) * n);
-      const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(tmp));
-      const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(tmp + 12));
-      d = _mm256_shuffle_epi8(_mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1), unpack3);
-    }
-    const __m256i a = _mm256_min_epi32(alpha, b255), ia = _mm256_sub_epi32(b255, a);
-    __m256i px = _mm256_setzero_si256();
-    for (int ch = 0; ch < 3; ++ch) {
-      const __m128i sh = _mm_cvtsi32_si128(8 * ch);
-      const __m256i dc = _mm256_and_si256(_mm256_srl_epi32(d, sh), b255);
-      // x / 255 for x < 65535 as (x + 1 + (x >> 8)) >> 8.
-      const __m256i x = _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(col[ch], a), _mm256_mullo_epi32(dc, ia)), r127);
-      const __m256i o = _mm256_srli_epi32(_mm256_add_epi32(_mm256_add_epi32(x, one), _mm256_srli_epi32(x, 8)), 8);
-      px = _mm256_or_si256(px, _mm256_sll_epi32(o, sh));
+      if (_mm256_testz_si256(alpha, alpha)) continue;   // nothing of the face on these pixels
+      px = composite8<C>(col, alpha, out, n);
     }
     if (C == 4) {
-      // Alpha 255 where the face was drawn, the old value elsewhere.
-      const __m256i drawn = _mm256_cmpgt_epi32(alpha, _mm256_setzero_si256());
-      const __m256i old_a = _mm256_and_si256(d, _mm256_set1_epi32(static_cast<int>(0xFF000000u)));
-      px = _mm256_or_si256(px, _mm256_blendv_epi8(old_a, _mm256_set1_epi32(static_cast<int>(0xFF000000u)), drawn));
       _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), px);
       std::memcpy(out, tmp, static_cast<size_t>(4 * n));
     } else if (n == 8) {
@@ -581,6 +559,50 @@ struct Output {
   int width, height;
 };
 
+// Per output row y, covered[2y] ... covered[2y + 1]: a run of pixels that opaque non-rigid
+// triangles will draw over (empty when first > last). It is one run of all they cover in the row:
+// where their pixels there are not contiguous it keeps the longest run found.
+void find_opaque_cover(const Avatar::Data& d, const FrameGeometry& g, const float rho[2], const Output& o,
+                       int16_t* covered) {
+  for (int y = 0; y < o.height; ++y) covered[2 * y] = 1, covered[2 * y + 1] = 0;
+  for (uint32_t t = 0; t < d.triangle_count; ++t) {
+    if (!g.front[t]) continue;
+    const uint32_t q1 = triangle_view1_weight(d, t, rho);
+    if ((q1 < 256 && !d.views[0].triangle_opaque[t]) || (q1 > 0 && !d.views[1].triangle_opaque[t])) continue;
+    const uint32_t* tri = d.triangles + 3 * t;
+    // The same pixels draw_face draws for the triangle (a triangle too thin for its affine maps
+    // has none).
+    scan_triangle(g.screen + 2 * tri[0], g.screen + 2 * tri[1], g.screen + 2 * tri[2], o.width, o.height,
+                  [covered](int y, int xa, int xb) {
+                    int16_t* r = covered + 2 * y;
+                    if (r[0] > r[1] || (xb - xa > r[1] - r[0] && (xa > r[1] + 1 || xb < r[0] - 1))) {
+                      r[0] = static_cast<int16_t>(xa), r[1] = static_cast<int16_t>(xb);
+                    } else if (xa <= r[1] + 1 && xb >= r[0] - 1) {
+                      r[0] = static_cast<int16_t>(std::min<int>(r[0], xa));
+                      r[1] = static_cast<int16_t>(std::max<int>(r[1], xb));
+                    }
+                  });
+  }
+}
+
+// Calls draw(x_begin, x_end_inclusive, k) for the parts of the span [xa, xb] of row y outside the
+// row's covered run (k: offset of x_begin from xa), if any.
+template <class Fn>
+__attribute__((always_inline)) inline void uncovered_parts(const int16_t* covered, int y, int xa, int xb, Fn&& draw) {
+  const int c0 = covered ? covered[2 * y] : 1, c1 = covered ? covered[2 * y + 1] : 0;
+  if (c0 > c1 || c1 < xa || c0 > xb) {
+    draw(xa, xb, 0);
+    return;
+  }
+  if (c0 > xa) draw(xa, c0 - 1, 0);
+  if (c1 < xb) draw(c1 + 1, xb, c1 + 1 - xa);
+}
+
+// fu + k du in the wrapping 32-bit arithmetic of the pixel loops (the k-th pixel's coordinate).
+inline int32_t step_fixed(int32_t fu, int k, int32_t du) {
+  return static_cast<int32_t>(static_cast<uint32_t>(fu) + static_cast<uint32_t>(k) * static_cast<uint32_t>(du));
+}
+
 #if FACET_SYNTH_AVX2
 // Four background pixels per step: 16 source bytes from base[g], rearranged by mask[g] into four
 // output pixels (RGB: 12 bytes and 4 that the next step overwrites; RGBA: alpha ORed in).
@@ -685,25 +707,30 @@ void fill_background(const ViewData& v, const Output& o) {
 template <int C>
 __attribute__((target("avx2"))) void rigid_triangle_avx2(const Sampler* const vs[2], int nv, const uint32_t q[2],
                                                          const float aff[2][6], const float* s0, const float* s1,
-                                                         const float* s2, const Output& o) {
+                                                         const float* s2, const int16_t* covered, const Output& o) {
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   __m256i lane_du[2], lane_dv[2], su[2], sv[2];
+  int32_t du[2], dv[2];
   for (int i = 0; i < nv; ++i) {
-    const int32_t du = static_cast<int32_t>(aff[i][0] * 65536.0f), dv = static_cast<int32_t>(aff[i][3] * 65536.0f);
-    lane_du[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(du));
-    lane_dv[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(dv));
-    su[i] = _mm256_set1_epi32(8 * du);
-    sv[i] = _mm256_set1_epi32(8 * dv);
+    du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f), dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
+    lane_du[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(du[i]));
+    lane_dv[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(dv[i]));
+    su[i] = _mm256_set1_epi32(8 * du[i]);
+    sv[i] = _mm256_set1_epi32(8 * dv[i]);
   }
   scan_triangle(s0, s1, s2, o.width, o.height, [&](int y, int xa, int xb) __attribute__((target("avx2"))) {
-    uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(xa) * C;
     const float yc = static_cast<float>(y) + 0.5f, xc = static_cast<float>(xa) + 0.5f;
     int32_t fu[2], fv[2];
     for (int i = 0; i < nv; ++i) {
       fu[i] = to_fixed(aff[i][0] * xc + aff[i][1] * yc + aff[i][2]);
       fv[i] = to_fixed(aff[i][3] * xc + aff[i][4] * yc + aff[i][5]);
     }
-    rigid_span_avx2<C>(vs, nv, q, fu, fv, lane_du, lane_dv, su, sv, xb - xa + 1, dst);
+    uncovered_parts(covered, y, xa, xb, [&](int x0, int x1, int k) __attribute__((target("avx2"))) {
+      int32_t pu[2], pv[2];
+      for (int i = 0; i < nv; ++i) pu[i] = step_fixed(fu[i], k, du[i]), pv[i] = step_fixed(fv[i], k, dv[i]);
+      uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(x0) * C;
+      rigid_span_avx2<C>(vs, nv, q, pu, pv, lane_du, lane_dv, su, sv, x1 - x0 + 1, dst);
+    });
   });
 }
 #endif
@@ -711,7 +738,7 @@ __attribute__((target("avx2"))) void rigid_triangle_avx2(const Sampler* const vs
 // Rigid part: triangles from the reference frames (through the UVs), far to near, views by rho.
 template <int C>
 void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2], uint32_t* order, float* depth,
-                const Output& o) {
+                const int16_t* covered, uint8_t* canvas, int32_t* canvas_rows, const Output& o) {
   uint32_t count = 0;
   for (uint32_t t = 0; t < d.rigid_triangle_count; ++t) {
     const uint32_t* tri = d.rigid_triangles + 3 * t;
@@ -723,11 +750,46 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
     order[count++] = t;
   }
   std::sort(order, order + count, [depth](uint32_t x, uint32_t y) { return depth[x] > depth[y]; });
-  Sampler samplers[2] = {
+  // The canvas of the dominant view (avatar_data.h), where a triangle both views texture mixes
+  // them: by rho, the q of every such triangle.
+  const RigidCanvasData* cv = nullptr;
+  int base = 0;
+  if (rho[0] + rho[1] > 0.0f) {
+    const uint32_t q1 = static_cast<uint32_t>(std::lround(rho[1] / (rho[0] + rho[1]) * 256.0f));
+    base = q1 > 128 ? 1 : 0;
+    if (q1 > 0 && q1 < 256 && d.rigid_canvas[base].other) {
+      cv = &d.rigid_canvas[base];
+      const ViewData& vb = d.views[base];
+      const int W = static_cast<int>(vb.reference_width_px), H = static_cast<int>(vb.reference_height_px);
+      for (int j = 0; j < H; ++j) canvas_rows[2 * j] = INT_MAX, canvas_rows[2 * j + 1] = -1;
+      for (uint32_t k = 0; k < count; ++k) {
+        const uint32_t t = order[k];
+        if (!cv->on[t]) continue;
+        const int32_t* x = cv->spans + 2 * size_t{cv->span_start[t]};
+        const uint32_t rows = cv->span_start[t + 1] - cv->span_start[t];
+        int32_t* row = canvas_rows + 2 * static_cast<ptrdiff_t>(cv->span_row0[t]);
+        for (uint32_t j = 0; j < rows; ++j, x += 2, row += 2) {
+          row[0] = std::min(row[0], x[0]);
+          row[1] = std::max(row[1], x[1]);
+        }
+      }
+      const uint16_t q[2] = {static_cast<uint16_t>(base ? q1 : 256u - q1), static_cast<uint16_t>(base ? 256u - q1 : q1)};
+      for (int j = 0; j < H; ++j) {
+        const int32_t x0 = canvas_rows[2 * j], x1 = canvas_rows[2 * j + 1];
+        if (x0 > x1) continue;
+        const size_t off = (static_cast<size_t>(j) * static_cast<size_t>(W) + static_cast<size_t>(x0)) * 3;
+        const uint8_t* src[2] = {vb.reference + off, cv->other + off};
+        blend_row(src, q, 2, static_cast<size_t>(x1 - x0 + 1) * 3, canvas + off);
+      }
+    }
+  }
+  Sampler samplers[3] = {
       Sampler(d.views[0].reference, static_cast<int>(d.views[0].reference_width_px),
               static_cast<int>(d.views[0].reference_height_px), 3),
       Sampler(d.views[1].reference, static_cast<int>(d.views[1].reference_width_px),
-              static_cast<int>(d.views[1].reference_height_px), 3)};
+              static_cast<int>(d.views[1].reference_height_px), 3),
+      Sampler(canvas, static_cast<int>(d.views[base].reference_width_px),
+              static_cast<int>(d.views[base].reference_height_px), 3)};
   for (uint32_t k = 0; k < count; ++k) {
     const uint32_t t = order[k];
     const uint32_t* tri = d.rigid_triangles + 3 * t;
@@ -738,7 +800,7 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
       const float r0 = d.rigid_in_view[0][t] ? rho[0] : 0.0f, r1 = d.rigid_in_view[1][t] ? rho[1] : 0.0f;
       if (r0 + r1 > 0.0f) r[0] = r0 / (r0 + r1), r[1] = r1 / (r0 + r1);
     }
-    int views[2], nv = 0;
+    int views[2] = {0, 0}, nv = 0;
     uint32_t q[2] = {0, 0};
     for (int v = 0; v < 2; ++v)
       if (r[v] > 0.0f) views[nv++] = v;
@@ -747,6 +809,10 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
       q[0] = 256u - q[1];
       if (q[1] == 0 || q[0] == 0) nv = 1, views[0] = q[1] ? 1 : 0;
     }
+    // Both views of a triangle on the canvas: one sample of the canvas through the base view's map.
+    const bool from_canvas = nv == 2 && cv && cv->on[t];
+    if (from_canvas) nv = 1, views[0] = base;
+    const Sampler* sp[2] = {&samplers[from_canvas ? 2 : views[0]], &samplers[views[nv - 1]]};
     const float* s0 = g.rigid_screen + 2 * tri[0];
     const float* s1 = g.rigid_screen + 2 * tri[1];
     const float* s2 = g.rigid_screen + 2 * tri[2];
@@ -765,36 +831,38 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
     if (!ok) continue;
 #if FACET_SYNTH_AVX2
     if (g_has_avx2) {
-      const Sampler* const vs[2] = {&samplers[views[0]], &samplers[views[nv - 1]]};
-      rigid_triangle_avx2<C>(vs, nv, q, aff, s0, s1, s2, o);
+      rigid_triangle_avx2<C>(sp, nv, q, aff, s0, s1, s2, covered, o);
       continue;
     }
 #endif
     scan_triangle(s0, s1, s2, o.width, o.height, [&](int y, int xa, int xb) {
-      uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(xa) * C;
       const float yc = static_cast<float>(y) + 0.5f, xc = static_cast<float>(xa) + 0.5f;
-      int32_t fu[2], fv[2], du[2], dv[2];
+      int32_t fu0[2], fv0[2], du[2], dv[2];
       for (int i = 0; i < nv; ++i) {
-        fu[i] = to_fixed(aff[i][0] * xc + aff[i][1] * yc + aff[i][2]);
-        fv[i] = to_fixed(aff[i][3] * xc + aff[i][4] * yc + aff[i][5]);
+        fu0[i] = to_fixed(aff[i][0] * xc + aff[i][1] * yc + aff[i][2]);
+        fv0[i] = to_fixed(aff[i][3] * xc + aff[i][4] * yc + aff[i][5]);
         du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f);
         dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
       }
-      int x = xa;
-      for (; x <= xb; ++x, dst += C) {
-        uint32_t c0[3];
-        bilinear<3>(samplers[views[0]], fu[0], fv[0], c0);
-        if (nv == 2) {
-          uint32_t c1[3];
-          bilinear<3>(samplers[views[1]], fu[1], fv[1], c1);
-          for (int ch = 0; ch < 3; ++ch) c0[ch] = (c0[ch] * q[0] + c1[ch] * q[1] + 128u) >> 8;
+      uncovered_parts(covered, y, xa, xb, [&](int x0, int x1, int k) {
+        uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(x0) * C;
+        int32_t fu[2], fv[2];
+        for (int i = 0; i < nv; ++i) fu[i] = step_fixed(fu0[i], k, du[i]), fv[i] = step_fixed(fv0[i], k, dv[i]);
+        for (int x = x0; x <= x1; ++x, dst += C) {
+          uint32_t c0[3];
+          bilinear<3>(*sp[0], fu[0], fv[0], c0);
+          if (nv == 2) {
+            uint32_t c1[3];
+            bilinear<3>(*sp[1], fu[1], fv[1], c1);
+            for (int ch = 0; ch < 3; ++ch) c0[ch] = (c0[ch] * q[0] + c1[ch] * q[1] + 128u) >> 8;
+          }
+          dst[0] = static_cast<uint8_t>(c0[0]);
+          dst[1] = static_cast<uint8_t>(c0[1]);
+          dst[2] = static_cast<uint8_t>(c0[2]);
+          if (C == 4) dst[3] = 255;
+          for (int i = 0; i < nv; ++i) fu[i] = step_fixed(fu[i], 1, du[i]), fv[i] = step_fixed(fv[i], 1, dv[i]);
         }
-        dst[0] = static_cast<uint8_t>(c0[0]);
-        dst[1] = static_cast<uint8_t>(c0[1]);
-        dst[2] = static_cast<uint8_t>(c0[2]);
-        if (C == 4) dst[3] = 255;
-        for (int i = 0; i < nv; ++i) fu[i] += du[i], fv[i] += dv[i];
-      }
+      });
     });
   }
 }
@@ -818,6 +886,8 @@ void draw_face(const Avatar::Data& d, const FrameGeometry& g, const float rho[2]
     const uint32_t q1 = triangle_view1_weight(d, t, rho);
     if (q1 < 256) views[nv] = 0, q[nv++] = 256u - q1;
     if (q1 > 0) views[nv] = 1, q[nv++] = q1;
+    bool opaque = true;
+    for (int i = 0; i < nv; ++i) opaque = opaque && d.views[views[i]].triangle_opaque[t];
     const float* s0 = g.screen + 2 * tri[0];
     const float* s1 = g.screen + 2 * tri[1];
     const float* s2 = g.screen + 2 * tri[2];
@@ -843,20 +913,21 @@ void draw_face(const Avatar::Data& d, const FrameGeometry& g, const float rho[2]
       if (g_has_avx2) {
         const Sampler* const cs[2] = {&colour[views[0]], &colour[views[nv - 1]]};
         const Sampler* const ms[2] = {&mask[views[0]], &mask[views[nv - 1]]};
-        const int n = face_span_avx2<C>(cs, ms, nv, q, fu, fv, du, dv, xb - xa + 1, dst);
+        const int n = opaque ? face_span_avx2<C, true>(cs, ms, nv, q, fu, fv, du, dv, xb - xa + 1, dst)
+                             : face_span_avx2<C, false>(cs, ms, nv, q, fu, fv, du, dv, xb - xa + 1, dst);
         x += n;
         dst += static_cast<size_t>(n) * C;
         for (int i = 0; i < nv; ++i) fu[i] += n * du[i], fv[i] += n * dv[i];
       }
 #endif
       for (; x <= xb; ++x, dst += C) {
-        uint32_t col[3], alpha;
+        uint32_t col[3], alpha = 255;
         bilinear<3>(colour[views[0]], fu[0], fv[0], col);
-        bilinear<1>(mask[views[0]], fu[0], fv[0], &alpha);
+        if (!opaque) bilinear<1>(mask[views[0]], fu[0], fv[0], &alpha);
         if (nv == 2) {
-          uint32_t c1[3], a1;
+          uint32_t c1[3], a1 = 255;
           bilinear<3>(colour[views[1]], fu[1], fv[1], c1);
-          bilinear<1>(mask[views[1]], fu[1], fv[1], &a1);
+          if (!opaque) bilinear<1>(mask[views[1]], fu[1], fv[1], &a1);
           for (int ch = 0; ch < 3; ++ch) col[ch] = (col[ch] * q[0] + c1[ch] * q[1] + 128u) >> 8;
           alpha = (alpha * q[0] + a1 * q[1] + 128u) >> 8;
         }
@@ -883,8 +954,14 @@ void render(const Avatar::Data& d, const SynthesizeJob& job, const FrameGeometry
   const float* rho = g.blend.rho;
   const int dominant = rho[1] > rho[0] ? 1 : 0;
   if (job.draw_background) fill_background<C>(d.views[dominant], o);
-  if (job.draw_rigid && d.rigid_triangle_count)
-    draw_rigid<C>(d, g, rho, carve<uint32_t>(ws, wl.rigid_order), carve<float>(ws, wl.rigid_depth), o);
+  if (job.draw_rigid && d.rigid_triangle_count) {
+    // The rigid part is not drawn where opaque non-rigid pixels will replace it.
+    int16_t* covered = carve<int16_t>(ws, wl.opaque_rows);
+    find_opaque_cover(d, g, rho, o, covered);
+    draw_rigid<C>(d, g, rho, carve<uint32_t>(ws, wl.rigid_order), carve<float>(ws, wl.rigid_depth), covered,
+                  wl.canvas ? carve<uint8_t>(ws, wl.canvas) : nullptr,
+                  wl.canvas ? carve<int32_t>(ws, wl.canvas_rows) : nullptr, o);
+  }
 
   // Front-facing non-rigid triangles, far to near.
   uint32_t* order = carve<uint32_t>(ws, wl.triangle_order);

@@ -38,6 +38,18 @@ WorkspaceLayout workspace_layout(const Avatar::Data& d) {
     w.blended[v] = take(size_t{l.width_px} * l.height_px * 3);
     w.row_spans[v] = take(2 * size_t{l.height_px} * sizeof(int32_t));
   }
+  w.opaque_rows = take(2 * size_t{kMaxFrameSidePx} * sizeof(int16_t));
+  size_t canvas_bytes = 0, canvas_rows = 0;
+  for (size_t b = 0; b < kViewCount; ++b)
+    if (d.rigid_canvas[b].other) {
+      const ViewData& v = d.views[b];
+      canvas_bytes = std::max(canvas_bytes, size_t{v.reference_width_px} * v.reference_height_px * 3 + 32);
+      canvas_rows = std::max(canvas_rows, size_t{v.reference_height_px});
+    }
+  if (canvas_bytes) {
+    w.canvas = take(canvas_bytes);
+    w.canvas_rows = take(2 * canvas_rows * sizeof(int32_t));
+  }
   w.accumulator = take(d.prototype_count * sizeof(uint16_t));
   w.blend_rows = take(d.prototype_count * sizeof(const uint8_t*));
   w.active_weights = take(d.prototype_count * 2 * sizeof(uint32_t));

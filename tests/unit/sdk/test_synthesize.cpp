@@ -7,6 +7,7 @@
 #include <cstring>
 #include <vector>
 
+#include "facet/format/image_codec.h"
 #include "sdk_test_support.h"
 
 namespace {
@@ -276,6 +277,146 @@ TEST(Synthesize, RigidTrianglesTakeTheirTextureOnlyFromTheViewsThatSeeThem) {
   EXPECT_EQ(synthesize(b, p, between, cam, 3, true, true), synthesize(c, p, between, cam, 3, true, true));
   EXPECT_NE(synthesize(kept, p, between, cam, 3, true, true), synthesize(b, p, between, cam, 3, true, true));
   EXPECT_EQ(synthesize(kept, p, {}, cam, 3, true, true), synthesize(b, p, {}, cam, 3, true, true));
+}
+
+// The small asset with its reference frames replaced by px(view, x, y, rgb).
+template <class Fn>
+facet::format::Asset with_reference_frames(Fn&& px) {
+  facet::format::Asset asset = facet_test::small_asset();
+  for (uint32_t v = 0; v < 2; ++v) {
+    const uint32_t w = asset.cameras[v].image_width_px, h = asset.cameras[v].image_height_px;
+    std::vector<uint8_t> img(size_t{w} * h * 3);
+    for (uint32_t y = 0; y < h; ++y)
+      for (uint32_t x = 0; x < w; ++x) px(v, x, y, &img[(size_t{y} * w + x) * 3]);
+    EXPECT_TRUE(facet::format::encode_png(img.data(), w, h, 3, &asset.views[v].reference_frame.encoded).ok());
+  }
+  return asset;
+}
+
+// Pixels of a frame at `pose` that the rigid part draws and the face does not touch: drawn (the
+// same over two fills) in frames with the rigid part, untouched (the fill) in face-only frames.
+std::vector<uint8_t> rigid_only_pixels(const facet::Avatar& a, facet::Pose pose) {
+  const facet::Camera cam = a.capture_camera(0);
+  const std::vector<float> p = reference_parameters(a);
+  const auto r0 = synthesize(a, p, pose, cam, 3, false, true, 0, 0), r1 = synthesize(a, p, pose, cam, 3, false, true, 0, 255);
+  const auto f0 = synthesize(a, p, pose, cam, 3, false, false, 0, 0), f1 = synthesize(a, p, pose, cam, 3, false, false, 0, 255);
+  std::vector<uint8_t> mask(size_t{cam.width_px} * cam.height_px, 0);
+  for (size_t i = 0; i < mask.size(); ++i) {
+    bool drawn = true, face = false;
+    for (int c = 0; c < 3; ++c)
+      drawn = drawn && r0[3 * i + c] == r1[3 * i + c], face = face || f0[3 * i + c] != 0 || f1[3 * i + c] != 255;
+    mask[i] = drawn && !face;
+  }
+  return mask;
+}
+
+// Where both views texture a rigid triangle, its pixels mix the two reference frames by rho (the
+// SDK blends them once per frame, in the dominant view's frame, and samples that): with frames of
+// one colour each, every rigid pixel is exactly one view's colour or the mix, on either side of
+// the middle between the views.
+TEST(Synthesize, RigidPartMixesTheViewsByRhoOnEitherSideOfTheMiddle) {
+  const uint8_t colour[2][3] = {{200, 40, 10}, {10, 60, 230}};
+  facet::Avatar a;
+  ASSERT_TRUE(facet::Avatar::create(with_reference_frames([&](uint32_t v, uint32_t, uint32_t, uint8_t* rgb) {
+                                      std::memcpy(rgb, colour[v], 3);
+                                    }),
+                                    &a)
+                  .ok());
+  const facet::Camera cam = a.capture_camera(0);
+  for (const float yaw : {-0.25f, -0.55f}) {
+    const facet::ViewBlend blend = facet::compute_view_blend(a, cam, {yaw, 0.0f, 0.0f});
+    const uint32_t q1 = static_cast<uint32_t>(std::lround(blend.rho[1] / (blend.rho[0] + blend.rho[1]) * 256.0f));
+    ASSERT_GT(q1, 0u);
+    ASSERT_LT(q1, 256u);
+    uint8_t mix[3];
+    for (int c = 0; c < 3; ++c) mix[c] = static_cast<uint8_t>((colour[0][c] * (256 - q1) + colour[1][c] * q1 + 128) >> 8);
+    const std::vector<uint8_t> only = rigid_only_pixels(a, {yaw, 0.0f, 0.0f});
+    const std::vector<uint8_t> px = synthesize(a, reference_parameters(a), {yaw, 0.0f, 0.0f}, cam, 3, false, true);
+    size_t mixed = 0, single = 0, other = 0;
+    for (size_t i = 0; i < only.size(); ++i) {
+      if (!only[i]) continue;
+      const uint8_t* o = &px[3 * i];
+      if (std::memcmp(o, mix, 3) == 0) ++mixed;
+      else if (std::memcmp(o, colour[0], 3) == 0 || std::memcmp(o, colour[1], 3) == 0) ++single;
+      else ++other;
+    }
+    EXPECT_GT(mixed, 1000u) << "yaw " << yaw << " q1 " << q1;
+    EXPECT_EQ(other, 0u) << "yaw " << yaw << " (" << mixed << " mixed, " << single << " one view)";
+  }
+  // The two sides: view 1 dominant at -0.25, view 2 at -0.55.
+  EXPECT_LT(facet::compute_view_blend(a, cam, {-0.25f, 0.0f, 0.0f}).rho[1], 0.5f);
+  EXPECT_GT(facet::compute_view_blend(a, cam, {-0.55f, 0.0f, 0.0f}).rho[1], 0.5f);
+}
+
+// Blending the reference frames once per frame in the dominant view's frame (with the other view
+// warped there at load) draws nearly what sampling both views per pixel draws: the same asset with
+// every rigid triangle twice, so that each overlaps its twin in both views and none is blended
+// that way, is the per-pixel reference.
+TEST(Synthesize, RigidPartBlendedOnceIsCloseToBothViewsSampledPerPixel) {
+  const facet::Avatar& a = small_avatar();
+  facet::format::Asset twice = facet_test::small_asset();
+  const std::vector<uint32_t> tris = twice.rigid.triangles;
+  twice.rigid.triangles.insert(twice.rigid.triangles.end(), tris.begin(), tris.end());
+  facet::Avatar b;
+  ASSERT_TRUE(facet::Avatar::create(twice, &b).ok());
+  const facet::Camera cam = a.capture_camera(0);
+  const std::vector<float> p = reference_parameters(a);
+  for (const float yaw : {-0.25f, -0.55f}) {
+    const std::vector<uint8_t> only = rigid_only_pixels(a, {yaw, 0.0f, 0.0f});
+    const std::vector<uint8_t> x = synthesize(a, p, {yaw, 0.0f, 0.0f}, cam, 3, false, true);
+    const std::vector<uint8_t> y = synthesize(b, p, {yaw, 0.0f, 0.0f}, cam, 3, false, true);
+    double se = 0;
+    size_t n = 0, differ = 0;
+    for (size_t i = 0; i < only.size(); ++i) {
+      if (!only[i]) continue;
+      ++n;
+      for (int c = 0; c < 3; ++c) {
+        const double d = double(x[3 * i + c]) - y[3 * i + c];
+        se += d * d;
+        differ += d != 0;
+      }
+    }
+    ASSERT_GT(n, 2000u);
+    const double psnr = 10.0 * std::log10(255.0 * 255.0 / std::max(se / (3.0 * n), 1e-12));
+    EXPECT_GE(psnr, 40.0) << "yaw " << yaw << " over " << n << " rigid pixels";
+    EXPECT_GT(differ, 0u) << "yaw " << yaw << ": the once-blended path was not taken";
+  }
+}
+
+// The rigid part is left out only where the face replaces it (the pixels of its triangles whose
+// masks are 255 wherever they sample): a frame leaves no pixel at the caller's fill that the
+// same frame of the asset with masks of at most 200 (no face pixel opaque, the rigid part drawn
+// whole) covers. (The converse does not hold: beyond about 0.4 rad the face's edge passes the
+// synthetic head's, and there the see-through face shows the fill.)
+TEST(Synthesize, RigidPartIsLeftOutOnlyUnderOpaqueFacePixels) {
+  const facet::Avatar& a = small_avatar();
+  facet::format::Asset seethrough = facet_test::small_asset();
+  for (auto& v : seethrough.views) {
+    std::vector<uint8_t> m;
+    ASSERT_TRUE(facet::format::decode_image(v.mask, &m).ok());
+    for (uint8_t& x : m) x = std::min<uint8_t>(x, 200);
+    ASSERT_TRUE(facet::format::encode_png(m.data(), v.mask.width_px, v.mask.height_px, 1, &v.mask.encoded).ok());
+  }
+  facet::Avatar b;
+  ASSERT_TRUE(facet::Avatar::create(seethrough, &b).ok());
+  const facet::Camera cam = a.capture_camera(0);
+  const std::vector<float> p = reference_parameters(a);
+  for (const float yaw : {0.0f, -0.3f, -0.6f, 0.3f}) {
+    const facet::Pose pose{yaw, 0.05f, 0.0f};
+    const auto a0 = synthesize(a, p, pose, cam, 3, false, true, 0, 0), a1 = synthesize(a, p, pose, cam, 3, false, true, 0, 255);
+    const auto b0 = synthesize(b, p, pose, cam, 3, false, true, 0, 0), b1 = synthesize(b, p, pose, cam, 3, false, true, 0, 255);
+    size_t drawn = 0, missing = 0, face_differs = 0;
+    for (size_t i = 0; i < a0.size(); i += 3) {
+      bool fill_a = false, fill_b = false;   // the pixel shows the fill (differs between the two)
+      for (int c = 0; c < 3; ++c) fill_a = fill_a || a0[i + c] != a1[i + c], fill_b = fill_b || b0[i + c] != b1[i + c];
+      drawn += !fill_b;
+      missing += fill_a && !fill_b;
+      face_differs += !fill_b && std::memcmp(&a0[i], &b0[i], 3) != 0;
+    }
+    EXPECT_GT(drawn, 5000u) << "yaw " << yaw;
+    EXPECT_GT(face_differs, 200u) << "yaw " << yaw;   // alpha 200 shows what lies beneath
+    EXPECT_EQ(missing, 0u) << "yaw " << yaw << ": pixels left at the fill that the rigid part covers";
+  }
 }
 
 TEST(Synthesize, OccludedTriangleIsHiddenInTheImage) {

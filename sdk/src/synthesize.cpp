@@ -757,7 +757,7 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
   if (rho[0] + rho[1] > 0.0f) {
     const uint32_t q1 = static_cast<uint32_t>(std::lround(rho[1] / (rho[0] + rho[1]) * 256.0f));
     base = q1 > 128 ? 1 : 0;
-    if (q1 > 0 && q1 < 256 && d.rigid_canvas[base].other) {
+    if (q1 > 0 && q1 < 256 && d.rigid_canvas[base].other && canvas) {
       cv = &d.rigid_canvas[base];
       const ViewData& vb = d.views[base];
       const int W = static_cast<int>(vb.reference_width_px), H = static_cast<int>(vb.reference_height_px);

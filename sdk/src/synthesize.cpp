@@ -179,20 +179,6 @@ __attribute__((target("avx2"))) inline void bilinear8_rgb(const Sampler& s, __m2
   }
 }
 
-// Texel coordinates of the first eight pixels of a span for each of the nv views (u, v: fu + lane
-// du, fv + lane dv) and the step to the next eight (su, sv).
-__attribute__((target("avx2"))) inline void span_lanes(int nv, const int32_t fu[2], const int32_t fv[2],
-                                                       const int32_t du[2], const int32_t dv[2], __m256i u[2],
-                                                       __m256i v[2], __m256i su[2], __m256i sv[2]) {
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  for (int i = 0; i < nv; ++i) {
-    u[i] = _mm256_add_epi32(_mm256_set1_epi32(fu[i]), _mm256_mullo_epi32(lane, _mm256_set1_epi32(du[i])));
-    v[i] = _mm256_add_epi32(_mm256_set1_epi32(fv[i]), _mm256_mullo_epi32(lane, _mm256_set1_epi32(dv[i])));
-    su[i] = _mm256_set1_epi32(8 * du[i]);
-    sv[i] = _mm256_set1_epi32(8 * dv[i]);
-  }
-}
-
 // Rigid-part pixels of one span, eight at a time (the last group partly): the views' samples mixed
 // by q (of 256), written as RGB or RGBA, the same values as the scalar loop. The lanes start at
 // fu + lane du (lane_du) and step by su; likewise v.
@@ -350,14 +336,18 @@ __attribute__((target("avx2"), always_inline)) inline __m256i composite8(const _
 // the masks of the views in use, mixed by q, composited over dst exactly as the scalar loop does
 // (alpha 0 keeps dst, 255 replaces it, else (col a + dst (255 - a) + 127) / 255). Opaque: the
 // triangle's masks are 255 on every texel its samples touch, so alpha is 255 and the colour is
-// stored as it is, without sampling the masks or reading dst. Returns count.
+// stored as it is, without sampling the masks or reading dst. The lanes start at fu + lane du
+// (lane_du) and step by su; likewise v.
 template <int C, bool Opaque>
-__attribute__((target("avx2"))) int face_span_avx2(const Sampler* const colour[2], const Sampler* const mask[2],
-                                                   int nv, const uint32_t q[2], const int32_t fu[2],
-                                                   const int32_t fv[2], const int32_t du[2], const int32_t dv[2],
-                                                   int count, uint8_t* dst) {
-  __m256i u[2], v[2], su[2], sv[2];
-  span_lanes(nv, fu, fv, du, dv, u, v, su, sv);
+__attribute__((target("avx2"), always_inline)) inline void face_span_avx2(
+    const Sampler* const colour[2], const Sampler* const mask[2], int nv, const uint32_t q[2], const int32_t fu[2],
+    const int32_t fv[2], const __m256i lane_du[2], const __m256i lane_dv[2], const __m256i su[2], const __m256i sv[2],
+    int count, uint8_t* dst) {
+  __m256i u[2], v[2];
+  for (int i = 0; i < nv; ++i) {
+    u[i] = _mm256_add_epi32(_mm256_set1_epi32(fu[i]), lane_du[i]);
+    v[i] = _mm256_add_epi32(_mm256_set1_epi32(fv[i]), lane_dv[i]);
+  }
   const __m256i q0 = _mm256_set1_epi32(static_cast<int>(q[0])), q1 = _mm256_set1_epi32(static_cast<int>(q[1]));
   const __m256i r128 = _mm256_set1_epi32(128), b255 = _mm256_set1_epi32(255);
   const __m256i pack3 = _mm256_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1,
@@ -403,7 +393,6 @@ __attribute__((target("avx2"))) int face_span_avx2(const Sampler* const colour[2
       if (n > 4) std::memcpy(out + 12, tmp + 16, static_cast<size_t>(3 * (n - 4)));
     }
   }
-  return count;
 }
 #endif
 
@@ -702,6 +691,36 @@ void fill_background(const ViewData& v, const Output& o) {
 }
 
 #if FACET_SYNTH_AVX2
+// One non-rigid triangle with AVX2: the lane offsets once per triangle, the row scan and the span
+// kernel inlined.
+template <int C, bool Opaque>
+__attribute__((target("avx2"))) void face_triangle_avx2(const Sampler* const colour[2], const Sampler* const mask[2],
+                                                        int nv, const uint32_t q[2], const float aff[2][6],
+                                                        const float* s0, const float* s1, const float* s2,
+                                                        const Output& o) {
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  __m256i lane_du[2], lane_dv[2], su[2], sv[2];
+  for (int i = 0; i < nv; ++i) {
+    const int32_t du = static_cast<int32_t>(aff[i][0] * 65536.0f), dv = static_cast<int32_t>(aff[i][3] * 65536.0f);
+    lane_du[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(du));
+    lane_dv[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(dv));
+    su[i] = _mm256_set1_epi32(8 * du);
+    sv[i] = _mm256_set1_epi32(8 * dv);
+  }
+  scan_triangle(s0, s1, s2, o.width, o.height, [&](int y, int xa, int xb) __attribute__((target("avx2"))) {
+    const float yc = static_cast<float>(y) + 0.5f, xc = static_cast<float>(xa) + 0.5f;
+    int32_t fu[2], fv[2];
+    for (int i = 0; i < nv; ++i) {
+      fu[i] = to_fixed(aff[i][0] * xc + aff[i][1] * yc + aff[i][2]);
+      fv[i] = to_fixed(aff[i][3] * xc + aff[i][4] * yc + aff[i][5]);
+    }
+    uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(xa) * C;
+    face_span_avx2<C, Opaque>(colour, mask, nv, q, fu, fv, lane_du, lane_dv, su, sv, xb - xa + 1, dst);
+  });
+}
+#endif
+
+#if FACET_SYNTH_AVX2
 // One rigid triangle with AVX2: the per-row work of the scalar path (start texel of each span) and
 // the per-triangle lane offsets computed once, the spans drawn by rigid_span_avx2 inline.
 template <int C>
@@ -898,6 +917,15 @@ void draw_face(const Avatar::Data& d, const FrameGeometry& g, const float rho[2]
       ok = ok && affine_from(s0, s1, s2, lv + 2 * tri[0], lv + 2 * tri[1], lv + 2 * tri[2], aff[i]);
     }
     if (!ok) continue;
+#if FACET_SYNTH_AVX2
+    if (g_has_avx2) {
+      const Sampler* const cs[2] = {&colour[views[0]], &colour[views[nv - 1]]};
+      const Sampler* const ms[2] = {&mask[views[0]], &mask[views[nv - 1]]};
+      if (opaque) face_triangle_avx2<C, true>(cs, ms, nv, q, aff, s0, s1, s2, o);
+      else face_triangle_avx2<C, false>(cs, ms, nv, q, aff, s0, s1, s2, o);
+      continue;
+    }
+#endif
     scan_triangle(s0, s1, s2, o.width, o.height, [&](int y, int xa, int xb) {
       uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(xa) * C;
       const float yc = static_cast<float>(y) + 0.5f, xc = static_cast<float>(xa) + 0.5f;
@@ -908,19 +936,7 @@ void draw_face(const Avatar::Data& d, const FrameGeometry& g, const float rho[2]
         du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f);
         dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
       }
-      int x = xa;
-#if FACET_SYNTH_AVX2
-      if (g_has_avx2) {
-        const Sampler* const cs[2] = {&colour[views[0]], &colour[views[nv - 1]]};
-        const Sampler* const ms[2] = {&mask[views[0]], &mask[views[nv - 1]]};
-        const int n = opaque ? face_span_avx2<C, true>(cs, ms, nv, q, fu, fv, du, dv, xb - xa + 1, dst)
-                             : face_span_avx2<C, false>(cs, ms, nv, q, fu, fv, du, dv, xb - xa + 1, dst);
-        x += n;
-        dst += static_cast<size_t>(n) * C;
-        for (int i = 0; i < nv; ++i) fu[i] += n * du[i], fv[i] += n * dv[i];
-      }
-#endif
-      for (; x <= xb; ++x, dst += C) {
+      for (int x = xa; x <= xb; ++x, dst += C) {
         uint32_t col[3], alpha = 255;
         bilinear<3>(colour[views[0]], fu[0], fv[0], col);
         if (!opaque) bilinear<1>(mask[views[0]], fu[0], fv[0], &alpha);

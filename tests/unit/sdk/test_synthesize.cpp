@@ -348,6 +348,50 @@ TEST(Synthesize, RigidPartMixesTheViewsByRhoOnEitherSideOfTheMiddle) {
   EXPECT_GT(facet::compute_view_blend(a, cam, {-0.55f, 0.0f, 0.0f}).rho[1], 0.5f);
 }
 
+// The same with view `scaled`'s camera and frames at another size (the canvases are the size of
+// their own view's frame): every rigid pixel is still one view's colour or the exact mix.
+TEST(Synthesize, RigidPartMixesTheViewsWhenTheirFramesDifferInSize) {
+  const uint8_t colour[2][3] = {{200, 40, 10}, {10, 60, 230}};
+  for (const double scale : {0.75, 1.6}) {
+    for (int scaled = 0; scaled < 2; ++scaled) {
+      facet::format::Asset asset = with_reference_frames([&](uint32_t v, uint32_t, uint32_t, uint8_t* rgb) {
+        std::memcpy(rgb, colour[v], 3);
+      });
+      facet::format::Camera& c = asset.cameras[static_cast<size_t>(scaled)];
+      const uint32_t w = static_cast<uint32_t>(c.image_width_px * scale), h = static_cast<uint32_t>(c.image_height_px * scale);
+      c.fx_px *= double(w) / c.image_width_px, c.cx_px *= double(w) / c.image_width_px;
+      c.fy_px *= double(h) / c.image_height_px, c.cy_px *= double(h) / c.image_height_px;
+      c.image_width_px = w, c.image_height_px = h;
+      facet::format::Image& ref = asset.views[static_cast<size_t>(scaled)].reference_frame;
+      std::vector<uint8_t> px(size_t{w} * h * 3);
+      for (size_t i = 0; i < px.size(); i += 3) std::memcpy(&px[i], colour[scaled], 3);
+      ASSERT_TRUE(facet::format::encode_png(px.data(), w, h, 3, &ref.encoded).ok());
+      ref.width_px = w, ref.height_px = h;
+      facet::Avatar a;
+      const facet::Error e = facet::Avatar::create(asset, &a);
+      ASSERT_TRUE(e.ok()) << e.message;
+      for (const float yaw : {-0.25f, -0.55f}) {
+        const facet::Camera cam = a.capture_camera(0);
+        const facet::ViewBlend blend = facet::compute_view_blend(a, cam, {yaw, 0.0f, 0.0f});
+        const uint32_t q1 = static_cast<uint32_t>(std::lround(blend.rho[1] / (blend.rho[0] + blend.rho[1]) * 256.0f));
+        uint8_t mix[3];
+        for (int ch = 0; ch < 3; ++ch) mix[ch] = static_cast<uint8_t>((colour[0][ch] * (256 - q1) + colour[1][ch] * q1 + 128) >> 8);
+        const std::vector<uint8_t> only = rigid_only_pixels(a, {yaw, 0.0f, 0.0f});
+        const std::vector<uint8_t> out = synthesize(a, reference_parameters(a), {yaw, 0.0f, 0.0f}, cam, 3, false, true);
+        size_t mixed = 0, other = 0;
+        for (size_t i = 0; i < only.size(); ++i) {
+          if (!only[i]) continue;
+          const uint8_t* o = &out[3 * i];
+          if (std::memcmp(o, mix, 3) == 0) ++mixed;
+          else if (std::memcmp(o, colour[0], 3) != 0 && std::memcmp(o, colour[1], 3) != 0) ++other;
+        }
+        EXPECT_GT(mixed, 1000u) << "view " << scaled << " scaled " << scale << ", yaw " << yaw;
+        EXPECT_EQ(other, 0u) << "view " << scaled << " scaled " << scale << ", yaw " << yaw;
+      }
+    }
+  }
+}
+
 // Blending the reference frames once per frame in the dominant view's frame (with the other view
 // warped there at load) draws nearly what sampling both views per pixel draws: the same asset with
 // every rigid triangle twice, so that each overlaps its twin in both views and none is blended

@@ -10,6 +10,7 @@ option(FACET_BUILD_TESTS "Build the tests" ON)
 option(FACET_BUILD_FUZZERS "Build libFuzzer harnesses (clang only)" OFF)
 option(FACET_WERROR "Treat warnings as errors" OFF)
 option(FACET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FACET_SDK_SIMD "Build the SDK's SSE2 / AVX2 kernels (OFF: only the portable paths other CPUs run)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

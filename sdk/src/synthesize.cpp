@@ -26,7 +26,9 @@
 #include "avatar_data.h"
 #include "frame_geometry.h"
 
-#if defined(__SSE2__) || defined(_M_X64)
+// FACET_SDK_NO_SIMD (CMake FACET_SDK_SIMD=OFF) builds only the portable paths, as CPUs without
+// SSE2 run them.
+#if (defined(__SSE2__) || defined(_M_X64)) && !defined(FACET_SDK_NO_SIMD)
 #include <emmintrin.h>
 #include <xmmintrin.h>
 #define FACET_SYNTH_SSE2 1

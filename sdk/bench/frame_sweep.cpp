@@ -1,0 +1,119 @@
+// facet-frame-sweep [asset.glb]: synthesizes a sweep of frames (poses between and beyond the
+// capture views, a planned utterance's parameters, two output sizes, RGB and RGBA with a row
+// stride, with and without background and rigid part) and prints one FNV-1a hash per frame, then
+// the hash of all of them. Without an argument it sweeps two synthetic assets: the benchmark's
+// (32 prototypes, 256 x 192 layouts, 512 x 512 frames) and a small one with background frames.
+//
+// scripts/test runs it from the main build and from a build with FACET_SDK_SIMD=OFF and compares
+// the output: the portable paths must give the same bytes as the SSE2 / AVX2 kernels.
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "facet/facet.hpp"
+#include "facet/format/synthetic_asset.h"
+
+namespace {
+
+uint64_t fnv1a(const uint8_t* p, size_t n, uint64_t h = 1469598103934665603ull) {
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+// Prints the sweep's hashes for one avatar; returns false if a frame fails.
+bool sweep(const std::string& name, const facet::Avatar& avatar, uint64_t* all) {
+  const std::vector<facet::TimedPhoneme> phonemes = {{"sil", 0.0, 0.2}, {"m", 0.2, 0.3}, {"a", 0.3, 0.5},
+                                                     {"i:", 0.5, 0.7}, {"f", 0.7, 0.8}, {"u:", 0.8, 1.0},
+                                                     {"sil", 1.0, 1.3}};
+  facet::Trajectory trajectory;
+  const facet::Error e = facet::plan_trajectory(avatar, phonemes, {}, &trajectory);
+  if (!e.ok()) {
+    std::fprintf(stderr, "%s: plan: %s\n", name.c_str(), e.message.c_str());
+    return false;
+  }
+  std::vector<float> params(avatar.parameter_count());
+  facet::Workspace ws(avatar);
+  const float yaws[] = {-0.9f, -0.6f, -0.4f, -0.25f, 0.0f, 0.3f};
+  const uint32_t sizes[][2] = {{512, 512}, {301, 177}};
+  for (double t = 0.1; t < 1.3; t += 0.25) {
+    trajectory.sample(t, params);
+    for (const float yaw : yaws)
+      for (const auto& size : sizes)
+        for (uint32_t channels = 3; channels <= 4; ++channels)
+          for (int mode = 0; mode < 3; ++mode) {
+            facet::Camera cam = avatar.capture_camera(0);
+            const double sx = double(size[0]) / cam.width_px, sy = double(size[1]) / cam.height_px;
+            cam.fx_px *= sx, cam.cx_px *= sx, cam.fy_px *= sy, cam.cy_px *= sy;
+            cam.width_px = size[0], cam.height_px = size[1];
+            const size_t stride = size_t{size[0]} * channels + (channels == 4 ? 12 : 0);
+            std::vector<uint8_t> px((size[1] - 1) * stride + size_t{size[0]} * channels, 77);
+            facet::SynthesizeJob job;
+            job.avatar = &avatar;
+            job.shape = facet::Span<const float>(params.data(), avatar.shape_mode_count());
+            job.texture = facet::Span<const float>(params.data() + avatar.shape_mode_count(), avatar.prototype_count());
+            job.pose = {yaw, 0.04f * static_cast<float>(mode - 1), 0.02f};
+            job.camera = cam;
+            job.workspace = ws.bytes();
+            job.pixels = px;
+            job.channels = channels;
+            job.row_stride_bytes = stride;
+            job.draw_background = mode != 1;
+            job.draw_rigid = mode != 2;
+            if (job.Run() != facet::Status::kOk) {
+              std::fprintf(stderr, "%s: synthesize: %s\n", name.c_str(), job.error);
+              return false;
+            }
+            const uint64_t h = fnv1a(px.data(), px.size());
+            *all = fnv1a(reinterpret_cast<const uint8_t*>(&h), sizeof h, *all);
+            std::printf("%s t %.2f yaw %+.2f %ux%u x%u mode %d: %016llx\n", name.c_str(), t, yaw, size[0], size[1],
+                        channels, mode, static_cast<unsigned long long>(h));
+          }
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  uint64_t all = 1469598103934665603ull;
+  if (argc > 1) {
+    facet::Avatar avatar;
+    const facet::Error e = facet::Avatar::load_file(argv[1], &avatar);
+    if (!e.ok()) {
+      std::fprintf(stderr, "%s: %s\n", argv[1], e.message.c_str());
+      return 1;
+    }
+    if (!sweep(argv[1], avatar, &all)) return 1;
+  } else {
+    facet::format::SyntheticAssetOptions bench;
+    bench.prototype_count = 32;
+    bench.mode_count = 11;
+    bench.layout_width_px = 256;
+    bench.layout_height_px = 192;
+    bench.frame_width_px = 512;
+    bench.frame_height_px = 512;
+    bench.grid_columns = 13;
+    bench.grid_rows = 9;
+    facet::format::SyntheticAssetOptions small;
+    small.prototype_count = 6;
+    small.mode_count = 4;
+    small.layout_width_px = 96;
+    small.layout_height_px = 72;
+    small.frame_width_px = 200;
+    small.frame_height_px = 160;
+    small.background_frames = true;
+    const std::pair<const char*, facet::format::SyntheticAssetOptions> assets[] = {{"bench", bench}, {"small", small}};
+    for (const auto& [name, options] : assets) {
+      facet::Avatar avatar;
+      const facet::Error e = facet::Avatar::create(facet::format::make_synthetic_asset(options), &avatar);
+      if (!e.ok()) {
+        std::fprintf(stderr, "%s: %s\n", name, e.message.c_str());
+        return 1;
+      }
+      if (!sweep(name, avatar, &all)) return 1;
+    }
+  }
+  std::printf("all frames: %016llx\n", static_cast<unsigned long long>(all));
+  return 0;
+}

@@ -22,8 +22,9 @@ struct ViewData {
   const uint32_t* triangle_span_start = nullptr;  // M + 1
   const int32_t* triangle_span_row0 = nullptr;    // M
   const int32_t* triangle_spans = nullptr;        // 2 * start[M]
-  // M: 1 if the mask is 255 on every texel of the triangle's spans, so that its pixels take the
-  // blended colour as they are (alpha 255) wherever it is drawn from this view.
+  // M: 1 if the mask is 255 on every texel the triangle's bilinear samples read (its exact
+  // footprint, avatar.cpp footprint_opaque), so that its pixels take the blended colour as they are
+  // (alpha 255) wherever it is drawn from this view.
   const uint8_t* triangle_opaque = nullptr;
   const uint8_t* mask = nullptr;              // W x H
   const uint8_t* prototypes = nullptr;        // N images of W x H x 3, prototype_stride apart
@@ -114,7 +115,7 @@ struct WorkspaceLayout {
   size_t blended[kViewCount] = {0, 0};    // W x H x 3 uint8 per view
   size_t row_spans[kViewCount] = {0, 0};  // 2H int32 per view
   size_t opaque_rows = 0;       // 2 kMaxFrameSidePx int16: per output row, pixels the face covers opaquely
-  size_t canvas = 0;            // the larger ref_w x ref_h x 3 of views with a canvas, + 32 uint8
+  size_t canvas = 0;            // the larger ref_w x ref_h x 3 of views with a canvas, + 32 uint8 (0: none)
   size_t canvas_rows = 0;       // 2 ref_h int32 (the larger of those views)
   size_t accumulator = 0;       // N uint16: the quantized weights of the active prototypes
   size_t blend_rows = 0;        // N pointers: their rows

@@ -19,6 +19,7 @@
 #include "facet/facet.hpp"
 #include "facet/format/gltf_io.h"
 #include "facet/format/synthetic_asset.h"
+#include "bench_asset.h"
 #include "literal_eq15.h"
 
 namespace {
@@ -56,16 +57,7 @@ struct Fixture {
         std::exit(1);
       }
     } else {
-      facet::format::SyntheticAssetOptions o;
-      o.prototype_count = 32;
-      o.mode_count = 11;
-      o.layout_width_px = 256;
-      o.layout_height_px = 192;
-      o.frame_width_px = 512;
-      o.frame_height_px = 512;
-      o.grid_columns = 13;
-      o.grid_rows = 9;
-      asset = facet::format::make_synthetic_asset(o);
+      asset = facet::format::make_synthetic_asset(facet_bench::benchmark_asset_options());
       facet::format::write_glb(asset, &glb);
       const facet::Error e = facet::Avatar::create(asset, &avatar);
       if (!e.ok()) std::fprintf(stderr, "avatar: %s\n", e.message.c_str());

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "facet/facet.hpp"
+#include "bench_asset.h"
 #include "facet/format/synthetic_asset.h"
 
 namespace {
@@ -86,15 +87,7 @@ int main(int argc, char** argv) {
     }
     if (!sweep(argv[1], avatar, &all)) return 1;
   } else {
-    facet::format::SyntheticAssetOptions bench;
-    bench.prototype_count = 32;
-    bench.mode_count = 11;
-    bench.layout_width_px = 256;
-    bench.layout_height_px = 192;
-    bench.frame_width_px = 512;
-    bench.frame_height_px = 512;
-    bench.grid_columns = 13;
-    bench.grid_rows = 9;
+    const facet::format::SyntheticAssetOptions bench = facet_bench::benchmark_asset_options();
     facet::format::SyntheticAssetOptions small;
     small.prototype_count = 6;
     small.mode_count = 4;

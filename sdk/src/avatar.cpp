@@ -79,6 +79,22 @@ void mark_layout_spans(const float* a, const float* b, const float* c, int W, in
   }
 }
 
+// Appends the texel spans of triangle a, b, c (mark_layout_spans) to `spans`, one [x0, x1] pair per
+// row from the returned first row on. `rows` is 2H scratch, empty (INT_MAX, -1) on entry and on
+// return.
+int append_triangle_spans(const float* a, const float* b, const float* c, int W, int H, int32_t* rows,
+                          std::vector<int32_t>* spans) {
+  int first = 0, last = -1;
+  mark_layout_spans(a, b, c, W, H, rows, &first, &last);
+  for (int j = first; j <= last; ++j) {
+    int32_t* r = rows + 2 * static_cast<size_t>(j);
+    spans->push_back(r[0]);
+    spans->push_back(r[1]);
+    r[0] = INT_MAX, r[1] = -1;
+  }
+  return last >= first ? first : 0;
+}
+
 // Whether the mask (W x H) is 255 on every texel a bilinear sample inside layout triangle a, b, c
 // reads: a sample at (u, v) reads texels floor(u - 0.5) and the next, likewise in v (clamped to the
 // image), so texel row j serves samples with v in [j - 0.5, j + 1.5), each row's texels from
@@ -574,16 +590,10 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       cv.span_start[t + 1] = cv.span_start[t];
       if (!cv.on[t]) continue;
       const float* c = corners[t].data();
-      int first = 0, last = -1;
-      mark_layout_spans(c, c + 2, c + 4, Wb, Hb, rows.data(), &first, &last);
-      cv.span_row0[t] = last >= first ? first : 0;
-      for (int j = first; j <= last; ++j) {
-        int32_t* r = rows.data() + 2 * static_cast<size_t>(j);
-        cv.spans.push_back(r[0]);
-        cv.spans.push_back(r[1]);
-        for (int x = r[0]; x <= r[1]; ++x) fill(t, x, j);
-        r[0] = INT_MAX, r[1] = -1;
-      }
+      const size_t from = cv.spans.size();
+      cv.span_row0[t] = append_triangle_spans(c, c + 2, c + 4, Wb, Hb, rows.data(), &cv.spans);
+      for (size_t k = from; k < cv.spans.size(); k += 2)
+        for (int x = cv.spans[k]; x <= cv.spans[k + 1]; ++x) fill(t, x, cv.span_row0[t] + static_cast<int>((k - from) / 2));
       cv.span_start[t + 1] = static_cast<uint32_t>(cv.spans.size() / 2);
     }
   };
@@ -614,16 +624,8 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     const float* lv = a.views[v].vertices_px.data();
     for (uint32_t t = 0; t < M; ++t) {
       const uint32_t* tri = a.shape.triangles.data() + 3 * size_t{t};
-      int first = 0, last = -1;   // the rows visited, each left empty again after it is copied
-      mark_layout_spans(lv + 2 * size_t{tri[0]}, lv + 2 * size_t{tri[1]}, lv + 2 * size_t{tri[2]}, W, H, rows.data(),
-                        &first, &last);
-      span_row0[v][t] = last >= first ? first : 0;
-      for (int j = first; j <= last; ++j) {
-        int32_t* r = rows.data() + 2 * static_cast<size_t>(j);
-        spans[v].push_back(r[0]);
-        spans[v].push_back(r[1]);
-        r[0] = INT_MAX, r[1] = -1;
-      }
+      span_row0[v][t] = append_triangle_spans(lv + 2 * size_t{tri[0]}, lv + 2 * size_t{tri[1]},
+                                              lv + 2 * size_t{tri[2]}, W, H, rows.data(), &spans[v]);
       span_start[v][t + 1] = static_cast<uint32_t>(spans[v].size() / 2);
     }
   }

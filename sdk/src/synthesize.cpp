@@ -544,6 +544,18 @@ uint32_t triangle_view1_weight(const Avatar::Data& d, uint32_t t, const float rh
   return static_cast<uint32_t>(std::lround(r[1] / (r[0] + r[1]) * 256.0f));
 }
 
+// Merges triangle t's texel spans (found at load: rows row0[t] ... from pair start[t] of spans) into
+// the per-row spans `rows` (min of the starts, max of the ends).
+inline void merge_triangle_spans(const uint32_t* start, const int32_t* row0, const int32_t* spans, uint32_t t,
+                                 int32_t* rows) {
+  const int32_t* x = spans + 2 * size_t{start[t]};
+  int32_t* row = rows + 2 * static_cast<ptrdiff_t>(row0[t]);
+  for (uint32_t j = start[t]; j < start[t + 1]; ++j, x += 2, row += 2) {
+    row[0] = std::min(row[0], x[0]);
+    row[1] = std::max(row[1], x[1]);
+  }
+}
+
 struct Output {
   uint8_t* pixels;
   size_t stride;
@@ -785,14 +797,7 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
       for (int j = 0; j < H; ++j) canvas_rows[2 * j] = INT_MAX, canvas_rows[2 * j + 1] = -1;
       for (uint32_t k = 0; k < count; ++k) {
         const uint32_t t = order[k];
-        if (!cv->on[t]) continue;
-        const int32_t* x = cv->spans + 2 * size_t{cv->span_start[t]};
-        const uint32_t rows = cv->span_start[t + 1] - cv->span_start[t];
-        int32_t* row = canvas_rows + 2 * static_cast<ptrdiff_t>(cv->span_row0[t]);
-        for (uint32_t j = 0; j < rows; ++j, x += 2, row += 2) {
-          row[0] = std::min(row[0], x[0]);
-          row[1] = std::max(row[1], x[1]);
-        }
+        if (cv->on[t]) merge_triangle_spans(cv->span_start, cv->span_row0, cv->spans, t, canvas_rows);
       }
       const uint16_t q[2] = {static_cast<uint16_t>(base ? q1 : 256u - q1), static_cast<uint16_t>(base ? 256u - q1 : q1)};
       for (int j = 0; j < H; ++j) {
@@ -1001,13 +1006,7 @@ void render(const Avatar::Data& d, const SynthesizeJob& job, const FrameGeometry
       if ((v == 0 && q1 >= 256) || (v == 1 && q1 == 0)) continue;
       // The triangle's texel spans, found at load (avatar.cpp): merged row by row.
       const ViewData& vd = d.views[v];
-      const int32_t* x = vd.triangle_spans + 2 * size_t{vd.triangle_span_start[t]};
-      const uint32_t rows = vd.triangle_span_start[t + 1] - vd.triangle_span_start[t];
-      int32_t* row = spans[v] + 2 * static_cast<ptrdiff_t>(vd.triangle_span_row0[t]);
-      for (uint32_t j = 0; j < rows; ++j, x += 2, row += 2) {
-        row[0] = std::min(row[0], x[0]);
-        row[1] = std::max(row[1], x[1]);
-      }
+      merge_triangle_spans(vd.triangle_span_start, vd.triangle_span_row0, vd.triangle_spans, t, spans[v]);
       used[v] = true;
     }
   }

@@ -10,6 +10,12 @@ target_include_directories(facet_sdk PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(facet_sdk PUBLIC facet::format PRIVATE Eigen3::Eigen glm::glm Threads::Threads)
 facet_set_warnings(facet_sdk)
+# No fused multiply-adds from contraction: the kernels compiled for AVX-512 (which brings FMA) and
+# the portable paths on CPUs with FMA must compute the texel coordinates with the same roundings
+# as the SSE2 / AVX2 ones, so that every path gives the same pixels.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(facet_sdk PRIVATE -ffp-contract=off)
+endif()
 if(NOT FACET_SDK_SIMD)
   target_compile_definitions(facet_sdk PRIVATE FACET_SDK_NO_SIMD)
 endif()

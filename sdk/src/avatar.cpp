@@ -688,7 +688,7 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       RigidCanvasData& cd = canvas_data[b];
       cd.on = p.copy(cv.on.data(), RT);
       cd.other = p.copy(cv.other.data(), cv.other.size());
-      p.place<uint8_t>(8);   // the samplers read 8 bytes at a texel pair
+      p.place<uint8_t>(kSamplerPaddingBytes);
       cd.span_start = p.copy(cv.span_start.data(), cv.span_start.size());
       cd.span_row0 = p.copy(cv.span_row0.data(), cv.span_row0.size());
       cd.spans = p.copy(cv.spans.data(), cv.spans.size());
@@ -733,7 +733,7 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
         }
       vd.prototypes = pr;
       vd.reference = p.copy(task_pixels(v, N + 1).data(), task_pixels(v, N + 1).size());
-      p.place<uint8_t>(8);   // the samplers read 8 bytes at a texel pair: two past the last texel
+      p.place<uint8_t>(kSamplerPaddingBytes);
       if (background_task[v] >= 0) {
         const std::vector<uint8_t>& bg = tasks[static_cast<size_t>(background_task[v])].pixels;
         vd.background = p.copy(bg.data(), bg.size());

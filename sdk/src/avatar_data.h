@@ -9,6 +9,10 @@
 
 namespace facet {
 
+// Bytes after the last texel of every image the rigid part samples (reference frames, canvases):
+// its AVX-512 kernel loads 128 bytes from a texel (synthesize.cpp, bilinear16_rgb).
+constexpr size_t kSamplerPaddingBytes = 128;
+
 struct ViewData {
   Camera camera;
   LayoutInfo layout;

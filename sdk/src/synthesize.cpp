@@ -39,10 +39,23 @@
 // so the library itself still runs on any x86-64. FACET_SDK_NO_AVX2 builds without them (the
 // SSE2 and scalar paths, which give the same pixels).
 #if FACET_SYNTH_SSE2 && (defined(__GNUC__) || defined(__clang__)) && !defined(FACET_SDK_NO_AVX2)
+// GCC 12 warns inside its own AVX-512 intrinsics (their undefined pass-through operands).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #include <immintrin.h>
+#pragma GCC diagnostic pop
 #define FACET_SYNTH_AVX2 1
 #else
 #define FACET_SYNTH_AVX2 0
+#endif
+// AVX-512 (F, BW, VL, VBMI) kernels for the rigid part, chosen at run time where the CPU has them;
+// FACET_SDK_NO_AVX512 builds without them (the AVX2 kernels, which give the same pixels).
+#if FACET_SYNTH_AVX2 && !defined(FACET_SDK_NO_AVX512)
+#define FACET_SYNTH_AVX512 1
+#define FACET_AVX512_TARGET "avx2,avx512f,avx512bw,avx512vl,avx512vbmi"
+#else
+#define FACET_SYNTH_AVX512 0
 #endif
 
 namespace facet {
@@ -768,6 +781,151 @@ __attribute__((target("avx2"))) void rigid_triangle_avx2(const Sampler* const vs
 }
 #endif
 
+#if FACET_SYNTH_AVX512
+bool detect_avx512() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512vbmi");
+}
+const bool g_has_avx512 = detect_avx512();
+
+// Sixteen bilinear RGB samples, bit for bit bilinear8_rgb (and the scalar bilinear<3>). The lanes
+// are affine in the lane index (a span's pixels), so lanes 0 and 15 hold the extremes of x0 and
+// y0. Where all sixteen read from at most three rows (y0 within 1) and texel columns at most 40
+// apart, each row's texel pairs lie in 128 bytes from the smallest x0: two 64-byte loads per row
+// and one two-source byte permute per channel give the (left | right << 16) pairs, and lanes one
+// row lower take the next row's. Else two AVX2 halves. Reads up to 128 bytes from a texel of the
+// last row: kSamplerPaddingBytes.
+__attribute__((target(FACET_AVX512_TARGET))) inline void bilinear16_rgb(const Sampler& s, __m512i fu, __m512i fv,
+                                                                       __m512i out[3]) {
+  fu = _mm512_min_epi32(_mm512_max_epi32(fu, _mm512_setzero_si512()), _mm512_set1_epi32(s.max_x));
+  fv = _mm512_min_epi32(_mm512_max_epi32(fv, _mm512_setzero_si512()), _mm512_set1_epi32(s.max_y));
+  const __m512i x0 = _mm512_srai_epi32(fu, 16), y0 = _mm512_srai_epi32(fv, 16);
+  const __m512i first = _mm512_setzero_si512(), last = _mm512_set1_epi32(15);
+  const __m512i xa = _mm512_permutexvar_epi32(first, x0), xz = _mm512_permutexvar_epi32(last, x0);
+  const __m512i ya = _mm512_permutexvar_epi32(first, y0), yz = _mm512_permutexvar_epi32(last, y0);
+  const __m512i xb = _mm512_min_epi32(xa, xz), yb = _mm512_min_epi32(ya, yz);
+  const int spread = _mm_cvtsi128_si32(_mm512_castsi512_si128(_mm512_sub_epi32(_mm512_max_epi32(xa, xz), xb)));
+  const int rows = _mm_cvtsi128_si32(_mm512_castsi512_si128(_mm512_sub_epi32(_mm512_max_epi32(ya, yz), yb)));
+  if (spread > 40 || rows > 1) {
+    __m256i lo[3], hi[3];
+    bilinear8_rgb(s, _mm512_castsi512_si256(fu), _mm512_castsi512_si256(fv), lo);
+    bilinear8_rgb(s, _mm512_extracti64x4_epi64(fu, 1), _mm512_extracti64x4_epi64(fv, 1), hi);
+    for (int ch = 0; ch < 3; ++ch) out[ch] = _mm512_inserti64x4(_mm512_castsi256_si512(lo[ch]), hi[ch], 1);
+    return;
+  }
+  const __m512i b255 = _mm512_set1_epi32(255), k256 = _mm512_set1_epi32(256);
+  const __m512i fx = _mm512_and_si512(_mm512_srai_epi32(fu, 8), b255);
+  const __m512i fy = _mm512_and_si512(_mm512_srai_epi32(fv, 8), b255);
+  const __m512i wx = _mm512_or_si512(_mm512_sub_epi32(k256, fx), _mm512_slli_epi32(fx, 16));
+  const __m512i wy0 = _mm512_sub_epi32(k256, fy);
+  const int x_base = _mm_cvtsi128_si32(_mm512_castsi512_si128(xb));
+  const int y_base = _mm_cvtsi128_si32(_mm512_castsi512_si128(yb));
+  const uint8_t* r0 = s.pixels + static_cast<ptrdiff_t>(y_base) * s.stride + 3 * x_base;
+  __m512i win[3][2];
+  for (int r = 0; r < 2 + rows; ++r) {
+    win[r][0] = _mm512_loadu_si512(r0 + static_cast<ptrdiff_t>(r) * s.stride);
+    win[r][1] = _mm512_loadu_si512(r0 + static_cast<ptrdiff_t>(r) * s.stride + 64);
+  }
+  const __m512i rel = _mm512_sub_epi32(x0, xb);
+  const __m512i off = _mm512_add_epi32(rel, _mm512_add_epi32(rel, rel));   // 0..120
+  const __m512i off2 = _mm512_or_si512(off, _mm512_slli_epi32(off, 16));
+  const __mmask64 pair_bytes = 0x5555555555555555ull;   // bytes 0 and 2 of each lane: left, right
+  const __mmask16 lower = _mm512_cmpneq_epi32_mask(y0, yb);
+  const __m512i round = _mm512_set1_epi32(32768);
+  for (int ch = 0; ch < 3; ++ch) {
+    const __m512i idx = _mm512_add_epi32(off2, _mm512_set1_epi32(ch | (ch + 3) << 16));
+    __m512i top = _mm512_maskz_permutex2var_epi8(pair_bytes, win[0][0], idx, win[0][1]);
+    __m512i bot = _mm512_maskz_permutex2var_epi8(pair_bytes, win[1][0], idx, win[1][1]);
+    if (rows) {
+      top = _mm512_mask_blend_epi32(lower, top, bot);
+      bot = _mm512_mask_blend_epi32(lower, bot, _mm512_maskz_permutex2var_epi8(pair_bytes, win[2][0], idx, win[2][1]));
+    }
+    const __m512i t = _mm512_madd_epi16(top, wx), b = _mm512_madd_epi16(bot, wx);
+    out[ch] = _mm512_srli_epi32(
+        _mm512_add_epi32(_mm512_add_epi32(_mm512_mullo_epi32(t, wy0), _mm512_mullo_epi32(b, fy)), round), 16);
+  }
+}
+
+// Stores n (<= 16) pixels of 32-bit lanes R | G << 8 | B << 16 (| A << 24) as RGB or RGBA.
+template <int C>
+__attribute__((target(FACET_AVX512_TARGET), always_inline)) inline void store16(__m512i px, int n, uint8_t* dst) {
+  if (C == 4) {
+    _mm512_mask_storeu_epi32(dst, static_cast<__mmask16>((1u << n) - 1), px);
+  } else {
+    alignas(64) static constexpr uint8_t kPack3[64] = {
+        0,  1,  2,  4,  5,  6,  8,  9,  10, 12, 13, 14, 16, 17, 18, 20, 21, 22, 24, 25, 26, 28,
+        29, 30, 32, 33, 34, 36, 37, 38, 40, 41, 42, 44, 45, 46, 48, 49, 50, 52, 53, 54, 56, 57,
+        58, 60, 61, 62, 0,  0,  0,  0,  0,  0,  0,  0,  0,  0,  0,  0,  0,  0,  0,  0};
+    _mm512_mask_storeu_epi8(dst, (1ull << (3 * n)) - 1, _mm512_permutexvar_epi8(_mm512_load_si512(kPack3), px));
+  }
+}
+
+// Rigid-part pixels of one span, sixteen at a time: rigid_span_avx2's values.
+template <int C>
+__attribute__((target(FACET_AVX512_TARGET), always_inline)) inline void rigid_span_avx512(
+    const Sampler* const samplers[2], int nv, const uint32_t q[2], const int32_t fu[2], const int32_t fv[2],
+    const __m512i lane_du[2], const __m512i lane_dv[2], const __m512i su[2], const __m512i sv[2], int count,
+    uint8_t* dst) {
+  __m512i u[2], v[2];
+  for (int i = 0; i < nv; ++i) {
+    u[i] = _mm512_add_epi32(_mm512_set1_epi32(fu[i]), lane_du[i]);
+    v[i] = _mm512_add_epi32(_mm512_set1_epi32(fv[i]), lane_dv[i]);
+  }
+  const __m512i q0 = _mm512_set1_epi32(static_cast<int>(q[0])), q1 = _mm512_set1_epi32(static_cast<int>(q[1]));
+  const __m512i r128 = _mm512_set1_epi32(128);
+  for (int done = 0; done < count; done += 16) {
+    const int n = std::min(16, count - done);   // lanes past the span sample clamped texels, unused
+    __m512i c0[3];
+    bilinear16_rgb(*samplers[0], u[0], v[0], c0);
+    if (nv == 2) {
+      __m512i c1[3];
+      bilinear16_rgb(*samplers[1], u[1], v[1], c1);
+      for (int ch = 0; ch < 3; ++ch)
+        c0[ch] = _mm512_srli_epi32(
+            _mm512_add_epi32(_mm512_add_epi32(_mm512_mullo_epi32(c0[ch], q0), _mm512_mullo_epi32(c1[ch], q1)), r128), 8);
+    }
+    __m512i px = _mm512_or_si512(c0[0], _mm512_or_si512(_mm512_slli_epi32(c0[1], 8), _mm512_slli_epi32(c0[2], 16)));
+    if (C == 4) px = _mm512_or_si512(px, _mm512_set1_epi32(static_cast<int>(0xFF000000u)));
+    store16<C>(px, n, dst + C * done);
+    for (int i = 0; i < nv; ++i) u[i] = _mm512_add_epi32(u[i], su[i]), v[i] = _mm512_add_epi32(v[i], sv[i]);
+  }
+}
+
+// One rigid triangle with AVX-512: rigid_triangle_avx2 with sixteen lanes.
+template <int C>
+__attribute__((target(FACET_AVX512_TARGET))) void rigid_triangle_avx512(const Sampler* const vs[2], int nv,
+                                                                       const uint32_t q[2], const float aff[2][6],
+                                                                       const float* s0, const float* s1,
+                                                                       const float* s2, const int16_t* covered,
+                                                                       const Output& o) {
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  __m512i lane_du[2], lane_dv[2], su[2], sv[2];
+  int32_t du[2], dv[2];
+  for (int i = 0; i < nv; ++i) {
+    du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f), dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
+    lane_du[i] = _mm512_mullo_epi32(lane, _mm512_set1_epi32(du[i]));
+    lane_dv[i] = _mm512_mullo_epi32(lane, _mm512_set1_epi32(dv[i]));
+    su[i] = _mm512_set1_epi32(static_cast<int32_t>(16u * static_cast<uint32_t>(du[i])));
+    sv[i] = _mm512_set1_epi32(static_cast<int32_t>(16u * static_cast<uint32_t>(dv[i])));
+  }
+  scan_triangle(s0, s1, s2, o.width, o.height, [&](int y, int xa, int xb) __attribute__((target(FACET_AVX512_TARGET))) {
+    const float yc = static_cast<float>(y) + 0.5f, xc = static_cast<float>(xa) + 0.5f;
+    int32_t fu[2], fv[2];
+    for (int i = 0; i < nv; ++i) {
+      fu[i] = to_fixed(aff[i][0] * xc + aff[i][1] * yc + aff[i][2]);
+      fv[i] = to_fixed(aff[i][3] * xc + aff[i][4] * yc + aff[i][5]);
+    }
+    uncovered_parts(covered, y, xa, xb, [&](int x0, int x1, int k) __attribute__((target(FACET_AVX512_TARGET))) {
+      int32_t pu[2], pv[2];
+      for (int i = 0; i < nv; ++i) pu[i] = step_fixed(fu[i], k, du[i]), pv[i] = step_fixed(fv[i], k, dv[i]);
+      uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(x0) * C;
+      rigid_span_avx512<C>(vs, nv, q, pu, pv, lane_du, lane_dv, su, sv, x1 - x0 + 1, dst);
+    });
+  });
+}
+#endif
+
 // Rigid part: triangles from the reference frames (through the UVs), far to near, views by rho.
 template <int C>
 void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2], uint32_t* order, float* depth,
@@ -855,6 +1013,12 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
       ok = ok && affine_from(s0, s1, s2, t0, t1, t2, aff[i]);
     }
     if (!ok) continue;
+#if FACET_SYNTH_AVX512
+    if (g_has_avx512) {
+      rigid_triangle_avx512<C>(sp, nv, q, aff, s0, s1, s2, covered, o);
+      continue;
+    }
+#endif
 #if FACET_SYNTH_AVX2
     if (g_has_avx2) {
       rigid_triangle_avx2<C>(sp, nv, q, aff, s0, s1, s2, covered, o);

@@ -43,7 +43,7 @@ WorkspaceLayout workspace_layout(const Avatar::Data& d) {
   for (size_t b = 0; b < kViewCount; ++b)
     if (d.rigid_canvas[b].other) {
       const ViewData& v = d.views[b];
-      canvas_bytes = std::max(canvas_bytes, size_t{v.reference_width_px} * v.reference_height_px * 3 + 32);
+      canvas_bytes = std::max(canvas_bytes, size_t{v.reference_width_px} * v.reference_height_px * 3 + kSamplerPaddingBytes);
       canvas_rows = std::max(canvas_rows, size_t{v.reference_height_px});
     }
   if (canvas_bytes) {

@@ -49,8 +49,9 @@
 #else
 #define FACET_SYNTH_AVX2 0
 #endif
-// AVX-512 (F, BW, VL, VBMI) kernels for the rigid part, chosen at run time where the CPU has them;
-// FACET_SDK_NO_AVX512 builds without them (the AVX2 kernels, which give the same pixels).
+// AVX-512 (F, BW, VL, VBMI) kernels for the rigid part and the prototype blend, chosen at run time
+// where the CPU has them; FACET_SDK_NO_AVX512 builds without them (the AVX2 kernels, which give
+// the same pixels).
 #if FACET_SYNTH_AVX2 && !defined(FACET_SDK_NO_AVX512)
 #define FACET_SYNTH_AVX512 1
 #define FACET_AVX512_TARGET "avx2,avx512f,avx512bw,avx512vl,avx512vbmi"
@@ -425,6 +426,14 @@ bool detect_avx2() {
 }
 // Decided once at start-up (no lazy initialization, so no guard or lock in Run()).
 const bool g_has_avx2 = detect_avx2();
+#if FACET_SYNTH_AVX512
+bool detect_avx512() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512vbmi");
+}
+const bool g_has_avx512 = detect_avx512();
+#endif
 
 // blend_row for rows of >= 32 bytes with AVX2: 64 bytes of accumulators per pass, same values.
 // Two prototypes per multiply: pmaddubsw takes the weights as the unsigned operand (each 1..255
@@ -471,8 +480,52 @@ __attribute__((target("avx2"))) void blend_row_avx2(const uint8_t* const* src, c
 }
 #endif
 
+#if FACET_SYNTH_AVX512
+// blend_row_avx2 with 64-byte vectors: 128 bytes of accumulators per pass, same values.
+__attribute__((target(FACET_AVX512_TARGET))) void blend_row_avx512(const uint8_t* const* src, const uint16_t* q,
+                                                                  uint32_t active, size_t n, uint8_t* dst) {
+  const __m512i bias = _mm512_set1_epi16(static_cast<int16_t>(128 * 256 + 128 - 65536));
+  const __m512i flip = _mm512_set1_epi8(static_cast<char>(0x80));
+  auto chunk = [&](size_t at, bool wide) __attribute__((target(FACET_AVX512_TARGET))) {
+    __m512i lo0 = bias, hi0 = bias, lo1 = bias, hi1 = bias;
+    for (uint32_t i = 0; i < active; i += 2) {
+      const bool pair = i + 1 < active;
+      const uint8_t* a = src[i] + at;
+      const uint8_t* b = pair ? src[i + 1] + at : a;
+      const __m512i w = _mm512_set1_epi16(static_cast<int16_t>(q[i] | (pair ? q[i + 1] << 8 : 0)));
+      _mm_prefetch(reinterpret_cast<const char*>(a + kPrefetchAheadBytes), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(b + kPrefetchAheadBytes), _MM_HINT_T0);
+      const __m512i a0 = _mm512_xor_si512(_mm512_loadu_si512(a), flip);
+      const __m512i b0 = _mm512_xor_si512(_mm512_loadu_si512(b), flip);
+      lo0 = _mm512_add_epi16(lo0, _mm512_maddubs_epi16(w, _mm512_unpacklo_epi8(a0, b0)));
+      hi0 = _mm512_add_epi16(hi0, _mm512_maddubs_epi16(w, _mm512_unpackhi_epi8(a0, b0)));
+      if (wide) {
+        _mm_prefetch(reinterpret_cast<const char*>(a + 64 + kPrefetchAheadBytes), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(b + 64 + kPrefetchAheadBytes), _MM_HINT_T0);
+        const __m512i a1 = _mm512_xor_si512(_mm512_loadu_si512(a + 64), flip);
+        const __m512i b1 = _mm512_xor_si512(_mm512_loadu_si512(b + 64), flip);
+        lo1 = _mm512_add_epi16(lo1, _mm512_maddubs_epi16(w, _mm512_unpacklo_epi8(a1, b1)));
+        hi1 = _mm512_add_epi16(hi1, _mm512_maddubs_epi16(w, _mm512_unpackhi_epi8(a1, b1)));
+      }
+    }
+    _mm512_storeu_si512(dst + at, _mm512_packus_epi16(_mm512_srli_epi16(lo0, 8), _mm512_srli_epi16(hi0, 8)));
+    if (wide) _mm512_storeu_si512(dst + at + 64, _mm512_packus_epi16(_mm512_srli_epi16(lo1, 8), _mm512_srli_epi16(hi1, 8)));
+  };
+  size_t k = 0;
+  for (; k + 128 <= n; k += 128) chunk(k, true);
+  for (; k + 64 <= n; k += 64) chunk(k, false);
+  if (k < n) chunk(n - 64, false);   // the tail: one more chunk ending at n (same values again)
+}
+#endif
+
 void blend_row(const uint8_t* const* src, const uint16_t* q, uint32_t active, size_t n, uint8_t* dst) {
   size_t k = 0;
+#if FACET_SYNTH_AVX512
+  if (g_has_avx512 && n >= 64) {
+    blend_row_avx512(src, q, active, n, dst);
+    return;
+  }
+#endif
 #if FACET_SYNTH_AVX2
   if (g_has_avx2 && n >= 32) {
     blend_row_avx2(src, q, active, n, dst);
@@ -782,12 +835,6 @@ __attribute__((target("avx2"))) void rigid_triangle_avx2(const Sampler* const vs
 #endif
 
 #if FACET_SYNTH_AVX512
-bool detect_avx512() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512vbmi");
-}
-const bool g_has_avx512 = detect_avx512();
 
 // Sixteen bilinear RGB samples, bit for bit bilinear8_rgb (and the scalar bilinear<3>). The lanes
 // are affine in the lane index (a span's pixels), so lanes 0 and 15 hold the extremes of x0 and

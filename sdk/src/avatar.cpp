@@ -688,7 +688,7 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       RigidCanvasData& cd = canvas_data[b];
       cd.on = p.copy(cv.on.data(), RT);
       cd.other = p.copy(cv.other.data(), cv.other.size());
-      p.place<uint8_t>(kSamplerPaddingBytes);
+      p.place<uint8_t>(8);   // the samplers read 8 bytes at a texel pair
       cd.span_start = p.copy(cv.span_start.data(), cv.span_start.size());
       cd.span_row0 = p.copy(cv.span_row0.data(), cv.span_row0.size());
       cd.spans = p.copy(cv.spans.data(), cv.spans.size());

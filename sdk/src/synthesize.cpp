@@ -25,39 +25,7 @@
 
 #include "avatar_data.h"
 #include "frame_geometry.h"
-
-// FACET_SDK_NO_SIMD (CMake FACET_SDK_SIMD=OFF) builds only the portable paths, as CPUs without
-// SSE2 run them.
-#if (defined(__SSE2__) || defined(_M_X64)) && !defined(FACET_SDK_NO_SIMD)
-#include <emmintrin.h>
-#include <xmmintrin.h>
-#define FACET_SYNTH_SSE2 1
-#else
-#define FACET_SYNTH_SSE2 0
-#endif
-// AVX2 kernels for the warps, compiled for AVX2 with a target attribute and chosen at run time,
-// so the library itself still runs on any x86-64. FACET_SDK_NO_AVX2 builds without them (the
-// SSE2 and scalar paths, which give the same pixels).
-#if FACET_SYNTH_SSE2 && (defined(__GNUC__) || defined(__clang__)) && !defined(FACET_SDK_NO_AVX2)
-// GCC 12 warns inside its own AVX-512 intrinsics (their undefined pass-through operands).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#include <immintrin.h>
-#pragma GCC diagnostic pop
-#define FACET_SYNTH_AVX2 1
-#else
-#define FACET_SYNTH_AVX2 0
-#endif
-// AVX-512 (F, BW, VL, VBMI) kernels for the rigid part and the prototype blend, chosen at run time
-// where the CPU has them; FACET_SDK_NO_AVX512 builds without them (the AVX2 kernels, which give
-// the same pixels).
-#if FACET_SYNTH_AVX2 && !defined(FACET_SDK_NO_AVX512)
-#define FACET_SYNTH_AVX512 1
-#define FACET_AVX512_TARGET "avx2,avx512f,avx512bw,avx512vl,avx512vbmi"
-#else
-#define FACET_SYNTH_AVX512 0
-#endif
+#include "simd.h"
 
 namespace facet {
 
@@ -138,7 +106,7 @@ inline T load_bytes(const uint8_t* p) {
   return w;
 }
 
-#if FACET_SYNTH_AVX2
+#if FACET_HAVE_AVX2
 // Eight bilinear RGB samples of the 3-channel image of `s` at fixed-point texel coordinates
 // (fu, fv) — bit for bit the scalar bilinear<3>: the same clamps, the same integer weights, the
 // same rounding. Channel c of the result is in out[c] (32-bit lanes, 0..255). Reads 8 bytes at a
@@ -269,7 +237,7 @@ __attribute__((target("avx2"), always_inline)) inline void rigid_span_avx2(
 }
 #endif
 
-#if FACET_SYNTH_AVX2
+#if FACET_HAVE_AVX2
 // Eight bilinear samples of a 1-channel image (the mask), bit for bit bilinear<1>. Reads 4 bytes
 // at a texel (the block has data after every mask).
 __attribute__((target("avx2"))) inline __m256i bilinear8_grey(const Sampler& s, __m256i fu, __m256i fv) {
@@ -419,21 +387,7 @@ __attribute__((target("avx2"), always_inline)) inline void face_span_avx2(
 // touches memory.
 constexpr size_t kPrefetchAheadBytes = 512;
 
-#if FACET_SYNTH_AVX2
-bool detect_avx2() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
-}
-// Decided once at start-up (no lazy initialization, so no guard or lock in Run()).
-const bool g_has_avx2 = detect_avx2();
-#if FACET_SYNTH_AVX512
-bool detect_avx512() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512vbmi");
-}
-const bool g_has_avx512 = detect_avx512();
-#endif
+#if FACET_HAVE_AVX2
 
 // blend_row for rows of >= 32 bytes with AVX2: 64 bytes of accumulators per pass, same values.
 // Two prototypes per multiply: pmaddubsw takes the weights as the unsigned operand (each 1..255
@@ -480,7 +434,7 @@ __attribute__((target("avx2"))) void blend_row_avx2(const uint8_t* const* src, c
 }
 #endif
 
-#if FACET_SYNTH_AVX512
+#if FACET_HAVE_AVX512
 // blend_row_avx2 with 64-byte vectors: 128 bytes of accumulators per pass, same values.
 __attribute__((target(FACET_AVX512_TARGET))) void blend_row_avx512(const uint8_t* const* src, const uint16_t* q,
                                                                   uint32_t active, size_t n, uint8_t* dst) {
@@ -520,19 +474,19 @@ __attribute__((target(FACET_AVX512_TARGET))) void blend_row_avx512(const uint8_t
 
 void blend_row(const uint8_t* const* src, const uint16_t* q, uint32_t active, size_t n, uint8_t* dst) {
   size_t k = 0;
-#if FACET_SYNTH_AVX512
-  if (g_has_avx512 && n >= 64) {
+#if FACET_HAVE_AVX512
+  if (g_cpu_avx512 && n >= 64) {
     blend_row_avx512(src, q, active, n, dst);
     return;
   }
 #endif
-#if FACET_SYNTH_AVX2
-  if (g_has_avx2 && n >= 32) {
+#if FACET_HAVE_AVX2
+  if (g_cpu_avx2 && n >= 32) {
     blend_row_avx2(src, q, active, n, dst);
     return;
   }
 #endif
-#if FACET_SYNTH_SSE2
+#if FACET_HAVE_SSE2
   if (n >= 16) {
     const __m128i zero = _mm_setzero_si128(), half = _mm_set1_epi16(128);
     auto chunk32 = [&](size_t at) {
@@ -672,7 +626,7 @@ inline int32_t step_fixed(int32_t fu, int k, int32_t du) {
   return static_cast<int32_t>(static_cast<uint32_t>(fu) + static_cast<uint32_t>(k) * static_cast<uint32_t>(du));
 }
 
-#if FACET_SYNTH_AVX2
+#if FACET_HAVE_AVX2
 // Four background pixels per step: 16 source bytes from base[g], rearranged by mask[g] into four
 // output pixels (RGB: 12 bytes and 4 that the next step overwrites; RGBA: alpha ORed in).
 template <int C>
@@ -719,10 +673,10 @@ void fill_background(const ViewData& v, const Output& o) {
       }
     }
     int groups = 0;   // leading four-pixel groups done by shuffles
-#if FACET_SYNTH_AVX2
+#if FACET_HAVE_AVX2
     alignas(16) uint8_t mask[kChunk / 4][16];
     uint32_t base[kChunk / 4];
-    if (g_has_avx2 && !identity) {
+    if (g_cpu_avx2 && !identity) {
       // The last store of 16 bytes must end inside this chunk's pixels.
       const int max_groups = n * C >= 16 ? (n * C - 16) / (4 * C) + 1 : 0;
       const uint32_t row_bytes = static_cast<uint32_t>(rw) * 3;
@@ -753,7 +707,7 @@ void fill_background(const ViewData& v, const Output& o) {
         std::memcpy(dst, src_row, static_cast<size_t>(rw) * 3);
         continue;
       }
-#if FACET_SYNTH_AVX2
+#if FACET_HAVE_AVX2
       if (groups) background_groups_ssse3<C>(src_row, base, mask, groups, dst);
 #endif
       for (int i = 4 * groups; i + 1 < n; ++i) {
@@ -770,7 +724,7 @@ void fill_background(const ViewData& v, const Output& o) {
   }
 }
 
-#if FACET_SYNTH_AVX2
+#if FACET_HAVE_AVX2
 // One non-rigid triangle with AVX2: the lane offsets once per triangle, the row scan and the span
 // kernel inlined.
 template <int C, bool Opaque>
@@ -800,7 +754,7 @@ __attribute__((target("avx2"))) void face_triangle_avx2(const Sampler* const col
 }
 #endif
 
-#if FACET_SYNTH_AVX2
+#if FACET_HAVE_AVX2
 // One rigid triangle with AVX2: the per-row work of the scalar path (start texel of each span) and
 // the per-triangle lane offsets computed once, the spans drawn by rigid_span_avx2 inline.
 template <int C>
@@ -834,7 +788,7 @@ __attribute__((target("avx2"))) void rigid_triangle_avx2(const Sampler* const vs
 }
 #endif
 
-#if FACET_SYNTH_AVX512
+#if FACET_HAVE_AVX512
 
 // Sixteen bilinear RGB samples, bit for bit bilinear8_rgb (and the scalar bilinear<3>). The lanes
 // are affine in the lane index (a span's pixels), so lanes 0 and 15 hold the extremes of x0 and
@@ -1060,14 +1014,14 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
       ok = ok && affine_from(s0, s1, s2, t0, t1, t2, aff[i]);
     }
     if (!ok) continue;
-#if FACET_SYNTH_AVX512
-    if (g_has_avx512) {
+#if FACET_HAVE_AVX512
+    if (g_cpu_avx512) {
       rigid_triangle_avx512<C>(sp, nv, q, aff, s0, s1, s2, covered, o);
       continue;
     }
 #endif
-#if FACET_SYNTH_AVX2
-    if (g_has_avx2) {
+#if FACET_HAVE_AVX2
+    if (g_cpu_avx2) {
       rigid_triangle_avx2<C>(sp, nv, q, aff, s0, s1, s2, covered, o);
       continue;
     }
@@ -1135,8 +1089,8 @@ void draw_face(const Avatar::Data& d, const FrameGeometry& g, const float rho[2]
       ok = ok && affine_from(s0, s1, s2, lv + 2 * tri[0], lv + 2 * tri[1], lv + 2 * tri[2], aff[i]);
     }
     if (!ok) continue;
-#if FACET_SYNTH_AVX2
-    if (g_has_avx2) {
+#if FACET_HAVE_AVX2
+    if (g_cpu_avx2) {
       const Sampler* const cs[2] = {&colour[views[0]], &colour[views[nv - 1]]};
       const Sampler* const ms[2] = {&mask[views[0]], &mask[views[nv - 1]]};
       if (opaque) face_triangle_avx2<C, true>(cs, ms, nv, q, aff, s0, s1, s2, o);

@@ -1,11 +1,13 @@
 // facet-frame-sweep [asset.glb]: synthesizes a sweep of frames (poses between and beyond the
 // capture views, a planned utterance's parameters, two output sizes, RGB and RGBA with a row
-// stride, with and without background and rigid part) and prints one FNV-1a hash per frame, then
-// the hash of all of them. Without an argument it sweeps two synthetic assets: the benchmark's
+// stride, with and without background and rigid part) and prints one FNV-1a hash per frame; then
+// evaluates a sweep of frame geometries (poses as far as seen from behind, so that triangles
+// fold over and hide one another) and prints one hash of all of EvaluateJob's outputs per
+// frame; then the hash of all of them. Without an argument it sweeps two synthetic assets: the benchmark's
 // (32 prototypes, 256 x 192 layouts, 512 x 512 frames) and a small one with background frames.
 //
 // scripts/test runs it from the main build and from a build with FACET_SDK_SIMD=OFF and compares
-// the output: the portable paths must give the same bytes as the SSE2 / AVX2 kernels.
+// the output: the portable paths must give the same bytes as the SSE2 / AVX2 / AVX-512 kernels.
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -20,6 +22,60 @@ namespace {
 uint64_t fnv1a(const uint8_t* p, size_t n, uint64_t h = 1469598103934665603ull) {
   for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
   return h;
+}
+
+// Prints one hash of EvaluateJob's outputs per pose of the evaluate sweep; false if one fails.
+bool evaluate_sweep(const std::string& name, const facet::Avatar& avatar, const facet::Trajectory& trajectory,
+                    uint64_t* all) {
+  std::vector<float> params(avatar.parameter_count());
+  facet::Workspace ws(avatar);
+  const size_t L = avatar.vertex_count();
+  std::vector<float> model(3 * L), cam(3 * L), screen(2 * L), morph(avatar.shape_mode_count());
+  std::vector<float> texture(avatar.prototype_count()), rigid(2 * size_t{avatar.rigid_vertex_count()});
+  std::vector<uint8_t> visible(avatar.triangle_count());
+  const float yaws[] = {-2.6f, -1.5f, -1.2f, -0.9f, -0.5f, 0.0f, 0.4f, 1.1f, 1.6f, 3.1f};
+  for (double t = 0.1; t < 1.3; t += 0.25) {
+    trajectory.sample(t, params);
+    for (const float yaw : yaws)
+      for (uint32_t view = 0; view < 2; ++view)
+        for (int pitch = -1; pitch <= 1; ++pitch) {
+          facet::EvaluateJob job;
+          job.avatar = &avatar;
+          job.shape = facet::Span<const float>(params.data(), avatar.shape_mode_count());
+          job.texture = facet::Span<const float>(params.data() + avatar.shape_mode_count(), avatar.prototype_count());
+          job.pose = {yaw, 0.35f * static_cast<float>(pitch), -0.05f * static_cast<float>(pitch)};
+          job.camera = avatar.capture_camera(view);
+          job.workspace = ws.bytes();
+          job.model_vertices = model;
+          job.camera_vertices = cam;
+          job.screen_vertices = screen;
+          job.morph_weights = morph;
+          job.texture_weights = texture;
+          job.rigid_screen_vertices = rigid;
+          job.triangle_visible = visible;
+          facet::ViewBlend blend;
+          job.view_blend = &blend;
+          if (job.Run() != facet::Status::kOk) {
+            std::fprintf(stderr, "%s: evaluate: %s\n", name.c_str(), job.error);
+            return false;
+          }
+          auto bytes = [](const auto& v) { return reinterpret_cast<const uint8_t*>(v.data()); };
+          uint64_t h = fnv1a(bytes(model), model.size() * sizeof(float));
+          h = fnv1a(bytes(cam), cam.size() * sizeof(float), h);
+          h = fnv1a(bytes(screen), screen.size() * sizeof(float), h);
+          h = fnv1a(bytes(morph), morph.size() * sizeof(float), h);
+          h = fnv1a(bytes(texture), texture.size() * sizeof(float), h);
+          h = fnv1a(bytes(rigid), rigid.size() * sizeof(float), h);
+          h = fnv1a(visible.data(), visible.size(), h);
+          h = fnv1a(reinterpret_cast<const uint8_t*>(blend.rho), sizeof blend.rho, h);
+          *all = fnv1a(reinterpret_cast<const uint8_t*>(&h), sizeof h, *all);
+          size_t shown = 0;
+          for (const uint8_t v : visible) shown += v;
+          std::printf("%s evaluate t %.2f yaw %+.2f view %u pitch %+d: %zu of %zu triangles visible: %016llx\n",
+                      name.c_str(), t, yaw, view, pitch, shown, visible.size(), static_cast<unsigned long long>(h));
+        }
+  }
+  return true;
 }
 
 // Prints the sweep's hashes for one avatar; returns false if a frame fails.
@@ -71,7 +127,7 @@ bool sweep(const std::string& name, const facet::Avatar& avatar, uint64_t* all) 
                         channels, mode, static_cast<unsigned long long>(h));
           }
   }
-  return true;
+  return evaluate_sweep(name, avatar, trajectory, all);
 }
 
 }  // namespace

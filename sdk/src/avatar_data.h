@@ -102,13 +102,25 @@ constexpr uint32_t kMaxFrameSidePx = 16384;
 
 // The occlusion test's screen grid has at most this many cells per side.
 constexpr uint32_t kOcclusionGridSide = 32;
+// Its per-triangle and cell-ordered arrays carry this many elements after the last, so that a
+// vector kernel may load or store 8 lanes from any position (the lanes past the end masked off).
+constexpr uint32_t kOcclusionPadding = 8;
+// The occlusion test's per-triangle table (evaluate.cpp), one 4-byte array each.
+enum OcclusionArray : uint32_t {
+  kCentroidX, kCentroidY, kCentroidInvZ,  // screen centroid and its 1/z
+  kBoxX0, kBoxX1, kBoxY0, kBoxY1,         // screen bounding box
+  kInvArea,                               // 1 / signed screen area (0: hides nothing)
+  kCells,                                 // grid cells its box overlaps, 4 packed bytes (~0: none)
+  kCellOf,                                // grid cell of its centroid
+  kOcclusionArrayCount
+};
 
 // Where each scratch array of a job lives inside the workspace (byte offsets, 64-aligned).
 struct WorkspaceLayout {
   size_t model_vertices = 0;    // 3L float
   size_t camera_vertices = 0;   // 3L float
   size_t screen_vertices = 0;   // 2L float
-  size_t triangle_front = 0;    // M uint8
+  size_t triangle_front = 0;    // M + kOcclusionPadding uint8
   size_t triangle_depth = 0;    // M float
   size_t triangle_order = 0;    // M uint32
   size_t texture_weights = 0;   // N float
@@ -119,15 +131,15 @@ struct WorkspaceLayout {
   size_t blended[kViewCount] = {0, 0};    // W x H x 3 uint8 per view
   size_t row_spans[kViewCount] = {0, 0};  // 2H int32 per view
   size_t opaque_rows = 0;       // 2 kMaxFrameSidePx int16: per output row, pixels the face covers opaquely
-  size_t canvas = 0;            // the larger ref_w x ref_h x 3 of views with a canvas, + 32 uint8 (0: none)
+  size_t canvas = 0;            // the larger ref_w x ref_h x 3 of views with a canvas, + kSamplerPaddingBytes (0: none)
   size_t canvas_rows = 0;       // 2 ref_h int32 (the larger of those views)
   size_t accumulator = 0;       // N uint16: the quantized weights of the active prototypes
   size_t blend_rows = 0;        // N pointers: their rows
   size_t active_weights = 0;    // N ActiveWeight
-  size_t occlusion_centroids = 0;   // 3M float: centroid x, y and 1/z per triangle
-  size_t occlusion_cell_of = 0;     // M uint32: grid cell of each centroid
+  size_t occlusion_table[kOcclusionArrayCount] = {};  // M + kOcclusionPadding 4-byte values each
   size_t occlusion_cell_start = 0;  // kOcclusionGridSide^2 + 1 uint32
-  size_t occlusion_sorted = 0;      // M uint32: triangles ordered by cell
+  size_t occlusion_sorted = 0;      // M + kOcclusionPadding uint32: triangles ordered by cell
+  size_t occlusion_sorted_xyz[3] = {0, 0, 0};  // M + kOcclusionPadding float each: their centroids
   size_t occlusion_inv_z = 0;       // L float: 1/z of each vertex
   size_t total = 0;
 };

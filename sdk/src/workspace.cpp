@@ -25,7 +25,7 @@ WorkspaceLayout workspace_layout(const Avatar::Data& d) {
   w.model_vertices = take(3 * L * sizeof(float));
   w.camera_vertices = take(3 * L * sizeof(float));
   w.screen_vertices = take(2 * L * sizeof(float));
-  w.triangle_front = take(M);
+  w.triangle_front = take(M + kOcclusionPadding);
   w.triangle_depth = take(M * sizeof(float));
   w.triangle_order = take(M * sizeof(uint32_t));
   w.texture_weights = take(d.prototype_count * sizeof(float));
@@ -53,10 +53,10 @@ WorkspaceLayout workspace_layout(const Avatar::Data& d) {
   w.accumulator = take(d.prototype_count * sizeof(uint16_t));
   w.blend_rows = take(d.prototype_count * sizeof(const uint8_t*));
   w.active_weights = take(d.prototype_count * 2 * sizeof(uint32_t));
-  w.occlusion_centroids = take(3 * M * sizeof(float));
-  w.occlusion_cell_of = take(M * sizeof(uint32_t));
+  for (size_t& a : w.occlusion_table) a = take((M + kOcclusionPadding) * sizeof(float));
   w.occlusion_cell_start = take((size_t{kOcclusionGridSide} * kOcclusionGridSide + 1) * sizeof(uint32_t));
-  w.occlusion_sorted = take(M * sizeof(uint32_t));
+  w.occlusion_sorted = take((M + kOcclusionPadding) * sizeof(uint32_t));
+  for (size_t& a : w.occlusion_sorted_xyz) a = take((M + kOcclusionPadding) * sizeof(float));
   w.occlusion_inv_z = take(L * sizeof(float));
   w.total = align_up(off, kWorkspaceAlignment);
   return w;

@@ -125,14 +125,25 @@ FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, 
   float* tw = carve<float>(workspace, wl.texture_weights);
   const size_t L = d.vertex_count, K = d.mode_count;
 
-  // Eq. 8 with modes pre-scaled by sqrt(eigenvalue): V = mean + sum_k s_k (sqrt(l_k) u_k).
-  std::copy(d.mean, d.mean + 3 * L, model);
-  for (size_t k = 0; k < K; ++k) {
-    const float s = shape[k];
-    if (s == 0.0f) continue;
-    const float* u = d.scaled_modes + k * 3 * L;
-    for (size_t j = 0; j < 3 * L; ++j) model[j] += s * u[j];
-  }
+  // Eq. 8 with modes pre-scaled by sqrt(eigenvalue): V = mean + sum_k s_k (sqrt(l_k) u_k), the
+  // modes with s_k = 0 left out. Blocks of 16 coordinates are summed in registers over the modes
+  // (each coordinate's sum in mode order, as a mode-by-mode pass would round it).
+  constexpr size_t kBlock = 16;
+  const size_t n = 3 * L;
+  auto accumulate = [&](size_t j0, size_t r) {
+    float acc[kBlock];
+    for (size_t i = 0; i < r; ++i) acc[i] = d.mean[j0 + i];
+    for (size_t k = 0; k < K; ++k) {
+      const float s = shape[k];
+      if (s == 0.0f) continue;
+      const float* u = d.scaled_modes + k * n + j0;
+      for (size_t i = 0; i < r; ++i) acc[i] += s * u[i];
+    }
+    for (size_t i = 0; i < r; ++i) model[j0 + i] = acc[i];
+  };
+  size_t j0 = 0;
+  for (; j0 + kBlock <= n; j0 += kBlock) accumulate(j0, kBlock);
+  if (j0 < n) accumulate(j0, n - j0);
 
   // Eq. 12: Xc = Rc * (P * V) + tc = (Rc P) V + tc; eq. 13: pinhole projection.
   double P[9], A[9];

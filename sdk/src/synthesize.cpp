@@ -823,11 +823,12 @@ __attribute__((target(FACET_AVX512_TARGET))) inline void bilinear16_rgb(const Sa
   const int x_base = _mm_cvtsi128_si32(_mm512_castsi512_si128(xb));
   const int y_base = _mm_cvtsi128_si32(_mm512_castsi512_si128(yb));
   const uint8_t* r0 = s.pixels + static_cast<ptrdiff_t>(y_base) * s.stride + 3 * x_base;
-  __m512i win[3][2];
-  for (int r = 0; r < 2 + rows; ++r) {
-    win[r][0] = _mm512_loadu_si512(r0 + static_cast<ptrdiff_t>(r) * s.stride);
-    win[r][1] = _mm512_loadu_si512(r0 + static_cast<ptrdiff_t>(r) * s.stride + 64);
-  }
+  // Each row's 128-byte window, the third only where the lanes reach a row lower.
+  const uint8_t* r1 = r0 + s.stride;
+  const __m512i w00 = _mm512_loadu_si512(r0), w01 = _mm512_loadu_si512(r0 + 64);
+  const __m512i w10 = _mm512_loadu_si512(r1), w11 = _mm512_loadu_si512(r1 + 64);
+  __m512i w20 = w10, w21 = w11;
+  if (rows) w20 = _mm512_loadu_si512(r1 + s.stride), w21 = _mm512_loadu_si512(r1 + s.stride + 64);
   const __m512i rel = _mm512_sub_epi32(x0, xb);
   const __m512i off = _mm512_add_epi32(rel, _mm512_add_epi32(rel, rel));   // 0..120
   const __m512i off2 = _mm512_or_si512(off, _mm512_slli_epi32(off, 16));
@@ -836,11 +837,11 @@ __attribute__((target(FACET_AVX512_TARGET))) inline void bilinear16_rgb(const Sa
   const __m512i round = _mm512_set1_epi32(32768);
   for (int ch = 0; ch < 3; ++ch) {
     const __m512i idx = _mm512_add_epi32(off2, _mm512_set1_epi32(ch | (ch + 3) << 16));
-    __m512i top = _mm512_maskz_permutex2var_epi8(pair_bytes, win[0][0], idx, win[0][1]);
-    __m512i bot = _mm512_maskz_permutex2var_epi8(pair_bytes, win[1][0], idx, win[1][1]);
+    __m512i top = _mm512_maskz_permutex2var_epi8(pair_bytes, w00, idx, w01);
+    __m512i bot = _mm512_maskz_permutex2var_epi8(pair_bytes, w10, idx, w11);
     if (rows) {
       top = _mm512_mask_blend_epi32(lower, top, bot);
-      bot = _mm512_mask_blend_epi32(lower, bot, _mm512_maskz_permutex2var_epi8(pair_bytes, win[2][0], idx, win[2][1]));
+      bot = _mm512_mask_blend_epi32(lower, bot, _mm512_maskz_permutex2var_epi8(pair_bytes, w20, idx, w21));
     }
     const __m512i t = _mm512_madd_epi16(top, wx), b = _mm512_madd_epi16(bot, wx);
     out[ch] = _mm512_srli_epi32(

@@ -371,23 +371,25 @@ void summary(const std::map<std::string, double>& wall, const std::map<std::stri
     const char* name;
     double target_ms;  // < 0: no target
     const char* target;
+    bool wall_only;    // the target is a latency: the CPU column (all threads) gets no verdict
   };
   const Row rows[] = {
-      {"synthesize full frame (bg + rigid + face)", "BM_Synthesize512", 1.0, "<= 1 ms"},
-      {"synthesize face only", "BM_SynthesizeFace512", -1, ""},
-      {"literal eq. 15, face only", "BM_LiteralEq15Face512", -1, ""},
-      {"streaming read of the touched bytes", "BM_StreamingReadFloor", -1, ""},
-      {"the same + reference bytes read + frame written", "BM_StreamingFullFrameFloor", -1, ""},
-      {"evaluate", "BM_Evaluate", 0.010, "<= 0.010 ms"},
-      {"plan 10 s of speech", "BM_Plan10s", 1.0, "<= 1 ms"},
-      {"sample the trajectory", "BM_SampleTrajectory", -1, ""},
-      {"load asset from .glb bytes (process cpu)", "BM_LoadFromBytes", 50.0, "<= 50 ms"},
+      {"synthesize full frame (bg + rigid + face)", "BM_Synthesize512", 1.0, "<= 1 ms", false},
+      {"synthesize face only", "BM_SynthesizeFace512", -1, "", false},
+      {"literal eq. 15, face only", "BM_LiteralEq15Face512", -1, "", false},
+      {"streaming read of the touched bytes", "BM_StreamingReadFloor", -1, "", false},
+      {"the same + reference bytes read + frame written", "BM_StreamingFullFrameFloor", -1, "", false},
+      {"evaluate", "BM_Evaluate", 0.010, "<= 0.010 ms", false},
+      {"plan 10 s of speech", "BM_Plan10s", 1.0, "<= 1 ms", false},
+      {"sample the trajectory", "BM_SampleTrajectory", -1, "", false},
+      {"load asset from .glb (cpu: all threads)", "BM_LoadFromBytes", 50.0, "<= 50 ms wall", true},
   };
   for (const Row& r : rows) {
     const double w = get(wall, r.name), c = get(cpu, r.name), fw = get(fast, r.name);
     char verdict[32] = "";
     if (r.target_ms > 0)
-      std::snprintf(verdict, sizeof verdict, "%s / %s", mark(w >= 0 && w <= r.target_ms), mark(c >= 0 && c <= r.target_ms));
+      std::snprintf(verdict, sizeof verdict, "%s / %s", mark(w >= 0 && w <= r.target_ms),
+                    r.wall_only ? "n/a" : mark(c >= 0 && c <= r.target_ms));
     if (w < 0 || c < 0)
       std::printf("%-44s %10s %10s   %-22s\n", r.label, "not run", "not run", r.target);
     else
@@ -405,12 +407,17 @@ void summary(const std::map<std::string, double>& wall, const std::map<std::stri
       std::printf("ratios (%s): not computed (they need all five synthesis benchmarks in the run)\n", kind);
       continue;
     }
+    // Issue 5's ratios: the literal eq. 15 and the floor (the prototype bytes one frame touches,
+    // which only the face reads) against the face, the paper's 150 ms against the full frame.
     std::printf("ratios (%s): literal/ours(face) = %.1fx [>= 20x %s]  ours(face)/floor = %.2fx [<= 4x %s]  "
-                "ours(full)/floor = %.2fx [<= 4x %s]  ours(full)/full-frame floor = %.2fx [<= 4x %s]  "
                 "paper 150 ms/ours(full) = %.0fx [>= 150x %s]\n",
-                kind, literal / face, mark(literal / face >= 20.0), face / floor_ms,
-                mark(face / floor_ms <= 4.0), full / floor_ms, mark(full / floor_ms <= 4.0), full / full_floor_ms,
-                mark(full / full_floor_ms <= 4.0), paper_ms / full, mark(paper_ms / full >= 150.0));
+                kind, literal / face, mark(literal / face >= 20.0), face / floor_ms, mark(face / floor_ms <= 4.0),
+                paper_ms / full, mark(paper_ms / full >= 150.0));
+    // Our own, stricter goals: the full frame (background and rigid part too, which read no
+    // prototype bytes) against the prototype floor, and against the floor of every byte it moves.
+    std::printf("  own goals (%s): ours(full)/floor = %.2fx [<= 4x %s]  ours(full)/full-frame floor = %.2fx [<= 4x %s]\n",
+                kind, full / floor_ms, mark(full / floor_ms <= 4.0), full / full_floor_ms,
+                mark(full / full_floor_ms <= 4.0));
   }
 }
 

@@ -492,9 +492,10 @@ bool AvatarRenderer::render(const FrameInput& f, const Overlays& overlays, std::
   glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
   const float* rho = weights_.blend.rho;
 
-  // Background: the reference frame of the dominant view.
+  // Background: the background frame (else the reference frame) of the view nearer the camera
+  // itself (ViewBlend::background_view), as the SDK draws it.
   glUseProgram(background_.id);
-  glUniform1i(background_.loc("u_background"), rho[1] > rho[0] ? kUnitBackground1 : kUnitBackground0);
+  glUniform1i(background_.loc("u_background"), weights_.blend.background_view ? kUnitBackground1 : kUnitBackground0);
   glUniform2i(background_.loc("u_output_size"), static_cast<GLint>(width_), static_cast<GLint>(height_));
   glBindVertexArray(vao_empty_);
   glDrawArrays(GL_TRIANGLES, 0, 3);

@@ -2,6 +2,7 @@
 // facet::Workspace. Errors are kept per thread in a fixed buffer, so reporting one never allocates.
 #include "facet/facet.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <new>
@@ -229,6 +230,18 @@ FacetStatus facet_evaluate(const FacetAvatar* a, FacetWorkspace* w, const float*
   if (s != facet::Status::kOk) return fail(s, job.error);
   out->rho[0] = blend.rho[0];
   out->rho[1] = blend.rho[1];
+  return FACET_OK;
+}
+
+FacetStatus facet_background_view(const FacetAvatar* a, const FacetCamera* camera, uint32_t* out_view) {
+  if (!a || !camera || !out_view) return fail(facet::Status::kInvalidArgument, "a required pointer is null");
+  if (!a->avatar.loaded()) return fail(facet::Status::kInvalidArgument, "avatar is not loaded");
+  bool finite = std::isfinite(camera->fx_px) && std::isfinite(camera->fy_px) && std::isfinite(camera->cx_px) &&
+                std::isfinite(camera->cy_px);
+  for (double v : camera->R) finite = finite && std::isfinite(v);
+  for (double v : camera->t) finite = finite && std::isfinite(v);
+  if (!finite) return fail(facet::Status::kNonFinite, "camera: NaN or infinity");
+  *out_view = facet::compute_view_blend(a->avatar, to_camera(*camera), facet::Pose{}).background_view;
   return FACET_OK;
 }
 

@@ -46,6 +46,15 @@ ViewBlend blend_from_centre(const Avatar::Data& d, const double c[3]) {
   return b;
 }
 
+// The view nearer the camera's direction without the head pose (ViewBlend::background_view).
+uint32_t background_view_of(const Avatar::Data& d, const Camera& camera) {
+  const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double c[3];
+  head_frame_camera_centre(camera, identity, c);
+  const ViewBlend b = blend_from_centre(d, c);
+  return b.rho[1] > b.rho[0] ? 1u : 0u;
+}
+
 }  // namespace
 
 void pose_rotation(const Pose& pose, double out[9]) {
@@ -110,7 +119,9 @@ ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const P
   double P[9], c[3];
   pose_rotation(pose, P);
   head_frame_camera_centre(camera, P, c);
-  return blend_from_centre(*avatar.data(), c);
+  ViewBlend b = blend_from_centre(*avatar.data(), c);
+  b.background_view = background_view_of(*avatar.data(), camera);
+  return b;
 }
 
 FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, const float* texture,
@@ -202,6 +213,7 @@ FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, 
   double c[3];
   head_frame_camera_centre(camera, P, c);
   g.blend = blend_from_centre(d, c);
+  g.blend.background_view = background_view_of(d, camera);
   return g;
 }
 

@@ -6,12 +6,13 @@
 //     found (row spans of each layout triangle, dilated for the bilinear footprint), and only those
 //     are blended over the prototypes with non-zero weight (eq. 3 / 15-16 in the shared layout;
 //     sRGB-encoded values, weights quantized to 1/256 with an exact sum of 256);
-//  3. background (background frame, else reference frame, of the dominant view) and the rigid
-//     part: its triangles warped from the reference frames through their UVs, far to near. Where
-//     both views texture a triangle, the dominant view's reference frame and the other view's
-//     warped into it at load (the canvas, avatar_data.h) are blended once by rho over the texels
-//     the front-facing triangles touch, and each pixel samples that blend once; pixels that opaque
-//     non-rigid triangles will replace are not drawn;
+//  3. background (background frame, else reference frame, of the view nearer the camera itself,
+//     ViewBlend::background_view) and the rigid part: its triangles warped from the reference
+//     frames through their UVs, far to near. Where both views texture a triangle, the dominant
+//     view's reference frame and the other view's warped into it at load (the canvas,
+//     avatar_data.h) are blended once by rho over the texels the front-facing triangles touch,
+//     and each pixel samples that blend once; pixels that opaque non-rigid triangles will replace
+//     are not drawn;
 //  4. the non-rigid triangles warped piecewise-affinely from the blended layouts, far to near
 //     (painter's algorithm handles the occlusion of eq. 12-13), views mixed by rho, composited with
 //     the feathered mask as alpha (triangles whose masks are 255 wherever they sample are stored
@@ -1141,8 +1142,7 @@ void render(const Avatar::Data& d, const SynthesizeJob& job, const FrameGeometry
             const WorkspaceLayout& wl, size_t stride) {
   const Output o{job.pixels.data, stride, static_cast<int>(job.camera.width_px), static_cast<int>(job.camera.height_px)};
   const float* rho = g.blend.rho;
-  const int dominant = rho[1] > rho[0] ? 1 : 0;
-  if (job.draw_background) fill_background<C>(d.views[dominant], o);
+  if (job.draw_background) fill_background<C>(d.views[g.blend.background_view], o);
   if (job.draw_rigid && d.rigid_triangle_count) {
     // The rigid part is not drawn where opaque non-rigid pixels will replace it.
     int16_t* covered = carve<int16_t>(ws, wl.opaque_rows);

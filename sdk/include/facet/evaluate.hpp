@@ -37,10 +37,16 @@ namespace facet {
 // capture_yaw_rad that of the two capture cameras; rho[1] = clamp((effective - capture[0]) /
 // (capture[1] - capture[0]), 0, 1), so views between the capture cameras interpolate and views
 // beyond them use the nearer view alone.
+//
+// background_view is the view whose background frame a synthesized frame draws behind the head:
+// the capture view nearer the camera's own direction in the head frame, without the head pose. A
+// background frame is a picture taken by one capture camera, so it belongs to the camera, not to
+// the head: a fixed camera keeps its background while the head turns (rho follows the head).
 struct ViewBlend {
   float rho[2] = {1.0f, 0.0f};
   float effective_yaw_rad = 0.0f;
   float capture_yaw_rad[2] = {0.0f, 0.0f};
+  uint32_t background_view = 0;
 };
 
 struct EvaluateJob {

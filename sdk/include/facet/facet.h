@@ -144,6 +144,10 @@ FacetStatus facet_evaluate(const FacetAvatar* avatar, FacetWorkspace* workspace,
                            const float* shape, size_t shape_count, const float* texture,
                            size_t texture_count, const FacetPose* pose, const FacetCamera* camera,
                            FacetEvaluateOutput* out);
+/* The view (0 or 1) whose background frame a frame of this camera draws behind the head: the
+ * capture view nearer the camera's own direction, whatever the head pose (a background frame is a
+ * picture taken by that camera). For engines that draw the background themselves. */
+FacetStatus facet_background_view(const FacetAvatar* avatar, const FacetCamera* camera, uint32_t* out_view);
 /* Renders into pixels (8-bit sRGB, channels 3 or 4, row_stride_bytes 0 = tight); pixels_size must
  * be (height - 1) * stride + width * channels of the camera's image size. */
 FacetStatus facet_synthesize(const FacetAvatar* avatar, FacetWorkspace* workspace,

@@ -144,6 +144,28 @@ TEST(CApi, ErrorsHaveStatusesAndMessages) {
   facet_avatar_release(avatar);
 }
 
+// facet_background_view: the capture view nearer the camera, whatever the head pose.
+TEST(CApi, BackgroundViewFollowsTheCamera) {
+  const std::vector<uint8_t> glb = small_glb();
+  FacetAvatar* avatar = nullptr;
+  ASSERT_EQ(facet_avatar_load_bytes(glb.data(), glb.size(), &avatar), FACET_OK) << facet_last_error_message();
+  for (uint32_t v = 0; v < 2; ++v) {
+    FacetCamera cam;
+    ASSERT_EQ(facet_avatar_capture_camera(avatar, v, &cam), FACET_OK);
+    uint32_t view = 7;
+    ASSERT_EQ(facet_background_view(avatar, &cam, &view), FACET_OK);
+    EXPECT_EQ(view, v);
+    const facet::ViewBlend b = facet::compute_view_blend(small_avatar(), small_avatar().capture_camera(v), {});
+    EXPECT_EQ(view, b.background_view);
+    cam.t[1] = NAN;
+    EXPECT_EQ(facet_background_view(avatar, &cam, &view), FACET_NON_FINITE);
+    EXPECT_STRNE(facet_last_error_message(), "");
+    EXPECT_EQ(facet_background_view(avatar, nullptr, &view), FACET_INVALID_ARGUMENT);
+    EXPECT_EQ(facet_background_view(avatar, &cam, nullptr), FACET_INVALID_ARGUMENT);
+  }
+  facet_avatar_release(avatar);
+}
+
 TEST(CApi, PlansFromAnAlignmentFile) {
   const std::vector<uint8_t> glb = small_glb();
   const std::string glb_path = ::testing::TempDir() + "facet_c_api_test.glb";

@@ -99,8 +99,8 @@ TEST(Synthesize, BackgroundIsTheReferenceFrameAndTheFaceIsDrawnOverIt) {
   EXPECT_GT(changed, 3000u);
 }
 
-// With background frames (the set without the subject), the background is the dominant view's
-// background frame, and the reference frame still textures the rigid part.
+// With background frames (the set without the subject), the background is the background frame of
+// the view nearer the camera, and the reference frame still textures the rigid part.
 TEST(Synthesize, BackgroundFrameReplacesTheReferenceFrameAsTheBackground) {
   facet::format::SyntheticAssetOptions o = facet_test::small_options();
   o.background_frames = true;
@@ -132,6 +132,65 @@ TEST(Synthesize, BackgroundFrameReplacesTheReferenceFrameAsTheBackground) {
   for (size_t i = 0; i < with_rigid.size(); ++i)
     if (bg.pixels[i] != ref.pixels[i]) head++, same_head += with_rigid[i] == before[i];
   EXPECT_GT(same_head, head * 9 / 10);
+}
+
+// A background frame is a picture taken by one capture camera, so it belongs to the camera, not to
+// the head: a fixed camera keeps its own background while the head turns past the middle between
+// the views (where rho favours the other view for the head).
+TEST(Synthesize, BackgroundFollowsTheCameraNotTheHead) {
+  facet::format::SyntheticAssetOptions o = facet_test::small_options();
+  o.background_frames = true;
+  facet::format::Asset asset = facet::format::make_synthetic_asset(o);
+  // View 1's background frame made a plain magenta, so that the two cannot be taken for each other.
+  facet::format::Image& other = asset.views[1].background_frame;
+  const std::vector<uint8_t> magenta = [&] {
+    std::vector<uint8_t> v(size_t{other.width_px} * other.height_px * 3);
+    for (size_t i = 0; i < v.size(); i += 3) v[i] = 250, v[i + 1] = 0, v[i + 2] = 250;
+    return v;
+  }();
+  other.mime_type = "image/png";
+  ASSERT_TRUE(facet::format::encode_png(magenta.data(), other.width_px, other.height_px, 3, &other.encoded).ok());
+  facet::Avatar a;
+  const facet::Error made = facet::Avatar::create(asset, &a);
+  ASSERT_TRUE(made.ok()) << made.message;
+  const facet::Camera cam0 = a.capture_camera(0), cam1 = a.capture_camera(1);
+  const facet::ViewBlend still = facet::compute_view_blend(a, cam0, {});
+  const float span = still.capture_yaw_rad[1] - still.capture_yaw_rad[0];
+  ASSERT_GT(std::fabs(span), 0.1f);
+  // The head turned by three quarters of the way between the views, in whichever direction
+  // brings camera 0's view of it towards view 1.
+  facet::Pose turned{0.75f * span, 0.0f, 0.0f};
+  if (facet::compute_view_blend(a, cam0, turned).rho[1] < 0.5f) turned.yaw_rad = -turned.yaw_rad;
+  const facet::ViewBlend b0 = facet::compute_view_blend(a, cam0, turned);
+  EXPECT_GT(b0.rho[1], b0.rho[0]);
+  EXPECT_EQ(b0.background_view, 0u);
+  EXPECT_EQ(still.background_view, 0u);
+  EXPECT_EQ(facet::compute_view_blend(a, cam1, {}).background_view, 1u);
+  const facet::Pose back{-turned.yaw_rad, 0.0f, 0.0f};
+  const facet::ViewBlend b1 = facet::compute_view_blend(a, cam1, back);
+  EXPECT_GT(b1.rho[0], b1.rho[1]);
+  EXPECT_EQ(b1.background_view, 1u);
+
+  // The frame draws camera 0's background frame, not view 1's, away from the face.
+  const std::vector<float> p = reference_parameters(a);
+  const std::vector<uint8_t> px = synthesize(a, p, turned, cam0, 3, true, false, 0, 0);
+  const facet::ImageView bg0 = a.background_frame(0), bg1 = a.background_frame(1);
+  ASSERT_EQ(bg0.width_px, cam0.width_px);
+  ASSERT_EQ(bg0.height_px, cam0.height_px);
+  ASSERT_EQ(bg1.pixels[0], 250);
+  size_t checked = 0;
+  for (size_t i = 0; i < px.size(); ++i) {
+    const size_t x = (i / 3) % cam0.width_px, y = (i / 3) / cam0.width_px;
+    if (x >= 20 && y >= 10) continue;
+    ASSERT_EQ(px[i], bg0.pixels[i]) << "pixel " << x << ", " << y;
+    ++checked;
+  }
+  EXPECT_GT(checked, 1000u);
+  // And camera 1 draws its own (magenta) background frame, also with the head turned back.
+  const std::vector<uint8_t> px1 = synthesize(a, p, back, cam1, 3, true, false, 0, 0);
+  EXPECT_EQ(px1[0], 250);
+  EXPECT_EQ(px1[1], 0);
+  EXPECT_EQ(px1[2], 250);
 }
 
 // At any output size the background is the nearest resampling of the reference frame: source

@@ -389,7 +389,6 @@ __attribute__((target("avx2"), always_inline)) inline void face_span_avx2(
 constexpr size_t kPrefetchAheadBytes = 512;
 
 #if FACET_HAVE_AVX2
-
 // blend_row for rows of >= 32 bytes with AVX2: 64 bytes of accumulators per pass, same values.
 // Two prototypes per multiply: pmaddubsw takes the weights as the unsigned operand (each 1..255
 // once a weight of 256 has taken the copy path) and the texels shifted to signed (v - 128), so a

@@ -281,6 +281,7 @@ void AvatarRenderer::build_meshes(Span<const float> rigid_uv0, Span<const float>
   const Span<const float> rp = a.rigid_positions();
   const Span<const uint32_t> rt = a.rigid_triangles();
   const Span<const uint8_t> rin0 = a.rigid_triangle_in_view(0), rin1 = a.rigid_triangle_in_view(1);
+  const Span<const uint8_t> rw0 = a.rigid_triangle_view_weight(0), rw1 = a.rigid_triangle_view_weight(1);
   std::vector<float> rigid;
   rigid.reserve(rt.size * 16);
   for (size_t t = 0; t + 2 < rt.size; t += 3)
@@ -288,7 +289,11 @@ void AvatarRenderer::build_meshes(Span<const float> rigid_uv0, Span<const float>
       for (int k = 0; k < 3; ++k)
         for (int d = 0; d < 3; ++d) rigid.push_back(rp[3 * size_t{rt[t + k]} + d]);
       const size_t i = rt[t + c];
-      const float in0 = t / 3 < rin0.size ? rin0[t / 3] : 1.0f, in1 = t / 3 < rin1.size ? rin1[t / 3] : 1.0f;
+      // Each view's weight for the triangle: 0 where the view does not texture it, else its
+      // Avatar::rigid_triangle_view_weight (the shader takes rho times these, as the CPU does).
+      const size_t k = t / 3;
+      const float in0 = k < rin0.size ? (rin0[k] ? (k < rw0.size ? rw0[k] * (1.0f / 255.0f) : 1.0f) : 0.0f) : 1.0f;
+      const float in1 = k < rin1.size ? (rin1[k] ? (k < rw1.size ? rw1[k] * (1.0f / 255.0f) : 1.0f) : 0.0f) : 1.0f;
       rigid.insert(rigid.end(), {static_cast<float>(c), rigid_uv0[2 * i], rigid_uv0[2 * i + 1], rigid_uv1[2 * i],
                                  rigid_uv1[2 * i + 1], in0, in1});
     }

@@ -127,7 +127,7 @@ layout(location = 4) in vec3 a_p2;
 layout(location = 5) in float a_corner;    // which of them this GL vertex is (0, 1, 2)
 layout(location = 1) in vec2 a_uv0;        // normalized, into view 0's reference frame
 layout(location = 2) in vec2 a_uv1;
-layout(location = 6) in vec2 a_in_view;    // Avatar::rigid_triangle_in_view of views 0 and 1
+layout(location = 6) in vec2 a_in_view;    // views 0 and 1: 0 if not textured, else the view weight
 noperspective out vec2 v_uv0;
 noperspective out vec2 v_uv1;
 flat out vec2 v_in_view;
@@ -154,8 +154,8 @@ void main() {
     o_colour = u_flat_colour;
     return;
   }
-  // As the CPU: rho over the views that texture the triangle (both by rho if neither does),
-  // view 1's weight quantized to 1/256.
+  // As the CPU: rho times the view weights over the views that texture the triangle (both by
+  // rho if neither does), view 1's weight quantized to 1/256.
   float r0 = v_in_view.x * (1.0 - u_rho1), r1 = v_in_view.y * u_rho1;
   float w1 = r0 + r1 > 0.0 ? r1 / (r0 + r1) : u_rho1;
   w1 = floor(w1 * 256.0 + 0.5) / 256.0;

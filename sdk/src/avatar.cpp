@@ -126,6 +126,13 @@ constexpr size_t kBlockAlignment = 64;
 // at most this many times its area in view b's.
 constexpr float kCanvasMaxAreaRatio = 2.0f;
 
+// A reference texel shows the subject where some channel differs from the background frame by
+// more than this (the set itself differs by its compression noise, a few levels).
+constexpr int kSubjectLevels = 12;
+// A rigid triangle whose texels in a view show the subject at this share or more takes that view
+// at full weight; below it, at the share over this (Avatar::rigid_triangle_view_weight).
+constexpr float kSubjectFullShare = 0.9f;
+
 // A rigid canvas while the avatar is made (avatar_data.h, RigidCanvasData).
 struct RigidCanvas {
   std::vector<uint8_t> on, other;
@@ -496,6 +503,44 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     }
   }
 
+  // Per view, the rigid triangles' weights: with background frames (the reference frame with the
+  // set wherever the head is drawn, format 1.2), the share of each triangle's texels that show the
+  // subject (differ from the background frame), so that a head-shell triangle one view shows
+  // against the set is painted between the views by the view that shows the subject there, and
+  // the set does not show through the head; by rho times weight, so both capture views stay as
+  // they were and nothing jumps as the head turns.
+  std::vector<uint8_t> rigid_weight[kViewCount];
+  for (size_t v = 0; v < kViewCount; ++v) {
+    rigid_weight[v].assign(RT, 255);
+    if (background_task[0] < 0 || background_task[1] < 0) continue;
+    const std::vector<float>& uv = v == 0 ? a.rigid.uv0 : a.rigid.uv1;
+    const int W = static_cast<int>(a.cameras[v].image_width_px), H = static_cast<int>(a.cameras[v].image_height_px);
+    const uint8_t* ref = task_pixels(v, N + 1).data();
+    const uint8_t* bg = tasks[static_cast<size_t>(background_task[v])].pixels.data();
+    for (uint32_t t = 0; t < RT; ++t) {
+      if (!rigid_in_view[v][t]) continue;
+      const uint32_t* tri = a.rigid.triangles.data() + 3 * size_t{t};
+      float c[3][2];
+      for (int k = 0; k < 3; ++k) {
+        c[k][0] = uv[2 * size_t{tri[k]}] * static_cast<float>(W);
+        c[k][1] = uv[2 * size_t{tri[k]} + 1] * static_cast<float>(H);
+      }
+      size_t texels = 0, shown = 0;
+      scan_triangle(c[0], c[1], c[2], W, H, [&](int y, int xa, int xb) {
+        for (int x = xa; x <= xb; ++x) {
+          const size_t i = (static_cast<size_t>(y) * static_cast<size_t>(W) + static_cast<size_t>(x)) * 3;
+          int diff = 0;
+          for (int ch = 0; ch < 3; ++ch) diff = std::max(diff, std::abs(int{ref[i + ch]} - int{bg[i + ch]}));
+          ++texels;
+          shown += diff > kSubjectLevels ? 1 : 0;
+        }
+      });
+      if (!texels) continue;   // no texel to tell by: full weight
+      const float share = static_cast<float>(shown) / static_cast<float>(texels);
+      rigid_weight[v][t] = static_cast<uint8_t>(std::lround(255.0f * std::min(1.0f, share / kSubjectFullShare)));
+    }
+  }
+
   // The canvases: for each view b, the rigid triangles both views texture get the other view's
   // texels warped into view b's reference frame, each through its affine map between its texture
   // coordinates in the two views (the other reference sampled bilinearly at the centre of each
@@ -520,6 +565,8 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     uint32_t candidates = 0;
     for (uint32_t t = 0; t < RT; ++t) {
       if (!rigid_in_view[0][t] || !rigid_in_view[1][t]) continue;
+      // The canvas mixes by rho alone: triangles whose views weigh unlike stay off it.
+      if (rigid_weight[0][t] != rigid_weight[1][t]) continue;
       const uint32_t* tri = a.rigid.triangles.data() + 3 * size_t{t};
       float pb[3][2], po[3][2];
       for (int k = 0; k < 3; ++k) {
@@ -681,6 +728,8 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     const float* ruv1 = p.copy(a.rigid.uv1.data(), a.rigid.uv1.size());
     const uint8_t* rin0 = p.copy(rigid_in_view[0].data(), RT);
     const uint8_t* rin1 = p.copy(rigid_in_view[1].data(), RT);
+    const uint8_t* rw0 = p.copy(rigid_weight[0].data(), RT);
+    const uint8_t* rw1 = p.copy(rigid_weight[1].data(), RT);
     RigidCanvasData canvas_data[kViewCount];
     for (size_t b = 0; b < kViewCount; ++b) {
       const RigidCanvas& cv = canvases[b];
@@ -768,6 +817,8 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       d->rigid_uv[1] = ruv1;
       d->rigid_in_view[0] = rin0;
       d->rigid_in_view[1] = rin1;
+      d->rigid_view_weight[0] = rw0;
+      d->rigid_view_weight[1] = rw1;
       for (size_t b = 0; b < kViewCount; ++b) d->rigid_canvas[b] = canvas_data[b];
       d->prototype_coefficients = coeffs;
       d->class_means = means;
@@ -869,6 +920,10 @@ Span<const uint32_t> Avatar::rigid_triangles() const {
 Span<const uint8_t> Avatar::rigid_triangle_in_view(uint32_t view) const {
   if (!data_ || view >= kViewCount || !data_->rigid_in_view[view]) return {};
   return Span<const uint8_t>(data_->rigid_in_view[view], data_->rigid_triangle_count);
+}
+Span<const uint8_t> Avatar::rigid_triangle_view_weight(uint32_t view) const {
+  if (!data_ || view >= kViewCount || !data_->rigid_view_weight[view]) return {};
+  return Span<const uint8_t>(data_->rigid_view_weight[view], data_->rigid_triangle_count);
 }
 Span<const float> Avatar::prototype_shape_coefficients(uint32_t prototype) const {
   if (!data_ || prototype >= data_->prototype_count) return {};

@@ -76,6 +76,9 @@ struct Avatar::Data {
   const float* rigid_uv[2] = {nullptr, nullptr};  // 2R each, normalized
   // RT each: 1 if the rigid triangle faces the view's capture camera (its UVs there show it).
   const uint8_t* rigid_in_view[2] = {nullptr, nullptr};
+  // RT each: the view's weight for the rigid triangle, 0..255 (avatar.cpp: 255 unless the asset's
+  // background frames show that the triangle lies mostly on the set in that view).
+  const uint8_t* rigid_view_weight[2] = {nullptr, nullptr};
   // Per view b, the canvas (found at load, avatar.cpp): the rigid triangles both views texture,
   // the other view's reference frame warped there into view b's, so that a frame whose dominant
   // view is b blends the two once and samples the blend once per pixel.

@@ -979,11 +979,12 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
   for (uint32_t k = 0; k < count; ++k) {
     const uint32_t t = order[k];
     const uint32_t* tri = d.rigid_triangles + 3 * t;
-    // The views by rho, restricted to those whose capture camera the triangle faces (if neither
-    // does, both by rho).
+    // The views by rho times their weights, restricted to those whose capture camera the
+    // triangle faces (if neither does, or neither weighs anything, both by rho).
     float r[2] = {rho[0], rho[1]};
     if (d.rigid_in_view[0] && d.rigid_in_view[1]) {
-      const float r0 = d.rigid_in_view[0][t] ? rho[0] : 0.0f, r1 = d.rigid_in_view[1][t] ? rho[1] : 0.0f;
+      const float r0 = d.rigid_in_view[0][t] ? rho[0] * (d.rigid_view_weight[0][t] * (1.0f / 255.0f)) : 0.0f;
+      const float r1 = d.rigid_in_view[1][t] ? rho[1] * (d.rigid_view_weight[1][t] * (1.0f / 255.0f)) : 0.0f;
       if (r0 + r1 > 0.0f) r[0] = r0 / (r0 + r1), r[1] = r1 / (r0 + r1);
     }
     int views[2] = {0, 0}, nv = 0;

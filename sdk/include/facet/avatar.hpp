@@ -140,6 +140,12 @@ class Avatar {
   // the view's capture camera and its texture coordinates there lie in [0, 1]). Synthesis mixes a
   // rigid triangle's views by rho over the views that texture it (by rho over both if neither).
   Span<const uint8_t> rigid_triangle_in_view(uint32_t view) const;
+  // One weight per rigid triangle, 0..255: how much of the view's texture the triangle takes,
+  // rho times weight / 255 over the views that texture it. 255, except where the asset has
+  // background frames and the triangle's texels in the view mostly show the set (a head-shell
+  // triangle out beyond the subject's outline there): the share of its texels that show the
+  // subject, over 0.9, so that between the views the view that shows the subject paints it.
+  Span<const uint8_t> rigid_triangle_view_weight(uint32_t view) const;
   // K coefficients (standard deviations) of prototype i; empty span if i >= N.
   Span<const float> prototype_shape_coefficients(uint32_t prototype) const;
 

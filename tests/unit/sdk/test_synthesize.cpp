@@ -193,6 +193,61 @@ TEST(Synthesize, BackgroundFollowsTheCameraNotTheHead) {
   EXPECT_EQ(px1[2], 250);
 }
 
+// Each view's weight for a rigid triangle is the share of the triangle's texels that show the
+// subject there (differ from the background frame), over 0.9: 255 for an asset without background
+// frames. Weighted by rho times these, the capture views draw what they drew, and between them a
+// view that shows the set under a triangle gives way to the other.
+TEST(Synthesize, RigidViewWeightsComeFromTheBackgroundFrames) {
+  const facet::Avatar& plain_small = small_avatar();
+  for (uint32_t v = 0; v < 2; ++v) {
+    const facet::Span<const uint8_t> w = plain_small.rigid_triangle_view_weight(v);
+    ASSERT_EQ(w.size, plain_small.rigid_triangle_count());
+    for (size_t t = 0; t < w.size; ++t) ASSERT_EQ(w[t], 255) << "view " << v << " triangle " << t;
+  }
+  EXPECT_EQ(plain_small.rigid_triangle_view_weight(2).size, 0u);
+
+  facet::format::SyntheticAssetOptions o = facet_test::small_options();
+  o.background_frames = true;
+  facet::format::Asset asset = facet::format::make_synthetic_asset(o);
+  facet::Avatar plain;
+  ASSERT_TRUE(facet::Avatar::create(asset, &plain).ok());
+  // View 1's background frame made its reference frame: every texel of view 1 shows "the set".
+  asset.views[1].background_frame = asset.views[1].reference_frame;
+  facet::Avatar onset;
+  const facet::Error made = facet::Avatar::create(asset, &onset);
+  ASSERT_TRUE(made.ok()) << made.message;
+  // Every triangle view 1 textures now weighs 0 there (255 only if it has no texel to tell by);
+  // view 0 keeps its weights.
+  const facet::Span<const uint8_t> in1 = onset.rigid_triangle_in_view(1), w1 = onset.rigid_triangle_view_weight(1);
+  const facet::Span<const uint8_t> w0 = onset.rigid_triangle_view_weight(0);
+  size_t zero1 = 0, full0 = 0;
+  for (size_t t = 0; t < w1.size; ++t) {
+    if (in1[t]) {
+      EXPECT_TRUE(w1[t] == 0 || w1[t] == 255) << "triangle " << t << ": " << int{w1[t]};
+      zero1 += w1[t] == 0;
+    }
+    EXPECT_EQ(w0[t], plain.rigid_triangle_view_weight(0)[t]) << "triangle " << t;
+    full0 += w0[t] == 255;
+  }
+  EXPECT_GT(zero1, 10u);
+  EXPECT_GT(full0, 10u);
+
+  // The capture views draw exactly what they drew; between the views the rigid part changes.
+  const std::vector<float> p = reference_parameters(plain);
+  for (uint32_t v = 0; v < 2; ++v) {
+    const facet::Camera cam = plain.capture_camera(v);
+    EXPECT_EQ(synthesize(onset, p, {}, cam, 3, false, true), synthesize(plain, p, {}, cam, 3, false, true)) << "view " << v;
+  }
+  const facet::Camera cam0 = plain.capture_camera(0);
+  const facet::ViewBlend still = facet::compute_view_blend(plain, cam0, {});
+  facet::Pose between{0.5f * (still.capture_yaw_rad[1] - still.capture_yaw_rad[0]), 0.0f, 0.0f};
+  if (facet::compute_view_blend(plain, cam0, between).rho[1] < 0.25f) between.yaw_rad = -between.yaw_rad;
+  const facet::ViewBlend mid = facet::compute_view_blend(plain, cam0, between);
+  ASSERT_GT(mid.rho[1], 0.25f);
+  ASSERT_GT(mid.rho[0], 0.25f);
+  EXPECT_NE(synthesize(onset, p, between, cam0, 3, false, true), synthesize(plain, p, between, cam0, 3, false, true));
+}
+
 // At any output size the background is the nearest resampling of the reference frame: source
 // column floor((2x + 1) rw / (2 W)), row likewise, in RGB and RGBA, for downscales that take the
 // vector path and ones that do not, upscales, and odd sizes. Pixels the face touches are skipped

@@ -282,6 +282,12 @@ void AvatarRenderer::build_meshes(Span<const float> rigid_uv0, Span<const float>
   const Span<const uint32_t> rt = a.rigid_triangles();
   const Span<const uint8_t> rin0 = a.rigid_triangle_in_view(0), rin1 = a.rigid_triangle_in_view(1);
   const Span<const uint8_t> rw0 = a.rigid_triangle_view_weight(0), rw1 = a.rigid_triangle_view_weight(1);
+  // Each view's weight for triangle k: 0 where the view does not texture it, else its
+  // Avatar::rigid_triangle_view_weight (the shader takes rho times these, as the CPU does).
+  const auto view_weight = [](Span<const uint8_t> in, Span<const uint8_t> w, size_t k) {
+    if (k >= in.size) return 1.0f;
+    return in[k] ? w[k] * (1.0f / 255.0f) : 0.0f;
+  };
   std::vector<float> rigid;
   rigid.reserve(rt.size * 16);
   for (size_t t = 0; t + 2 < rt.size; t += 3)
@@ -289,11 +295,7 @@ void AvatarRenderer::build_meshes(Span<const float> rigid_uv0, Span<const float>
       for (int k = 0; k < 3; ++k)
         for (int d = 0; d < 3; ++d) rigid.push_back(rp[3 * size_t{rt[t + k]} + d]);
       const size_t i = rt[t + c];
-      // Each view's weight for the triangle: 0 where the view does not texture it, else its
-      // Avatar::rigid_triangle_view_weight (the shader takes rho times these, as the CPU does).
-      const size_t k = t / 3;
-      const float in0 = k < rin0.size ? (rin0[k] ? (k < rw0.size ? rw0[k] * (1.0f / 255.0f) : 1.0f) : 0.0f) : 1.0f;
-      const float in1 = k < rin1.size ? (rin1[k] ? (k < rw1.size ? rw1[k] * (1.0f / 255.0f) : 1.0f) : 0.0f) : 1.0f;
+      const float in0 = view_weight(rin0, rw0, t / 3), in1 = view_weight(rin1, rw1, t / 3);
       rigid.insert(rigid.end(), {static_cast<float>(c), rigid_uv0[2 * i], rigid_uv0[2 * i + 1], rigid_uv1[2 * i],
                                  rigid_uv1[2 * i + 1], in0, in1});
     }

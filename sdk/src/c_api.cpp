@@ -2,7 +2,6 @@
 // facet::Workspace. Errors are kept per thread in a fixed buffer, so reporting one never allocates.
 #include "facet/facet.h"
 
-#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <new>
@@ -10,6 +9,7 @@
 #include <vector>
 
 #include "facet/facet.hpp"
+#include "frame_geometry.h"
 
 struct FacetAvatar {
   facet::Avatar avatar;
@@ -236,12 +236,9 @@ FacetStatus facet_evaluate(const FacetAvatar* a, FacetWorkspace* w, const float*
 FacetStatus facet_background_view(const FacetAvatar* a, const FacetCamera* camera, uint32_t* out_view) {
   if (!a || !camera || !out_view) return fail(facet::Status::kInvalidArgument, "a required pointer is null");
   if (!a->avatar.loaded()) return fail(facet::Status::kInvalidArgument, "avatar is not loaded");
-  bool finite = std::isfinite(camera->fx_px) && std::isfinite(camera->fy_px) && std::isfinite(camera->cx_px) &&
-                std::isfinite(camera->cy_px);
-  for (double v : camera->R) finite = finite && std::isfinite(v);
-  for (double v : camera->t) finite = finite && std::isfinite(v);
-  if (!finite) return fail(facet::Status::kNonFinite, "camera: NaN or infinity");
-  *out_view = facet::compute_view_blend(a->avatar, to_camera(*camera), facet::Pose{}).background_view;
+  const facet::Camera cam = to_camera(*camera);
+  if (!facet::camera_finite(cam)) return fail(facet::Status::kNonFinite, "camera: NaN or infinity");
+  *out_view = facet::compute_view_blend(a->avatar, cam, facet::Pose{}).background_view;
   return FACET_OK;
 }
 

@@ -14,16 +14,6 @@ bool all_finite(Span<const float> s) {
   return true;
 }
 
-bool camera_finite(const Camera& c) {
-  if (!std::isfinite(c.fx_px) || !std::isfinite(c.fy_px) || !std::isfinite(c.cx_px) || !std::isfinite(c.cy_px))
-    return false;
-  for (double v : c.R)
-    if (!std::isfinite(v)) return false;
-  for (double v : c.t)
-    if (!std::isfinite(v)) return false;
-  return true;
-}
-
 // Camera centre in model space rotated back into the unposed head frame: P^T * (-R^T t).
 void head_frame_camera_centre(const Camera& c, const double P[9], double out[3]) {
   double cc[3];
@@ -56,6 +46,16 @@ uint32_t background_view_of(const Avatar::Data& d, const Camera& camera) {
 }
 
 }  // namespace
+
+bool camera_finite(const Camera& c) {
+  if (!std::isfinite(c.fx_px) || !std::isfinite(c.fy_px) || !std::isfinite(c.cx_px) || !std::isfinite(c.cy_px))
+    return false;
+  for (double v : c.R)
+    if (!std::isfinite(v)) return false;
+  for (double v : c.t)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
 
 void pose_rotation(const Pose& pose, double out[9]) {
   const double cy = std::cos(pose.yaw_rad), sy = std::sin(pose.yaw_rad);

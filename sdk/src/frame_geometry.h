@@ -35,6 +35,9 @@ struct FrameGeometry {
 // Rotation matrix of a pose, row-major: Ry(yaw) * Rx(pitch) * Rz(roll).
 void pose_rotation(const Pose& pose, double out[9]);
 
+// True if every intrinsic and extrinsic value of the camera is finite.
+bool camera_finite(const Camera& c);
+
 // Computes the frame geometry into the workspace (inputs already validated).
 FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, const float* texture,
                                      const Pose& pose, const Camera& camera, Span<std::byte> workspace,

@@ -3,7 +3,8 @@
 // stride, with and without background and rigid part) and prints one FNV-1a hash per frame; then
 // evaluates a sweep of frame geometries (poses as far as seen from behind, so that triangles
 // fold over and hide one another) and prints one hash of all of EvaluateJob's outputs per
-// frame; then the hash of all of them. Without an argument it sweeps two synthetic assets: the benchmark's
+// frame; then frames drawn with mirror_far_side (both sides of the plane of symmetry), one hash of
+// the frame and its geometry each; then the hash of all of them. Without an argument it sweeps two synthetic assets: the benchmark's
 // (32 prototypes, 256 x 192 layouts, 512 x 512 frames) and a small one with background frames.
 //
 // scripts/test runs it from the main build and from a build with FACET_SDK_SIMD=OFF and compares
@@ -78,6 +79,67 @@ bool evaluate_sweep(const std::string& name, const facet::Avatar& avatar, const 
   return true;
 }
 
+// Frames with mirror_far_side (poses on both sides of the plane of symmetry, both capture cameras):
+// one hash of the synthesized frame and of all of EvaluateJob's outputs per frame.
+bool mirror_sweep(const std::string& name, const facet::Avatar& avatar, const facet::Trajectory& trajectory,
+                  uint64_t* all) {
+  std::vector<float> params(avatar.parameter_count());
+  facet::Workspace ws(avatar);
+  const size_t L = avatar.vertex_count();
+  std::vector<float> cam_xyz(3 * L), screen(2 * L), rigid(2 * size_t{avatar.rigid_vertex_count()});
+  std::vector<uint8_t> visible(avatar.triangle_count());
+  const float yaws[] = {-0.5f, 0.15f, 0.5f, 0.9f};
+  for (double t = 0.35; t < 1.3; t += 0.5) {
+    trajectory.sample(t, params);
+    for (const float yaw : yaws)
+      for (uint32_t view = 0; view < 2; ++view) {
+        const facet::Camera cam = avatar.capture_camera(view);
+        const facet::Span<const float> shape(params.data(), avatar.shape_mode_count());
+        const facet::Span<const float> texture(params.data() + avatar.shape_mode_count(), avatar.prototype_count());
+        const facet::Pose pose{yaw, 0.05f, 0.0f};
+        std::vector<uint8_t> px(size_t{cam.width_px} * cam.height_px * 3);
+        facet::SynthesizeJob job;
+        job.avatar = &avatar;
+        job.shape = shape;
+        job.texture = texture;
+        job.pose = pose;
+        job.camera = cam;
+        job.workspace = ws.bytes();
+        job.pixels = px;
+        job.mirror_far_side = true;
+        facet::ViewBlend blend;
+        job.view_blend = &blend;
+        facet::EvaluateJob ev;
+        ev.avatar = &avatar;
+        ev.shape = shape;
+        ev.texture = texture;
+        ev.pose = pose;
+        ev.camera = cam;
+        ev.workspace = ws.bytes();
+        ev.mirror_far_side = true;
+        ev.camera_vertices = cam_xyz;
+        ev.screen_vertices = screen;
+        ev.rigid_screen_vertices = rigid;
+        ev.triangle_visible = visible;
+        if (job.Run() != facet::Status::kOk || ev.Run() != facet::Status::kOk) {
+          std::fprintf(stderr, "%s: mirrored frame: %s%s\n", name.c_str(), job.error, ev.error);
+          return false;
+        }
+        auto bytes = [](const auto& v) { return reinterpret_cast<const uint8_t*>(v.data()); };
+        uint64_t h = fnv1a(px.data(), px.size());
+        h = fnv1a(bytes(cam_xyz), cam_xyz.size() * sizeof(float), h);
+        h = fnv1a(bytes(screen), screen.size() * sizeof(float), h);
+        h = fnv1a(bytes(rigid), rigid.size() * sizeof(float), h);
+        h = fnv1a(visible.data(), visible.size(), h);
+        h = fnv1a(reinterpret_cast<const uint8_t*>(blend.rho), sizeof blend.rho, h);
+        *all = fnv1a(reinterpret_cast<const uint8_t*>(&h), sizeof h, *all);
+        std::printf("%s mirror t %.2f yaw %+.2f view %u: mirrored %d rho %.3f: %016llx\n", name.c_str(), t, yaw, view,
+                    blend.mirrored ? 1 : 0, blend.rho[1], static_cast<unsigned long long>(h));
+      }
+  }
+  return true;
+}
+
 // Prints the sweep's hashes for one avatar; returns false if a frame fails.
 bool sweep(const std::string& name, const facet::Avatar& avatar, uint64_t* all) {
   const std::vector<facet::TimedPhoneme> phonemes = {{"sil", 0.0, 0.2}, {"m", 0.2, 0.3}, {"a", 0.3, 0.5},
@@ -127,7 +189,7 @@ bool sweep(const std::string& name, const facet::Avatar& avatar, uint64_t* all) 
                         channels, mode, static_cast<unsigned long long>(h));
           }
   }
-  return evaluate_sweep(name, avatar, trajectory, all);
+  return evaluate_sweep(name, avatar, trajectory, all) && mirror_sweep(name, avatar, trajectory, all);
 }
 
 }  // namespace

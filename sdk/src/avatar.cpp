@@ -185,6 +185,47 @@ float camera_yaw(const Camera& c) {
 
 Error invalid(std::string msg) { return Error::make(Status::kInvalidAsset, std::move(msg)); }
 
+// The head's plane of symmetry in model space (n . X = offset, |n| = 1), from the iBUG-68 mirror
+// pairs among the landmarks of the rigid part and the mean shape: brows, nose wings, eyes and lips.
+// The jaw outline is left out: an occluding contour, its triangulated depth is the least certain.
+// n is the mean direction from each pair's right point to its left one, the offset the mean of
+// their midpoints along it. False with fewer than 4 pairs.
+bool mirror_plane_of(const format::Asset& a, double n[3], double* offset) {
+  static constexpr int kPairs[][2] = {{17, 26}, {18, 25}, {19, 24}, {20, 23}, {21, 22}, {31, 35}, {32, 34},
+                                      {36, 45}, {37, 44}, {38, 43}, {39, 42}, {40, 47}, {41, 46}, {48, 54},
+                                      {49, 53}, {50, 52}, {59, 55}, {58, 56}, {60, 64}, {61, 63}, {67, 65}};
+  std::array<const float*, 68> at{};
+  for (size_t i = 0; i < a.rigid.landmark_ids.size() && 3 * i + 2 < a.rigid.positions.size(); ++i) {
+    const int id = a.rigid.landmark_ids[i];
+    if (id >= 0 && id < 68 && !at[static_cast<size_t>(id)]) at[static_cast<size_t>(id)] = &a.rigid.positions[3 * i];
+  }
+  for (size_t i = 0; i < a.shape.landmark_ids.size() && 3 * i + 2 < a.shape.mean.size(); ++i) {
+    const int id = a.shape.landmark_ids[i];
+    if (id >= 0 && id < 68 && !at[static_cast<size_t>(id)]) at[static_cast<size_t>(id)] = &a.shape.mean[3 * i];
+  }
+  double dir[3] = {0, 0, 0};
+  int pairs = 0;
+  for (const auto& pr : kPairs) {
+    const float* r = at[static_cast<size_t>(pr[0])];
+    const float* l = at[static_cast<size_t>(pr[1])];
+    if (!r || !l) continue;
+    for (int k = 0; k < 3; ++k) dir[k] += static_cast<double>(l[k]) - r[k];
+    ++pairs;
+  }
+  const double len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+  if (pairs < 4 || !(len > 0) || !std::isfinite(len)) return false;
+  for (int k = 0; k < 3; ++k) n[k] = dir[k] / len;
+  double sum = 0;
+  for (const auto& pr : kPairs) {
+    const float* r = at[static_cast<size_t>(pr[0])];
+    const float* l = at[static_cast<size_t>(pr[1])];
+    if (!r || !l) continue;
+    for (int k = 0; k < 3; ++k) sum += n[k] * 0.5 * (static_cast<double>(l[k]) + r[k]);
+  }
+  *offset = sum / pairs;
+  return std::isfinite(*offset);
+}
+
 // Structural checks the runtime relies on for memory safety, whatever the validator says.
 Error check_structure(const format::Asset& a) {
   const auto& s = a.shape;
@@ -835,6 +876,19 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       d->normalized_class = norm_cls;
       d->normalized_count = static_cast<uint32_t>(norm.size());
       for (size_t v = 0; v < kViewCount; ++v) d->views[v] = views[v];
+      double n[3], off = 0;
+      if (mirror_plane_of(a, n, &off)) {
+        // View 1's camera centre -R^T t: which side of the plane the captured half-profile is.
+        const Camera& c1 = views[1].camera;
+        double side = -off;
+        for (int k = 0; k < 3; ++k) side -= n[k] * (c1.R[k] * c1.t[0] + c1.R[3 + k] * c1.t[1] + c1.R[6 + k] * c1.t[2]);
+        if (std::fabs(side) > kMirrorMinCameraOffsetM) {
+          d->mirror_available = true;
+          for (int k = 0; k < 3; ++k) d->mirror_normal[k] = n[k];
+          d->mirror_offset = off;
+          d->mirror_view1_side = side > 0 ? 1.0 : -1.0;
+        }
+      }
     }
     return p.size();
   };
@@ -965,6 +1019,14 @@ ImageView Avatar::background_frame(uint32_t view) const {
   const ViewData& v = data_->views[view];
   return {v.background ? v.background : v.reference, v.reference_width_px, v.reference_height_px, 3};
 }
+bool Avatar::mirror_plane(double normal[3], double* offset) const {
+  if (!data_ || !data_->mirror_available) return false;
+  if (normal)
+    for (int k = 0; k < 3; ++k) normal[k] = data_->mirror_normal[k];
+  if (offset) *offset = data_->mirror_offset;
+  return true;
+}
+
 bool Avatar::has_background_frames() const { return data_ && data_->views[0].background && data_->views[1].background; }
 
 int32_t Avatar::phoneme_class(const char* symbol) const {

@@ -98,7 +98,20 @@ struct Avatar::Data {
 
   ViewData views[kViewCount];
   size_t workspace_bytes = 0;
+
+  // The head's plane of symmetry in model space, mirror_normal . X = mirror_offset (avatar.cpp,
+  // found at load from the landmarks' mirror pairs), and the side of it view 1's capture camera
+  // lies on (+1 or -1). Frames seen from the other side may be drawn mirrored (EvaluateJob::
+  // mirror_far_side). mirror_available false: none found, nothing is mirrored.
+  bool mirror_available = false;
+  double mirror_normal[3] = {1, 0, 0};
+  double mirror_offset = 0;
+  double mirror_view1_side = 1;
 };
+
+// View 1's camera must lie at least this far from the plane of symmetry (metres) for the far side
+// to be defined (Avatar::Data::mirror_available).
+constexpr double kMirrorMinCameraOffsetM = 1e-3;
 
 // Largest output frame side (camera width_px / height_px) a job accepts.
 constexpr uint32_t kMaxFrameSidePx = 16384;

@@ -2,6 +2,7 @@
 // facet::Workspace. Errors are kept per thread in a fixed buffer, so reporting one never allocates.
 #include "facet/facet.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <new>
@@ -204,11 +205,29 @@ FacetStatus facet_trajectory_sample(const FacetTrajectory* t, double time_s, flo
                                                   : "trajectory is empty");
 }
 
+FacetFrameOptions facet_frame_options_default(void) {
+  FacetFrameOptions o;
+  o.draw_background = 1;
+  o.draw_rigid = 1;
+  o.mirror_far_side = 0;
+  return o;
+}
+
 FacetStatus facet_evaluate(const FacetAvatar* a, FacetWorkspace* w, const float* shape, size_t shape_count,
                            const float* texture, size_t texture_count, const FacetPose* pose,
                            const FacetCamera* camera, FacetEvaluateOutput* out) {
-  if (!a || !w || !pose || !camera || !out) return fail(facet::Status::kInvalidArgument, "a required pointer is null");
+  const FacetFrameOptions o = facet_frame_options_default();
+  return facet_evaluate_with_options(a, w, shape, shape_count, texture, texture_count, pose, camera, &o, out);
+}
+
+FacetStatus facet_evaluate_with_options(const FacetAvatar* a, FacetWorkspace* w, const float* shape,
+                                        size_t shape_count, const float* texture, size_t texture_count,
+                                        const FacetPose* pose, const FacetCamera* camera,
+                                        const FacetFrameOptions* options, FacetEvaluateOutput* out) {
+  if (!a || !w || !pose || !camera || !options || !out)
+    return fail(facet::Status::kInvalidArgument, "a required pointer is null");
   facet::EvaluateJob job;
+  job.mirror_far_side = options->mirror_far_side != 0;
   job.avatar = &a->avatar;
   job.shape = facet::Span<const float>(shape, shape_count);
   job.texture = facet::Span<const float>(texture, texture_count);
@@ -242,12 +261,40 @@ FacetStatus facet_background_view(const FacetAvatar* a, const FacetCamera* camer
   return FACET_OK;
 }
 
+FacetStatus facet_model_to_camera(const FacetAvatar* a, const FacetPose* pose, const FacetCamera* camera,
+                                  const FacetFrameOptions* options, double R[9], double t[3], int* out_mirrored) {
+  if (!a || !pose || !camera || !options || !R || !t)
+    return fail(facet::Status::kInvalidArgument, "a required pointer is null");
+  if (!a->avatar.loaded()) return fail(facet::Status::kInvalidArgument, "avatar is not loaded");
+  const facet::Camera cam = to_camera(*camera);
+  if (!facet::camera_finite(cam)) return fail(facet::Status::kNonFinite, "camera: NaN or infinity");
+  if (!std::isfinite(pose->yaw_rad) || !std::isfinite(pose->pitch_rad) || !std::isfinite(pose->roll_rad))
+    return fail(facet::Status::kNonFinite, "pose: NaN or infinity");
+  const bool m = facet::model_to_camera(a->avatar, cam, {pose->yaw_rad, pose->pitch_rad, pose->roll_rad},
+                                        options->mirror_far_side != 0, R, t);
+  if (out_mirrored) *out_mirrored = m ? 1 : 0;
+  return FACET_OK;
+}
+
 FacetStatus facet_synthesize(const FacetAvatar* a, FacetWorkspace* w, const float* shape, size_t shape_count,
                              const float* texture, size_t texture_count, const FacetPose* pose,
                              const FacetCamera* camera, uint8_t* pixels, size_t pixels_size, uint32_t channels,
                              size_t row_stride_bytes) {
-  if (!a || !w || !pose || !camera) return fail(facet::Status::kInvalidArgument, "a required pointer is null");
+  const FacetFrameOptions o = facet_frame_options_default();
+  return facet_synthesize_with_options(a, w, shape, shape_count, texture, texture_count, pose, camera, &o, pixels,
+                                       pixels_size, channels, row_stride_bytes);
+}
+
+FacetStatus facet_synthesize_with_options(const FacetAvatar* a, FacetWorkspace* w, const float* shape,
+                                          size_t shape_count, const float* texture, size_t texture_count,
+                                          const FacetPose* pose, const FacetCamera* camera,
+                                          const FacetFrameOptions* options, uint8_t* pixels, size_t pixels_size,
+                                          uint32_t channels, size_t row_stride_bytes) {
+  if (!a || !w || !pose || !camera || !options) return fail(facet::Status::kInvalidArgument, "a required pointer is null");
   facet::SynthesizeJob job;
+  job.draw_background = options->draw_background != 0;
+  job.draw_rigid = options->draw_rigid != 0;
+  job.mirror_far_side = options->mirror_far_side != 0;
   job.avatar = &a->avatar;
   job.shape = facet::Span<const float>(shape, shape_count);
   job.texture = facet::Span<const float>(texture, texture_count);

@@ -385,7 +385,7 @@ Status EvaluateJob::Run() {
   if (s != Status::kOk) return s;
   const Avatar::Data& d = *avatar->data();
   const FrameGeometry g = compute_frame_geometry(d, shape.data, texture.data, pose, camera, workspace,
-                                                 !rigid_screen_vertices.empty());
+                                                 !rigid_screen_vertices.empty(), mirror_far_side);
   const size_t L = d.vertex_count;
   if (!model_vertices.empty()) std::memcpy(model_vertices.data, g.model, 3 * L * sizeof(float));
   if (!camera_vertices.empty()) std::memcpy(camera_vertices.data, g.camera, 3 * L * sizeof(float));

@@ -114,19 +114,86 @@ Status validate_frame_inputs(const Avatar* avatar, Span<const float> shape, Span
   return Status::kOk;
 }
 
-ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const Pose& pose) {
-  if (!avatar.loaded()) return ViewBlend();
-  double P[9], c[3];
+namespace {
+
+// Whether a camera whose centre in the unposed head frame is c sees the far side of the plane of
+// symmetry (the side away from view 1's camera), so that a mirroring job mirrors the frame.
+bool on_far_side(const Avatar::Data& d, const double c[3]) {
+  if (!d.mirror_available) return false;
+  const double s = d.mirror_normal[0] * c[0] + d.mirror_normal[1] * c[1] + d.mirror_normal[2] * c[2] - d.mirror_offset;
+  return s * d.mirror_view1_side < 0;
+}
+
+// The reflection X -> S X + m about the plane n . X = offset: S = I - 2 n n^T, m = 2 offset n.
+void reflection(const Avatar::Data& d, double S[9], double m[3]) {
+  const double* n = d.mirror_normal;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) S[3 * i + j] = (i == j ? 1.0 : 0.0) - 2.0 * n[i] * n[j];
+    m[i] = 2.0 * d.mirror_offset * n[i];
+  }
+}
+
+// The model -> camera map of a frame: Xc = A X + tv, A = R_cam P(pose) (S when mirrored), and the
+// camera centre in the unposed (mirrored) head frame for the view blend. Returns mirrored.
+bool frame_transform(const Avatar::Data& d, const Pose& pose, const Camera& camera, bool mirror_far_side,
+                     double A[9], double tv[3], double centre[3]) {
+  double P[9];
   pose_rotation(pose, P);
-  head_frame_camera_centre(camera, P, c);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      A[3 * i + j] = camera.R[3 * i] * P[j] + camera.R[3 * i + 1] * P[3 + j] + camera.R[3 * i + 2] * P[6 + j];
+  for (int i = 0; i < 3; ++i) tv[i] = camera.t[i];
+  head_frame_camera_centre(camera, P, centre);
+  if (!mirror_far_side || !on_far_side(d, centre)) return false;
+  double S[9], m[3], AS[9], c2[3];
+  reflection(d, S, m);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) AS[3 * i + j] = A[3 * i] * S[j] + A[3 * i + 1] * S[3 + j] + A[3 * i + 2] * S[6 + j];
+    tv[i] += A[3 * i] * m[0] + A[3 * i + 1] * m[1] + A[3 * i + 2] * m[2];
+    // The reflection is its own inverse: the centre seen from the mirrored head is S c + m.
+    c2[i] = S[3 * i] * centre[0] + S[3 * i + 1] * centre[1] + S[3 * i + 2] * centre[2] + m[i];
+  }
+  for (int i = 0; i < 9; ++i) A[i] = AS[i];
+  for (int i = 0; i < 3; ++i) centre[i] = c2[i];
+  return true;
+}
+
+}  // namespace
+
+ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const Pose& pose, bool mirror_far_side) {
+  if (!avatar.loaded()) return ViewBlend();
+  double A[9], tv[3], c[3];
+  const bool mirrored = frame_transform(*avatar.data(), pose, camera, mirror_far_side, A, tv, c);
   ViewBlend b = blend_from_centre(*avatar.data(), c);
   b.background_view = background_view_of(*avatar.data(), camera);
+  b.mirrored = mirrored ? 1u : 0u;
   return b;
+}
+
+bool model_to_camera(const Avatar& avatar, const Camera& camera, const Pose& pose, bool mirror_far_side,
+                     double R[9], double t[3]) {
+  double A[9], tv[3], c[3];
+  bool mirrored = false;
+  if (avatar.loaded()) {
+    mirrored = frame_transform(*avatar.data(), pose, camera, mirror_far_side, A, tv, c);
+  } else {
+    double P[9];
+    pose_rotation(pose, P);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        A[3 * i + j] = camera.R[3 * i] * P[j] + camera.R[3 * i + 1] * P[3 + j] + camera.R[3 * i + 2] * P[6 + j];
+    for (int i = 0; i < 3; ++i) tv[i] = camera.t[i];
+  }
+  if (R)
+    for (int i = 0; i < 9; ++i) R[i] = A[i];
+  if (t)
+    for (int i = 0; i < 3; ++i) t[i] = tv[i];
+  return mirrored;
 }
 
 FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, const float* texture,
                                      const Pose& pose, const Camera& camera, Span<std::byte> workspace,
-                                     bool with_rigid) {
+                                     bool with_rigid, bool mirror_far_side) {
   const WorkspaceLayout wl = workspace_layout(d);
   float* model = carve<float>(workspace, wl.model_vertices);
   float* cam = carve<float>(workspace, wl.camera_vertices);
@@ -156,15 +223,13 @@ FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, 
   for (; j0 + kBlock <= n; j0 += kBlock) accumulate(j0, kBlock);
   if (j0 < n) accumulate(j0, n - j0);
 
-  // Eq. 12: Xc = Rc * (P * V) + tc = (Rc P) V + tc; eq. 13: pinhole projection.
-  double P[9], A[9];
-  pose_rotation(pose, P);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      A[3 * i + j] = camera.R[3 * i] * P[j] + camera.R[3 * i + 1] * P[3 + j] + camera.R[3 * i + 2] * P[6 + j];
+  // Eq. 12: Xc = Rc * (P * V) + tc = (Rc P) V + tc (mirrored: Rc P (S V + m) + tc); eq. 13:
+  // pinhole projection.
+  double A[9], tv[3], centre[3];
+  const bool mirrored = frame_transform(d, pose, camera, mirror_far_side, A, tv, centre);
   float Af[9], tf[3];
   for (int i = 0; i < 9; ++i) Af[i] = static_cast<float>(A[i]);
-  for (int i = 0; i < 3; ++i) tf[i] = static_cast<float>(camera.t[i]);
+  for (int i = 0; i < 3; ++i) tf[i] = static_cast<float>(tv[i]);
   const float fx = static_cast<float>(camera.fx_px), fy = static_cast<float>(camera.fy_px);
   const float cx = static_cast<float>(camera.cx_px), cy = static_cast<float>(camera.cy_px);
   auto transform = [&](const float* in, size_t n, float* out_cam, float* out_scr) {
@@ -189,7 +254,7 @@ FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, 
     const float* a = cam + 3 * tri[0];
     const float* b = cam + 3 * tri[1];
     const float* c = cam + 3 * tri[2];
-    front[t] = faces_camera(a, b, c) ? 1 : 0;
+    front[t] = faces_camera(a, b, c, mirrored) ? 1 : 0;
     depth[t] = (a[2] + b[2] + c[2]) * (1.0f / 3.0f);
   }
 
@@ -209,11 +274,12 @@ FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, 
     g.rigid_camera = rc;
     g.rigid_screen = rs;
   }
-  // Eq. 14: the view blend from the viewing direction in the head frame.
-  double c[3];
-  head_frame_camera_centre(camera, P, c);
-  g.blend = blend_from_centre(d, c);
+  // Eq. 14: the view blend from the viewing direction in the head frame (the mirrored head's
+  // when mirrored); the background belongs to the camera, mirrored or not.
+  g.blend = blend_from_centre(d, centre);
   g.blend.background_view = background_view_of(d, camera);
+  g.blend.mirrored = mirrored ? 1u : 0u;
+  g.mirrored = mirrored;
   return g;
 }
 

@@ -30,6 +30,7 @@ struct FrameGeometry {
   const float* rigid_camera = nullptr;  // 3R
   const float* rigid_screen = nullptr;  // 2R
   ViewBlend blend;
+  bool mirrored = false;                // drawn as the mirror image (blend.mirrored)
 };
 
 // Rotation matrix of a pose, row-major: Ry(yaw) * Rx(pitch) * Rz(roll).
@@ -39,9 +40,11 @@ void pose_rotation(const Pose& pose, double out[9]);
 bool camera_finite(const Camera& c);
 
 // Computes the frame geometry into the workspace (inputs already validated).
+// With mirror_far_side, a camera on the far side of the head's plane of symmetry (from view 1) sees
+// the mirrored head (model_to_camera in evaluate.hpp).
 FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, const float* texture,
                                      const Pose& pose, const Camera& camera, Span<std::byte> workspace,
-                                     bool with_rigid);
+                                     bool with_rigid, bool mirror_far_side);
 
 // Texture weights: clamp >= 0, renormalize to sum 1; all <= 0 -> one-hot reference prototype.
 void normalize_texture_weights(const float* in, uint32_t n, uint32_t reference, float* out);
@@ -52,14 +55,17 @@ constexpr float kNearPlaneM = 1e-4f;
 // Whether the triangle of camera-space corners a, b, c (xyz each) faces the camera: all three in
 // front of the near plane and the glTF counter-clockwise normal pointing towards the camera
 // centre (the origin). Faces, rigid part and (at load) the rigid part against the capture cameras.
+// `mirrored`: the corners went through a reflection (a model-to-camera map of determinant -1),
+// which turns every normal the corners give round, so the test takes the other sign.
 template <class T>
-inline bool faces_camera(const T* a, const T* b, const T* c) {
+inline bool faces_camera(const T* a, const T* b, const T* c, bool mirrored = false) {
   const T near = static_cast<T>(kNearPlaneM);
   if (!(a[2] > near && b[2] > near && c[2] > near)) return false;
   const T e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const T e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
   const T n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-  return n[0] * a[0] + n[1] * a[1] + n[2] * a[2] < T(0);
+  const T s = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+  return mirrored ? s > T(0) : s < T(0);
 }
 
 // Calls fn(y, x_begin, x_end_inclusive) for each row of pixels whose centres lie in the triangle,

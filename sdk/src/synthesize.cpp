@@ -938,7 +938,7 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
     const float* a = g.rigid_camera + 3 * tri[0];
     const float* b = g.rigid_camera + 3 * tri[1];
     const float* c = g.rigid_camera + 3 * tri[2];
-    if (!faces_camera(a, b, c)) continue;
+    if (!faces_camera(a, b, c, g.mirrored)) continue;
     depth[t] = a[2] + b[2] + c[2];
     order[count++] = t;
   }
@@ -1212,7 +1212,8 @@ Status SynthesizeJob::Run() {
   const Status s = Validate();
   if (s != Status::kOk) return s;
   const Avatar::Data& d = *avatar->data();
-  const FrameGeometry g = compute_frame_geometry(d, shape.data, texture.data, pose, camera, workspace, draw_rigid);
+  const FrameGeometry g = compute_frame_geometry(d, shape.data, texture.data, pose, camera, workspace, draw_rigid,
+                                                 mirror_far_side);
   const WorkspaceLayout wl = workspace_layout(d);
   const size_t stride = row_stride_bytes ? row_stride_bytes : size_t{camera.width_px} * channels;
   if (channels == 3) render<3>(d, *this, g, workspace, wl, stride);

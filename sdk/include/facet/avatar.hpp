@@ -163,6 +163,13 @@ class Avatar {
   // the subject) where it has one, else the reference frame. Capture-sized RGB.
   ImageView background_frame(uint32_t view) const;
   bool has_background_frames() const;   // both views have a background frame of their own
+  // The head's plane of symmetry in model space, normal . X = offset (unit normal), found at load
+  // from the mirror pairs of the landmarks (brows, nose wings, eyes, lips). The capture views see
+  // one side of it; a camera on the other side sees what they never captured, and a job with
+  // mirror_far_side draws that frame as the mirror image of the captured side (evaluate.hpp).
+  // False (nothing written) when the asset has fewer than 4 such pairs or view 1's camera lies on
+  // the plane; then no frame is mirrored.
+  bool mirror_plane(double normal[3], double* offset) const;
 
   // --- phonemes ---
   // Class of a phoneme symbol: exact match in the inventory, else the match after dropping stress

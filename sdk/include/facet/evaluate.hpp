@@ -47,6 +47,11 @@ struct ViewBlend {
   float effective_yaw_rad = 0.0f;
   float capture_yaw_rad[2] = {0.0f, 0.0f};
   uint32_t background_view = 0;
+  // 1 when the frame is drawn as the mirror image of the captured side (mirror_far_side and a
+  // camera on the far side of Avatar::mirror_plane), else 0; rho and effective_yaw_rad are then
+  // those of the mirrored viewing direction, on the captured side. (A uint32_t, like
+  // background_view, so that the struct has no padding bytes.)
+  uint32_t mirrored = 0;
 };
 
 struct EvaluateJob {
@@ -57,6 +62,11 @@ struct EvaluateJob {
   Pose pose;                      // radians, finite
   Camera camera;                  // the target camera (finite, fx, fy > 0; width/height > 0)
   Span<std::byte> workspace;      // >= avatar->workspace_bytes(), 64-byte aligned
+  // The capture views see one side of the head's plane of symmetry (Avatar::mirror_plane); a
+  // camera on the other side sees what was never captured. true: such a frame is the mirror image
+  // of the captured side, the head reflected about the plane before the pose (model_to_camera),
+  // so the far cheek shows the near cheek's texture. false (the default): the head as captured.
+  bool mirror_far_side = false;
 
   // ---- outputs: every span is optional (empty = not written); a non-empty span must have
   // exactly the stated size (kBufferSize otherwise) ----
@@ -82,6 +92,15 @@ struct EvaluateJob {
 };
 
 // Eq. 14 for a camera and pose alone (no parameters needed). No allocation, thread-safe.
-ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const Pose& pose);
+ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const Pose& pose,
+                             bool mirror_far_side = false);
+
+// The model -> camera map a job uses for a frame, Xc = R X + t: R = R_cam P(pose), t = t_cam; for a
+// mirrored frame (mirror_far_side and a camera on the far side) R = R_cam P(pose) S and t = R_cam
+// P(pose) m + t_cam, where X -> S X + m is the reflection about Avatar::mirror_plane (det R = -1:
+// an engine drawing the mesh with it flips its front-face winding). Returns whether mirrored.
+// R, t may be null. No allocation, thread-safe.
+bool model_to_camera(const Avatar& avatar, const Camera& camera, const Pose& pose, bool mirror_far_side,
+                     double R[9], double t[3]);
 
 }  // namespace facet

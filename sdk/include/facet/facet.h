@@ -140,10 +140,34 @@ FacetStatus facet_trajectory_sample(const FacetTrajectory* trajectory, double ti
                                     float* parameters, size_t count);
 
 /* ---- per frame ---- */
+/* Options of the *_with_options calls; start from facet_frame_options_default(). */
+typedef struct FacetFrameOptions {
+  int draw_background; /* nonzero (default): the background frame behind the head; 0: pixels
+                          outside the head are left as they are (for engines that draw their own) */
+  int draw_rigid;      /* nonzero (default): the rigid head part; 0: the non-rigid face alone */
+  int mirror_far_side; /* nonzero: a camera on the far side of the head's plane of symmetry (the side
+                          the capture views never saw) sees the mirror image of the captured side;
+                          0 (default): the head as captured (facet/evaluate.hpp mirror_far_side) */
+} FacetFrameOptions;
+FacetFrameOptions facet_frame_options_default(void);
+
 FacetStatus facet_evaluate(const FacetAvatar* avatar, FacetWorkspace* workspace,
                            const float* shape, size_t shape_count, const float* texture,
                            size_t texture_count, const FacetPose* pose, const FacetCamera* camera,
                            FacetEvaluateOutput* out);
+/* facet_evaluate with options (only mirror_far_side applies to it). */
+FacetStatus facet_evaluate_with_options(const FacetAvatar* avatar, FacetWorkspace* workspace,
+                                        const float* shape, size_t shape_count, const float* texture,
+                                        size_t texture_count, const FacetPose* pose,
+                                        const FacetCamera* camera, const FacetFrameOptions* options,
+                                        FacetEvaluateOutput* out);
+/* The model -> camera map of a frame, Xc = R X + t (R row-major), pose folded in and, for a mirrored
+ * frame (options->mirror_far_side and a camera on the far side), the reflection about the plane
+ * of symmetry too; then det R = -1 and *out_mirrored = 1 (may be NULL): an engine drawing the mesh
+ * with it flips its front-face winding. */
+FacetStatus facet_model_to_camera(const FacetAvatar* avatar, const FacetPose* pose,
+                                  const FacetCamera* camera, const FacetFrameOptions* options,
+                                  double R[9], double t[3], int* out_mirrored);
 /* The view (0 or 1) whose background frame a frame of this camera draws behind the head: the
  * capture view nearer the camera's own direction, whatever the head pose (a background frame is a
  * picture taken by that camera). For engines that draw the background themselves. */
@@ -155,6 +179,13 @@ FacetStatus facet_synthesize(const FacetAvatar* avatar, FacetWorkspace* workspac
                              size_t texture_count, const FacetPose* pose,
                              const FacetCamera* camera, uint8_t* pixels, size_t pixels_size,
                              uint32_t channels, size_t row_stride_bytes);
+/* facet_synthesize with options (background, rigid part, mirroring). */
+FacetStatus facet_synthesize_with_options(const FacetAvatar* avatar, FacetWorkspace* workspace,
+                                          const float* shape, size_t shape_count, const float* texture,
+                                          size_t texture_count, const FacetPose* pose,
+                                          const FacetCamera* camera, const FacetFrameOptions* options,
+                                          uint8_t* pixels, size_t pixels_size, uint32_t channels,
+                                          size_t row_stride_bytes);
 
 #ifdef __cplusplus
 }

@@ -8,6 +8,7 @@ add_executable(facet_sdk_tests
   test_evaluate.cpp
   test_synthesize.cpp
   test_c_api.cpp
+  test_mirror.cpp
   test_threads.cpp
   test_no_allocation.cpp)
 target_link_libraries(facet_sdk_tests PRIVATE facet::sdk facet::format GTest::gtest_main Eigen3::Eigen)

@@ -116,6 +116,20 @@ int main(int argc, char** argv) {
   pose.yaw_rad = (float)(yaw_deg * 3.14159265358979323846 / 180.0);
   pose.pitch_rad = 0.0f;
   pose.roll_rad = 0.0f;
+  /* A head turned to the side the capture views never saw is drawn as the mirror image of the
+   * captured side. The engine draws the mesh with the model -> camera map the SDK reports (the
+   * reflection folded in when mirrored; then it flips its front-face winding) and evaluates with
+   * the same option, so that rho is the mirrored direction's. */
+  FacetFrameOptions options = facet_frame_options_default();
+  options.mirror_far_side = 1;
+  double model_R[9], model_t[3];
+  int mirrored = 0;
+  s = facet_model_to_camera(avatar, &pose, &camera, &options, model_R, model_t, &mirrored);
+  if (s != FACET_OK) {
+    fail("placing the head", s);
+    return 1;
+  }
+  printf("camera mirrored=%d\n", mirrored);
   unsigned long tick;
   int status = 0;
   for (tick = 0; tick < ticks; ++tick) {
@@ -131,7 +145,7 @@ int main(int argc, char** argv) {
     out.morph_weights_count = K;
     out.texture_weights = texture;
     out.texture_weights_count = N;
-    s = facet_evaluate(avatar, ws, params, K, params + K, N, &pose, &camera, &out);
+    s = facet_evaluate_with_options(avatar, ws, params, K, params + K, N, &pose, &camera, &options, &out);
     if (s != FACET_OK) {
       status = fail("evaluating", s);
       break;

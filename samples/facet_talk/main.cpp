@@ -59,6 +59,7 @@ void report_unknown_phonemes(const facet::Trajectory& traj) {
 struct FrameJob {
   double time_s;
   facet::Pose pose;
+  bool mirror_far_side;
 };
 
 // Renders frames [begin, end) of `jobs` into `frames` with `threads` workers, each with its own
@@ -84,6 +85,7 @@ std::string render_batch(const facet::Avatar& avatar, const facet::Trajectory& t
       job.camera = cam;
       job.workspace = workspaces[w].bytes();
       job.pixels = frames[f - begin];
+      job.mirror_far_side = jobs[f].mirror_far_side;
       if (job.Run() != facet::Status::kOk) {
         problems[w] = "synthesis failed at frame " + std::to_string(f) + ": " + job.error;
         return;
@@ -151,7 +153,7 @@ int main(int argc, char** argv) {
     const double t = static_cast<double>(f) / fps;
     const float u = frame_count > 1 ? static_cast<float>(f) / static_cast<float>(frame_count - 1) : 0.0f;
     const float yaw_deg = opt.yaw0_deg + (opt.yaw1_deg - opt.yaw0_deg) * facet::samples::ease_in_out(u);
-    jobs[f] = {t, facet::Pose{static_cast<float>(yaw_deg * kPi / 180.0), 0.0f, 0.0f}};
+    jobs[f] = {t, facet::Pose{static_cast<float>(yaw_deg * kPi / 180.0), 0.0f, 0.0f}, opt.mirror_far_side};
   }
   std::printf("facet-talk: \"%s\" (%s): %zu phonemes, %.2f s of speech, %zu frames at %g Hz, %ux%u\n",
               opt.text.c_str(), voice.c_str(), speech.phonemes.size(), duration_s, frame_count, fps, W, H);

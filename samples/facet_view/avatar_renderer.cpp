@@ -81,21 +81,6 @@ GLuint make_texture(GLenum target) {
   return t;
 }
 
-// Head pose as the SDK defines it: P = Ry(yaw) Rx(pitch) Rz(roll), row-major.
-void pose_matrix(const Pose& pose, double out[9]) {
-  const double cy = std::cos(pose.yaw_rad), sy = std::sin(pose.yaw_rad);
-  const double cp = std::cos(pose.pitch_rad), sp = std::sin(pose.pitch_rad);
-  const double cr = std::cos(pose.roll_rad), sr = std::sin(pose.roll_rad);
-  const double ry[9] = {cy, 0, sy, 0, 1, 0, -sy, 0, cy};
-  const double rx[9] = {1, 0, 0, 0, cp, -sp, 0, sp, cp};
-  const double rz[9] = {cr, -sr, 0, sr, cr, 0, 0, 0, 1};
-  double t[9];
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) t[3 * i + j] = rx[3 * i] * rz[j] + rx[3 * i + 1] * rz[3 + j] + rx[3 * i + 2] * rz[6 + j];
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) out[3 * i + j] = ry[3 * i] * t[j] + ry[3 * i + 1] * t[3 + j] + ry[3 * i + 2] * t[6 + j];
-}
-
 struct OverlayVertex {
   float x, y;
   float r, g, b, a;
@@ -412,13 +397,13 @@ bool AvatarRenderer::ensure_target(uint32_t w, uint32_t h, std::string* problem)
 void AvatarRenderer::set_camera_uniforms(const Program& p, const FrameInput& f, const float Af[9]) const {
   const Camera& c = f.camera;
   glUniformMatrix3fv(p.loc("u_rotation"), 1, GL_TRUE, Af);  // row-major
-  glUniform3f(p.loc("u_translation"), static_cast<float>(c.t[0]), static_cast<float>(c.t[1]), static_cast<float>(c.t[2]));
+  glUniform3f(p.loc("u_translation"), translation_[0], translation_[1], translation_[2]);
   glUniform4f(p.loc("u_intrinsics"), static_cast<float>(c.fx_px), static_cast<float>(c.fy_px),
               static_cast<float>(c.cx_px), static_cast<float>(c.cy_px));
   glUniform2f(p.loc("u_viewport"), static_cast<float>(c.width_px), static_cast<float>(c.height_px));
 }
 
-void AvatarRenderer::sort_back_to_front(const FrameInput& f, const float Af[9]) {
+void AvatarRenderer::sort_back_to_front(const float Af[9]) {
   const Avatar& a = *avatar_;
   // Face: centroid depth of each 3-D triangle from the SDK's camera-space vertices.
   const Span<const uint32_t> tris = a.triangles();
@@ -442,7 +427,7 @@ void AvatarRenderer::sort_back_to_front(const FrameInput& f, const float Af[9]) 
   const Span<const float> rp = a.rigid_positions();
   const Span<const uint32_t> rt = a.rigid_triangles();
   const uint32_t RT = a.rigid_triangle_count();
-  const float tz = static_cast<float>(f.camera.t[2]);
+  const float tz = translation_[2];
   auto z = [&](uint32_t i) { return Af[6] * rp[3 * i] + Af[7] * rp[3 * i + 1] + Af[8] * rp[3 * i + 2] + tz; };
   for (uint32_t t = 0; t < RT; ++t) rigid_depth_[t] = z(rt[3 * t]) + z(rt[3 * t + 1]) + z(rt[3 * t + 2]);
   for (uint32_t t = 0; t < RT; ++t) rigid_order_[t] = t;
@@ -486,6 +471,7 @@ bool AvatarRenderer::render(const FrameInput& f, const Overlays& overlays, std::
   job.screen_vertices = screen_;
   job.camera_vertices = camera_;
   job.view_blend = &weights_.blend;
+  job.mirror_far_side = f.mirror_far_side;
   if (job.Run() != Status::kOk) {
     *problem = std::string("evaluating the frame failed: ") + job.error;
     return false;
@@ -507,23 +493,23 @@ bool AvatarRenderer::render(const FrameInput& f, const Overlays& overlays, std::
   glBindVertexArray(vao_empty_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
 
-  // Model -> camera rotation R_cam * P(pose), in double then float, as the SDK computes it.
-  double P[9], A[9];
-  pose_matrix(f.pose, P);
-  const Camera& c = f.camera;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) A[3 * i + j] = c.R[3 * i] * P[j] + c.R[3 * i + 1] * P[3 + j] + c.R[3 * i + 2] * P[6 + j];
+  // Model -> camera map R_cam * P(pose) (the reflection about the plane of symmetry folded in for a
+  // mirrored frame), in double then float, as the SDK computes it.
+  double A[9], tv[3];
+  const bool mirrored = model_to_camera(a, f.camera, f.pose, f.mirror_far_side, A, tv);
   float Af[9];
   for (int i = 0; i < 9; ++i) Af[i] = static_cast<float>(A[i]);
+  for (int i = 0; i < 3; ++i) translation_[i] = static_cast<float>(tv[i]);
   glBindVertexArray(0);
-  sort_back_to_front(f, Af);
+  sort_back_to_front(Af);
 
   // Front faces: glTF counter-clockwise; the pixel -> clip mapping flips y twice (camera y down,
-  // clip y up), so they stay counter-clockwise in clip space. Occlusion: painter's order, far to
-  // near (sorted above), as the CPU synthesizer paints; no depth buffer.
+  // clip y up), so they stay counter-clockwise in clip space; a mirrored frame's reflection turns
+  // them clockwise. Occlusion: painter's order, far to near (sorted above), as the CPU
+  // synthesizer paints; no depth buffer.
   glEnable(GL_CULL_FACE);
   glCullFace(GL_BACK);
-  glFrontFace(GL_CCW);
+  glFrontFace(mirrored ? GL_CW : GL_CCW);
   if (rigid_vertex_count_) {
     glUseProgram(rigid_.id);
     set_camera_uniforms(rigid_, f, Af);

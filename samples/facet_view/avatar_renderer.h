@@ -29,6 +29,7 @@ struct FrameInput {
   Span<const float> texture;   // N texture weights (the SDK clamps and renormalizes them)
   Pose pose;
   Camera camera;               // output image = camera.width_px x camera.height_px
+  bool mirror_far_side = false;  // as EvaluateJob::mirror_far_side
 };
 
 struct Overlays {
@@ -80,7 +81,7 @@ class AvatarRenderer {
   void build_meshes(Span<const float> rigid_uv0, Span<const float> rigid_uv1);
   bool ensure_target(uint32_t w, uint32_t h, std::string* problem);
   void set_camera_uniforms(const Program& p, const FrameInput& f, const float model_to_camera[9]) const;
-  void sort_back_to_front(const FrameInput& f, const float model_to_camera[9]);
+  void sort_back_to_front(const float model_to_camera[9]);   // with translation_ set
   void set_blend_uniforms(const Program& p) const;
   void draw_overlays(const FrameInput& f, const Overlays& o);
 
@@ -89,6 +90,7 @@ class AvatarRenderer {
   FrameWeights weights_;
   std::vector<float> screen_;           // 2L, SDK projection (kept for callers / debugging)
   std::vector<float> camera_;           // 3L, the SDK's camera-space vertices of the frame
+  float translation_[3] = {0, 0, 0};    // the frame's model -> camera translation (model_to_camera)
   // Back-to-front draw order of the face and rigid triangles, rebuilt each frame (the face is an
   // alpha-masked, i.e. transparent, mesh: sorted like an engine's transparent pass, and exactly
   // the CPU synthesizer's painter's order).

@@ -130,6 +130,7 @@ struct Viewer {
   facet::samples::AvatarRenderer* gpu = nullptr;
   facet::samples::Overlays overlays;
   float yaw_deg = 0, pitch_deg = 0, roll_deg = 0;
+  bool mirror = true;   // key F
   bool dragging = false;
   double last_x = 0, last_y = 0;
 };
@@ -143,6 +144,7 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
     case GLFW_KEY_L: v->overlays.layouts = !v->overlays.layouts; break;
     case GLFW_KEY_W: v->overlays.weights = !v->overlays.weights; break;
     case GLFW_KEY_R: v->yaw_deg = v->pitch_deg = v->roll_deg = 0; break;
+    case GLFW_KEY_F: v->mirror = !v->mirror; break;
     default: break;
   }
 }
@@ -233,12 +235,13 @@ int main(int argc, char** argv) {
         params = fixed;
       }
     };
-    auto frame_input = [&](float yaw, float pitch, float roll) {
+    auto frame_input = [&](float yaw, float pitch, float roll, bool mirror) {
       facet::samples::FrameInput in;
       in.shape = facet::Span<const float>(params.data(), K);
       in.texture = facet::Span<const float>(params.data() + K, N);
       in.pose = {yaw * kDegToRad, pitch * kDegToRad, roll * kDegToRad};
       in.camera = camera;
+      in.mirror_far_side = mirror;
       return in;
     };
 
@@ -252,7 +255,8 @@ int main(int argc, char** argv) {
       auto t1 = t0;
       for (uint32_t i = 0; i < opt.frames; ++i) {
         frame_params(static_cast<double>(i) / rate);
-        if (!gpu.render(frame_input(opt.yaw_deg, opt.pitch_deg, opt.roll_deg), ov, &problem)) return fail(problem);
+        if (!gpu.render(frame_input(opt.yaw_deg, opt.pitch_deg, opt.roll_deg, opt.mirror), ov, &problem))
+          return fail(problem);
         gpu.finish();
         if (i == 0) t1 = Clock::now();
       }
@@ -286,6 +290,7 @@ int main(int argc, char** argv) {
       viewer.gpu = &gpu;
       viewer.overlays = {opt.wireframe, opt.layouts, opt.weights};
       viewer.yaw_deg = opt.yaw_deg, viewer.pitch_deg = opt.pitch_deg, viewer.roll_deg = opt.roll_deg;
+      viewer.mirror = opt.mirror;
       GLFWwindow* win = ctx->window();
       glfwSetWindowUserPointer(win, &viewer);
       glfwSetKeyCallback(win, on_key);
@@ -328,7 +333,8 @@ int main(int argc, char** argv) {
         // "/quit" on stdin: close once the current sentence has been said.
         if (channel.quit_requested() && said()) break;
         frame_params(t);
-        if (!gpu.render(frame_input(viewer.yaw_deg, viewer.pitch_deg, viewer.roll_deg), viewer.overlays, &problem)) {
+        if (!gpu.render(frame_input(viewer.yaw_deg, viewer.pitch_deg, viewer.roll_deg, viewer.mirror), viewer.overlays,
+                        &problem)) {
           rc = fail(problem);
           break;
         }

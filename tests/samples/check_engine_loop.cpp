@@ -3,7 +3,10 @@
 //   - the tick count equals floor(lab_duration * 60) + 1 (the .lab's last end time, read here
 //     independently of the SDK), tick i is at t = i / 60;
 //   - every morph and texture weight is finite, texture weights are >= 0 and sum to 1;
-//   - the weights change over the utterance (the mouth moves) and the run is deterministic.
+//   - the weights change over the utterance (the mouth moves) and the run is deterministic;
+//   - the camera line says the frame is not mirrored at yaw 0 and -30 degrees (towards the
+//     half-profile camera) and is mirrored at +30 degrees (the side it never saw), where rho is
+//     then the one at -30 degrees.
 //
 //   check_engine_loop ENGINE_LOOP SUBJECT.glb UTTERANCE.lab
 #include <algorithm>
@@ -94,12 +97,13 @@ int main(int argc, char** argv) {
   const unsigned long want = static_cast<unsigned long>(std::floor(lab * 60.0 + 1e-6)) + 1;
   expect(ticks == want, "ticks " + std::to_string(ticks) + " == floor(" + std::to_string(lab) + " s * 60) + 1 = " +
                             std::to_string(want));
-  expect(lines.size() == ticks + 4, "one line per tick");
+  expect(lines[3] == "camera mirrored=0", "camera line at yaw 0: " + lines[3]);
+  expect(lines.size() == ticks + 5, "one line per tick");
   expect(lines.back() == "end ticks=" + std::to_string(ticks), "end line");
 
   std::vector<float> m_min(K, 1e9f), m_max(K, -1e9f), w_min(N, 1e9f), w_max(N, -1e9f);
-  for (unsigned long i = 0; i < ticks && 3 + i < lines.size() - 1; ++i) {
-    const std::string& l = lines[3 + i];
+  for (unsigned long i = 0; i < ticks && 4 + i < lines.size() - 1; ++i) {
+    const std::string& l = lines[4 + i];
     unsigned long idx = 0;
     double t = -1;
     expect(std::sscanf(l.c_str(), "tick %lu t=%lf", &idx, &t) == 2 && idx == i, "tick index " + std::to_string(i));
@@ -128,6 +132,23 @@ int main(int argc, char** argv) {
   for (unsigned n = 0; n < N; ++n) w_range = std::max(w_range, w_max[n] - w_min[n]);
   expect(m_range > 0.1f, "morph weights change over the utterance (range " + std::to_string(m_range) + ")");
   expect(w_range > 0.01f, "texture weights change over the utterance (range " + std::to_string(w_range) + ")");
+  // The head turned both ways: line 3 says whether mirrored, line 4 (tick 0) carries rho.
+  std::string turned[2];
+  for (int k = 0; k < 2; ++k) {
+    int st = -1;
+    std::istringstream tin(run(cmd + (k ? " --yaw 30" : " --yaw -30"), &st));
+    expect(st == 0, "engine loop with --yaw exits with 0");
+    std::vector<std::string> tl;
+    while (std::getline(tin, line)) tl.push_back(line);
+    expect(tl.size() == ticks + 5, "one line per tick with --yaw");
+    if (tl.size() < 5) continue;
+    expect(tl[3] == (k ? "camera mirrored=1" : "camera mirrored=0"), "camera line with --yaw: " + tl[3]);
+    turned[k] = tl[4];
+  }
+  const std::vector<float> rho_near = parse_list(turned[0], "rho"), rho_far = parse_list(turned[1], "rho");
+  expect(rho_near.size() == 2 && rho_far.size() == 2 && rho_near[1] > 0.2f &&
+             std::fabs(rho_near[1] - rho_far[1]) < 0.1f,
+         "mirrored at +30 degrees, rho is about that of -30 degrees: " + turned[0] + " / " + turned[1]);
   if (g_failures == 0) std::printf("engine loop output OK: %lu ticks, morph range %.3f, texture range %.3f\n", ticks,
                                    static_cast<double>(m_range), static_cast<double>(w_range));
   return g_failures == 0 ? 0 : 1;

@@ -159,13 +159,15 @@ int main(int argc, char** argv) {
     job.workspace = ws.bytes();
     job.draw_background = everything;
     job.draw_rigid = everything;
+    job.mirror_far_side = true;   // as facet-view draws by default
     px->assign(size_t{channels} * cam.width_px * cam.height_px, 0);
     job.pixels = *px;
     job.channels = channels;
     return job.Run() == facet::Status::kOk;
   };
 
-  const std::vector<Case> cases = {{"front", 0.0f, 0.0f}, {"turned", -25.0f, -6.0f}};
+  // "far_side": turned to the side the capture views never saw, drawn mirrored by both.
+  const std::vector<Case> cases = {{"front", 0.0f, 0.0f}, {"turned", -25.0f, -6.0f}, {"far_side", 25.0f, 4.0f}};
   for (const Case& c : cases) {
     std::vector<uint8_t> ref, face;
     expect(cpu(good, c, true, 3, &ref), c.name + ": CPU synthesis runs");

@@ -10,9 +10,10 @@
  *
  * Output (stdout, deterministic, one line per record, numbers with 4 decimals, "-0.0000" never
  * printed):
- *   facet-engine-loop 1
+ *   facet-engine-loop 2
  *   avatar modes=K prototypes=N asset_rate_hz=25
  *   utterance duration_s=D ticks=T rate_hz=60 warnings=W
+ *   camera mirrored=0|1      (1: the head is turned to the side the capture views never saw)
  *   tick I t=S rho=R0,R1 m=M0,M1,... w=W0,W1,...
  *   ...
  *   end ticks=T
@@ -106,7 +107,7 @@ int main(int argc, char** argv) {
   for (i = 0; i < (int)facet_trajectory_warning_count(traj); ++i)
     fprintf(stderr, "facet-engine-loop: %s\n", facet_trajectory_warning(traj, (size_t)i));
 
-  printf("facet-engine-loop 1\n");
+  printf("facet-engine-loop 2\n");
   printf("avatar modes=%u prototypes=%u asset_rate_hz=%g\n", K, N, (double)facet_avatar_frame_rate_hz(avatar));
   printf("utterance duration_s=%.4f ticks=%lu rate_hz=%g warnings=%u\n", duration_s, ticks, rate_hz,
          (unsigned)facet_trajectory_warning_count(traj));

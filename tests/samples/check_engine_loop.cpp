@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
   while (std::getline(in, line)) lines.push_back(line);
   expect(lines.size() >= 4, "at least a header, one tick and the end line");
   if (lines.size() < 4) return 1;
-  expect(lines[0] == "facet-engine-loop 1", "first line is the format tag");
+  expect(lines[0] == "facet-engine-loop 2", "first line is the format tag (2: with the camera line)");
   unsigned K = 0, N = 0;
   expect(std::sscanf(lines[1].c_str(), "avatar modes=%u prototypes=%u", &K, &N) == 2 && K > 0 && N > 0,
          "avatar line gives the counts");

@@ -133,16 +133,22 @@ void reflection(const Avatar::Data& d, double S[9], double m[3]) {
   }
 }
 
-// The model -> camera map of a frame: Xc = A X + tv, A = R_cam P(pose) (S when mirrored), and the
-// camera centre in the unposed (mirrored) head frame for the view blend. Returns mirrored.
-bool frame_transform(const Avatar::Data& d, const Pose& pose, const Camera& camera, bool mirror_far_side,
-                     double A[9], double tv[3], double centre[3]) {
-  double P[9];
+// The posed model -> camera map Xc = A X + tv, A = R_cam P(pose), tv = t_cam (eq. 12); P out.
+void posed_map(const Pose& pose, const Camera& camera, double P[9], double A[9], double tv[3]) {
   pose_rotation(pose, P);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       A[3 * i + j] = camera.R[3 * i] * P[j] + camera.R[3 * i + 1] * P[3 + j] + camera.R[3 * i + 2] * P[6 + j];
   for (int i = 0; i < 3; ++i) tv[i] = camera.t[i];
+}
+
+// The model -> camera map of a frame: posed_map, with the reflection S X + m folded in when
+// mirrored, and the camera centre in the unposed (mirrored) head frame for the view blend.
+// Returns mirrored.
+bool frame_transform(const Avatar::Data& d, const Pose& pose, const Camera& camera, bool mirror_far_side,
+                     double A[9], double tv[3], double centre[3]) {
+  double P[9];
+  posed_map(pose, camera, P, A, tv);
   head_frame_camera_centre(camera, P, centre);
   if (!mirror_far_side || !on_far_side(d, centre)) return false;
   double S[9], m[3], AS[9], c2[3];
@@ -172,18 +178,10 @@ ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const P
 
 bool model_to_camera(const Avatar& avatar, const Camera& camera, const Pose& pose, bool mirror_far_side,
                      double R[9], double t[3]) {
-  double A[9], tv[3], c[3];
+  double A[9], tv[3], c[3], P[9];
   bool mirrored = false;
-  if (avatar.loaded()) {
-    mirrored = frame_transform(*avatar.data(), pose, camera, mirror_far_side, A, tv, c);
-  } else {
-    double P[9];
-    pose_rotation(pose, P);
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        A[3 * i + j] = camera.R[3 * i] * P[j] + camera.R[3 * i + 1] * P[3 + j] + camera.R[3 * i + 2] * P[6 + j];
-    for (int i = 0; i < 3; ++i) tv[i] = camera.t[i];
-  }
+  if (avatar.loaded()) mirrored = frame_transform(*avatar.data(), pose, camera, mirror_far_side, A, tv, c);
+  else posed_map(pose, camera, P, A, tv);
   if (R)
     for (int i = 0; i < 9; ++i) R[i] = A[i];
   if (t)

@@ -5,8 +5,8 @@
 #   samples-view-vs-cpu.png   facet-view's GPU frame | the CPU synthesizer's | |difference| x 16
 #   samples-talk.png          facet-talk's contact sheet of an English sentence turning the head
 #   samples-engine-loop.png   the weights the engine loop reads at four times, facet-view overlay
-#   samples-far-side.png      facet-view at yaw -30, 0, 15, 30, 45: top --no-mirror (the head as
-#                             captured), bottom the default (the far side mirrored)
+#   samples-far-side.png      facet-view at yaw -45, 0, 30, 45, 60: top the head as captured (the
+#                             default), bottom --mirror (past 37 degrees the far side mirrored)
 # BIN_DIR holds facet-view, facet-talk and check_view_vs_cpu (a build's bin/); ffmpeg tiles.
 set -euo pipefail
 bin="$1"; subject="$2"; out="$3"
@@ -33,12 +33,12 @@ done
 ffmpeg -loglevel error -y -i "$work/lab_10.png" -i "$work/lab_22.png" -i "$work/lab_34.png" -i "$work/lab_46.png" \
   -filter_complex "hstack=4" -frames:v 1 "$out/samples-engine-loop.png"
 for m in 0 1; do
-  for y in -30 0 15 30 45; do
-    flag=(); [ "$m" = 0 ] && flag=(--no-mirror)
+  for y in -45 0 30 45 60; do
+    flag=(); [ "$m" = 1 ] && flag=(--mirror)
     "${view[@]}" --size 320x240 --yaw "$y" "${flag[@]}" --screenshot "$work/far_${m}_$y.png"
   done
-  ffmpeg -loglevel error -y -i "$work/far_${m}_-30.png" -i "$work/far_${m}_0.png" -i "$work/far_${m}_15.png" \
-    -i "$work/far_${m}_30.png" -i "$work/far_${m}_45.png" -filter_complex "hstack=5" -frames:v 1 "$work/far_row_$m.png"
+  ffmpeg -loglevel error -y -i "$work/far_${m}_-45.png" -i "$work/far_${m}_0.png" -i "$work/far_${m}_30.png" \
+    -i "$work/far_${m}_45.png" -i "$work/far_${m}_60.png" -filter_complex "hstack=5" -frames:v 1 "$work/far_row_$m.png"
 done
 ffmpeg -loglevel error -y -i "$work/far_row_0.png" -i "$work/far_row_1.png" -filter_complex "vstack=2" -frames:v 1 \
   "$out/samples-far-side.png"

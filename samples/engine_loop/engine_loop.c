@@ -6,7 +6,7 @@
  * trajectory, evaluate the frame and hand its morph weights (to the engine's blend shapes) and
  * texture weights (to the material's 32-layer blend) to the renderer. Nothing per tick allocates.
  *
- *   facet-engine-loop SUBJECT.glb UTTERANCE.lab [--rate HZ] [--yaw DEG]
+ *   facet-engine-loop SUBJECT.glb UTTERANCE.lab [--rate HZ] [--yaw DEG] [--mirror]
  *
  * Output (stdout, deterministic, one line per record, numbers with 4 decimals, "-0.0000" never
  * printed):
@@ -52,12 +52,15 @@ int main(int argc, char** argv) {
   const char* lab_path = NULL;
   double rate_hz = 60.0;
   double yaw_deg = 0.0;
+  int mirror = 0;
   int i;
   for (i = 1; i < argc; ++i) {
     if (strcmp(argv[i], "--rate") == 0 && i + 1 < argc) {
       rate_hz = atof(argv[++i]);
     } else if (strcmp(argv[i], "--yaw") == 0 && i + 1 < argc) {
       yaw_deg = atof(argv[++i]);
+    } else if (strcmp(argv[i], "--mirror") == 0) {
+      mirror = 1;
     } else if (asset_path == NULL) {
       asset_path = argv[i];
     } else if (lab_path == NULL) {
@@ -68,7 +71,7 @@ int main(int argc, char** argv) {
     }
   }
   if (asset_path == NULL || lab_path == NULL || !(rate_hz > 0.0 && rate_hz <= 1000.0)) {
-    fprintf(stderr, "usage: facet-engine-loop SUBJECT.glb UTTERANCE.lab [--rate HZ] [--yaw DEG]\n");
+    fprintf(stderr, "usage: facet-engine-loop SUBJECT.glb UTTERANCE.lab [--rate HZ] [--yaw DEG] [--mirror]\n");
     return 64;
   }
 
@@ -117,12 +120,12 @@ int main(int argc, char** argv) {
   pose.yaw_rad = (float)(yaw_deg * 3.14159265358979323846 / 180.0);
   pose.pitch_rad = 0.0f;
   pose.roll_rad = 0.0f;
-  /* A head turned to the side the capture views never saw is drawn as the mirror image of the
-   * captured side. The engine draws the mesh with the model -> camera map the SDK reports (the
-   * reflection folded in when mirrored; then it flips its front-face winding) and evaluates with
-   * the same option, so that rho is the mirrored direction's. */
+  /* With --mirror a head turned far to the side the capture views never saw is drawn as the mirror
+   * image of the captured side. The engine draws the mesh with the model -> camera map the SDK
+   * reports (the reflection folded in when mirrored; then it flips its front-face winding) and
+   * evaluates with the same options, so that rho is the mirrored direction's. */
   FacetFrameOptions options = facet_frame_options_default();
-  options.mirror_far_side = 1;
+  options.mirror_far_side = mirror;
   double model_R[9], model_t[3];
   int mirrored = 0;
   s = facet_model_to_camera(avatar, &pose, &camera, &options, model_R, model_t, &mirrored);

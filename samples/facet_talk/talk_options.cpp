@@ -58,12 +58,12 @@ std::string contact_sheet_path(const std::string& output) {
 
 const char* talk_usage() {
   return "usage: facet-talk SUBJECT.glb --text \"...\" [--language en|cmn] [--pose \"yaw0:yaw1\"]\n"
-         "                  [--size WxH] [--threads N] [--gltf ANIMATION.glb] [--no-mirror] [--quiet] -o OUT\n"
+         "                  [--size WxH] [--threads N] [--gltf ANIMATION.glb] [--mirror] [--quiet] -o OUT\n"
          "  OUT ending in .mp4: H.264 video with the speech audio (AAC), made by the ffmpeg program;\n"
          "  any other OUT: a folder of PNG frames plus speech.wav. Both also write OUT_contact.png.\n"
-         "  --pose: head yaw in degrees at the start and the end of the sentence (e.g. \"0:35\"). A head\n"
-         "  turned to the side the capture views never saw is drawn as the mirror image of the captured\n"
-         "  side; --no-mirror draws it as captured.\n"
+         "  --pose: head yaw in degrees at the start and the end of the sentence (e.g. \"0:35\").\n"
+         "  --mirror: a head turned more than 37 degrees to the side the capture views never saw (positive\n"
+         "  yaw) is drawn as the mirror image of the captured side.\n"
          "  --language cmn: Mandarin, as Han characters or tone-numbered pinyin (\"ni3 hao3\").\n";
 }
 
@@ -124,8 +124,8 @@ bool parse_talk_options(int argc, char** argv, TalkOptions* out, std::string* pr
       if (!value(&o.output)) return false;
     } else if (a == "--quiet" || a == "-q") {
       o.quiet = true;
-    } else if (a == "--no-mirror") {
-      o.mirror_far_side = false;
+    } else if (a == "--mirror") {
+      o.mirror_far_side = true;
     } else if (a == "-h" || a == "--help") {
       *problem = "help";
       return false;

@@ -24,9 +24,9 @@ struct TalkOptions {
   std::string gltf_output;       // optional: avatar + utterance as a glTF animation
   uint32_t threads = 0;          // render threads; 0 = one per hardware thread
   bool quiet = false;            // no progress line
-  // Head turned to the side the capture views never saw: draw the mirror image of the captured
-  // side (SynthesizeJob::mirror_far_side). --no-mirror: the head as captured.
-  bool mirror_far_side = true;
+  // --mirror: a head turned far to the side the capture views never saw is drawn as the mirror
+  // image of the captured side (SynthesizeJob::mirror_far_side); default: the head as captured.
+  bool mirror_far_side = false;
 };
 
 // True when OUT names an mp4 file (extension .mp4, any case); else OUT is a PNG folder.

@@ -130,7 +130,7 @@ struct Viewer {
   facet::samples::AvatarRenderer* gpu = nullptr;
   facet::samples::Overlays overlays;
   float yaw_deg = 0, pitch_deg = 0, roll_deg = 0;
-  bool mirror = true;   // key F
+  bool mirror = false;   // key F
   bool dragging = false;
   double last_x = 0, last_y = 0;
 };

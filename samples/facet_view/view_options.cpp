@@ -39,12 +39,12 @@ bool parse_size(const std::string& s, uint32_t* w, uint32_t* h) {
 const char* view_usage() {
   return "usage: facet-view SUBJECT.glb [--text \"...\"] [--language en|cmn] [--yaw DEG] [--pitch DEG]\n"
          "                  [--roll DEG] [--size WxH] [--lab FILE | --params FILE] [--wireframe] [--layouts]\n"
-         "                  [--weights] [--no-mirror]"
+         "                  [--weights] [--mirror]"
          " [--no-audio] [--screenshot OUT.png [--frames N] [--context auto|glfw|egl]]\n"
          "  Window: drag with the left mouse button to turn the head, type a line on stdin to say it\n"
          "  (\"cmn: ni3 hao3\" for Mandarin), keys M mesh, L 2-D layouts, W weights, R reset pose, Esc quit.\n"
-         "  A head turned to the side the capture views never saw is drawn as the mirror image of the\n"
-         "  captured side (key F, or --no-mirror: as captured).\n"
+         "  --mirror (or key F): a head turned far to the side the capture views never saw is drawn as the\n"
+         "  mirror image of the captured side.\n"
          "  --screenshot: render N frames headless (frame i at time i / frame rate of --text or --lab),\n"
          "  write the last as PNG and exit; under xvfb-run -a (GLFW) or --context egl (EGL surfaceless).\n"
          "  --lab FILE: play a phoneme alignment (.lab or .TextGrid) instead of text (no audio).\n"
@@ -115,8 +115,8 @@ bool parse_view_options(int argc, char** argv, ViewOptions* out, std::string* pr
         *problem = "--context wants auto, glfw or egl, got '" + v + "'";
         return false;
       }
-    } else if (a == "--no-mirror") {
-      o.mirror = false;
+    } else if (a == "--mirror") {
+      o.mirror = true;
     } else if (a == "--wireframe") {
       o.wireframe = true;
     } else if (a == "--layouts") {

@@ -33,7 +33,7 @@ struct ViewOptions {
   bool layouts = false;
   bool weights = false;
   bool audio = true;                // play the speech with aplay / ffplay when one exists
-  bool mirror = true;               // far side of the head: the captured side's mirror image (key F)
+  bool mirror = false;              // --mirror: far side as the captured side's mirror image (key F)
   bool quiet = false;
 };
 

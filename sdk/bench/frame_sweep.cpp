@@ -88,7 +88,8 @@ bool mirror_sweep(const std::string& name, const facet::Avatar& avatar, const fa
   const size_t L = avatar.vertex_count();
   std::vector<float> cam_xyz(3 * L), screen(2 * L), rigid(2 * size_t{avatar.rigid_vertex_count()});
   std::vector<uint8_t> visible(avatar.triangle_count());
-  const float yaws[] = {-0.5f, 0.15f, 0.5f, 0.9f};
+  // 0.5 with a threshold of 0.2 rad (mirrored under camera 0), the others with the default.
+  const float yaws[] = {-0.5f, 0.15f, 0.5f, 0.9f, 1.3f};
   for (double t = 0.35; t < 1.3; t += 0.5) {
     trajectory.sample(t, params);
     for (const float yaw : yaws)
@@ -107,6 +108,7 @@ bool mirror_sweep(const std::string& name, const facet::Avatar& avatar, const fa
         job.workspace = ws.bytes();
         job.pixels = px;
         job.mirror_far_side = true;
+        job.mirror_beyond_rad = yaw == 0.5f ? 0.2f : facet::kMirrorBeyondRad;
         facet::ViewBlend blend;
         job.view_blend = &blend;
         facet::EvaluateJob ev;
@@ -117,6 +119,7 @@ bool mirror_sweep(const std::string& name, const facet::Avatar& avatar, const fa
         ev.camera = cam;
         ev.workspace = ws.bytes();
         ev.mirror_far_side = true;
+        ev.mirror_beyond_rad = job.mirror_beyond_rad;
         ev.camera_vertices = cam_xyz;
         ev.screen_vertices = screen;
         ev.rigid_screen_vertices = rigid;

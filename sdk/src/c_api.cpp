@@ -210,6 +210,7 @@ FacetFrameOptions facet_frame_options_default(void) {
   o.draw_background = 1;
   o.draw_rigid = 1;
   o.mirror_far_side = 0;
+  o.mirror_beyond_rad = facet::kMirrorBeyondRad;
   return o;
 }
 
@@ -228,6 +229,7 @@ FacetStatus facet_evaluate_with_options(const FacetAvatar* a, FacetWorkspace* w,
     return fail(facet::Status::kInvalidArgument, "a required pointer is null");
   facet::EvaluateJob job;
   job.mirror_far_side = options->mirror_far_side != 0;
+  job.mirror_beyond_rad = options->mirror_beyond_rad;
   job.avatar = &a->avatar;
   job.shape = facet::Span<const float>(shape, shape_count);
   job.texture = facet::Span<const float>(texture, texture_count);
@@ -270,8 +272,12 @@ FacetStatus facet_model_to_camera(const FacetAvatar* a, const FacetPose* pose, c
   if (!facet::camera_finite(cam)) return fail(facet::Status::kNonFinite, "camera: NaN or infinity");
   if (!std::isfinite(pose->yaw_rad) || !std::isfinite(pose->pitch_rad) || !std::isfinite(pose->roll_rad))
     return fail(facet::Status::kNonFinite, "pose: NaN or infinity");
+  const char* problem = "";
+  if (facet::validate_mirroring(options->mirror_far_side != 0, options->mirror_beyond_rad, &problem) !=
+      facet::Status::kOk)
+    return fail(facet::Status::kInvalidArgument, problem);
   const bool m = facet::model_to_camera(a->avatar, cam, {pose->yaw_rad, pose->pitch_rad, pose->roll_rad},
-                                        options->mirror_far_side != 0, R, t);
+                                        options->mirror_far_side != 0, R, t, options->mirror_beyond_rad);
   if (out_mirrored) *out_mirrored = m ? 1 : 0;
   return FACET_OK;
 }
@@ -295,6 +301,7 @@ FacetStatus facet_synthesize_with_options(const FacetAvatar* a, FacetWorkspace* 
   job.draw_background = options->draw_background != 0;
   job.draw_rigid = options->draw_rigid != 0;
   job.mirror_far_side = options->mirror_far_side != 0;
+  job.mirror_beyond_rad = options->mirror_beyond_rad;
   job.avatar = &a->avatar;
   job.shape = facet::Span<const float>(shape, shape_count);
   job.texture = facet::Span<const float>(texture, texture_count);

@@ -363,6 +363,7 @@ void occlusion_test(const Avatar::Data& d, const FrameGeometry& g, Span<std::byt
 Status EvaluateJob::Validate() {
   Status s = validate_frame_inputs(avatar, shape, texture, pose, camera, workspace, &error);
   if (s != Status::kOk) return s;
+  if ((s = validate_mirroring(mirror_far_side, mirror_beyond_rad, &error)) != Status::kOk) return s;
   const Avatar::Data& d = *avatar->data();
   const size_t L = d.vertex_count;
   if ((s = check_output(model_vertices, 3 * L, "model_vertices: size != 3 * vertex_count()", &error)) != Status::kOk) return s;
@@ -385,7 +386,7 @@ Status EvaluateJob::Run() {
   if (s != Status::kOk) return s;
   const Avatar::Data& d = *avatar->data();
   const FrameGeometry g = compute_frame_geometry(d, shape.data, texture.data, pose, camera, workspace,
-                                                 !rigid_screen_vertices.empty(), mirror_far_side);
+                                                 !rigid_screen_vertices.empty(), mirror_far_side, mirror_beyond_rad);
   const size_t L = d.vertex_count;
   if (!model_vertices.empty()) std::memcpy(model_vertices.data, g.model, 3 * L * sizeof(float));
   if (!camera_vertices.empty()) std::memcpy(camera_vertices.data, g.camera, 3 * L * sizeof(float));

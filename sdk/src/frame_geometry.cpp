@@ -116,12 +116,15 @@ Status validate_frame_inputs(const Avatar* avatar, Span<const float> shape, Span
 
 namespace {
 
-// Whether a camera whose centre in the unposed head frame is c sees the far side of the plane of
-// symmetry (the side away from view 1's camera), so that a mirroring job mirrors the frame.
-bool on_far_side(const Avatar::Data& d, const double c[3]) {
+// Whether a camera whose centre in the unposed head frame is c lies on the far side of the plane
+// of symmetry (the side away from view 1's camera), more than `beyond` radians past it as seen
+// from the head origin, so that a mirroring job mirrors the frame.
+bool on_far_side(const Avatar::Data& d, const double c[3], float beyond) {
   if (!d.mirror_available) return false;
   const double s = d.mirror_normal[0] * c[0] + d.mirror_normal[1] * c[1] + d.mirror_normal[2] * c[2] - d.mirror_offset;
-  return s * d.mirror_view1_side < 0;
+  if (!(s * d.mirror_view1_side < 0)) return false;
+  const double r = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+  return std::fabs(s) > r * std::sin(static_cast<double>(beyond));
 }
 
 // The reflection X -> S X + m about the plane n . X = offset: S = I - 2 n n^T, m = 2 offset n.
@@ -146,11 +149,11 @@ void posed_map(const Pose& pose, const Camera& camera, double P[9], double A[9],
 // mirrored, and the camera centre in the unposed (mirrored) head frame for the view blend.
 // Returns mirrored.
 bool frame_transform(const Avatar::Data& d, const Pose& pose, const Camera& camera, bool mirror_far_side,
-                     double A[9], double tv[3], double centre[3]) {
+                     float beyond, double A[9], double tv[3], double centre[3]) {
   double P[9];
   posed_map(pose, camera, P, A, tv);
   head_frame_camera_centre(camera, P, centre);
-  if (!mirror_far_side || !on_far_side(d, centre)) return false;
+  if (!mirror_far_side || !on_far_side(d, centre, beyond)) return false;
   double S[9], m[3], AS[9], c2[3];
   reflection(d, S, m);
   for (int i = 0; i < 3; ++i) {
@@ -166,10 +169,19 @@ bool frame_transform(const Avatar::Data& d, const Pose& pose, const Camera& came
 
 }  // namespace
 
-ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const Pose& pose, bool mirror_far_side) {
+Status validate_mirroring(bool mirror_far_side, float mirror_beyond_rad, const char** error) {
+  if (mirror_far_side && !(mirror_beyond_rad >= 0.0f && mirror_beyond_rad < 1.5707963f)) {
+    *error = "mirror_beyond_rad must lie in [0, pi/2)";
+    return Status::kInvalidArgument;
+  }
+  return Status::kOk;
+}
+
+ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const Pose& pose, bool mirror_far_side,
+                             float mirror_beyond_rad) {
   if (!avatar.loaded()) return ViewBlend();
   double A[9], tv[3], c[3];
-  const bool mirrored = frame_transform(*avatar.data(), pose, camera, mirror_far_side, A, tv, c);
+  const bool mirrored = frame_transform(*avatar.data(), pose, camera, mirror_far_side, mirror_beyond_rad, A, tv, c);
   ViewBlend b = blend_from_centre(*avatar.data(), c);
   b.background_view = background_view_of(*avatar.data(), camera);
   b.mirrored = mirrored ? 1u : 0u;
@@ -177,10 +189,11 @@ ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const P
 }
 
 bool model_to_camera(const Avatar& avatar, const Camera& camera, const Pose& pose, bool mirror_far_side,
-                     double R[9], double t[3]) {
+                     double R[9], double t[3], float mirror_beyond_rad) {
   double A[9], tv[3], c[3], P[9];
   bool mirrored = false;
-  if (avatar.loaded()) mirrored = frame_transform(*avatar.data(), pose, camera, mirror_far_side, A, tv, c);
+  if (avatar.loaded())
+    mirrored = frame_transform(*avatar.data(), pose, camera, mirror_far_side, mirror_beyond_rad, A, tv, c);
   else posed_map(pose, camera, P, A, tv);
   if (R)
     for (int i = 0; i < 9; ++i) R[i] = A[i];
@@ -191,7 +204,7 @@ bool model_to_camera(const Avatar& avatar, const Camera& camera, const Pose& pos
 
 FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, const float* texture,
                                      const Pose& pose, const Camera& camera, Span<std::byte> workspace,
-                                     bool with_rigid, bool mirror_far_side) {
+                                     bool with_rigid, bool mirror_far_side, float mirror_beyond_rad) {
   const WorkspaceLayout wl = workspace_layout(d);
   float* model = carve<float>(workspace, wl.model_vertices);
   float* cam = carve<float>(workspace, wl.camera_vertices);
@@ -224,7 +237,7 @@ FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, 
   // Eq. 12: Xc = Rc * (P * V) + tc = (Rc P) V + tc (mirrored: Rc P (S V + m) + tc); eq. 13:
   // pinhole projection.
   double A[9], tv[3], centre[3];
-  const bool mirrored = frame_transform(d, pose, camera, mirror_far_side, A, tv, centre);
+  const bool mirrored = frame_transform(d, pose, camera, mirror_far_side, mirror_beyond_rad, A, tv, centre);
   float Af[9], tf[3];
   for (int i = 0; i < 9; ++i) Af[i] = static_cast<float>(A[i]);
   for (int i = 0; i < 3; ++i) tf[i] = static_cast<float>(tv[i]);

@@ -40,11 +40,14 @@ void pose_rotation(const Pose& pose, double out[9]);
 bool camera_finite(const Camera& c);
 
 // Computes the frame geometry into the workspace (inputs already validated).
-// With mirror_far_side, a camera on the far side of the head's plane of symmetry (from view 1) sees
-// the mirrored head (model_to_camera in evaluate.hpp).
+// With mirror_far_side, a camera more than mirror_beyond_rad past the head's plane of symmetry
+// (on the side away from view 1) sees the mirrored head (model_to_camera in evaluate.hpp).
 FrameGeometry compute_frame_geometry(const Avatar::Data& d, const float* shape, const float* texture,
                                      const Pose& pose, const Camera& camera, Span<std::byte> workspace,
-                                     bool with_rigid, bool mirror_far_side);
+                                     bool with_rigid, bool mirror_far_side, float mirror_beyond_rad);
+
+// The check both jobs make of their mirroring inputs: kOk, or kInvalidArgument with *error.
+Status validate_mirroring(bool mirror_far_side, float mirror_beyond_rad, const char** error);
 
 // Texture weights: clamp >= 0, renormalize to sum 1; all <= 0 -> one-hot reference prototype.
 void normalize_texture_weights(const float* in, uint32_t n, uint32_t reference, float* out);

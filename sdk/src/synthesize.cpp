@@ -1191,6 +1191,7 @@ void render(const Avatar::Data& d, const SynthesizeJob& job, const FrameGeometry
 Status SynthesizeJob::Validate() {
   Status s = validate_frame_inputs(avatar, shape, texture, pose, camera, workspace, &error);
   if (s != Status::kOk) return s;
+  if ((s = validate_mirroring(mirror_far_side, mirror_beyond_rad, &error)) != Status::kOk) return s;
   if (channels != 3 && channels != 4) {
     error = "channels must be 3 or 4";
     return Status::kInvalidArgument;
@@ -1213,7 +1214,7 @@ Status SynthesizeJob::Run() {
   if (s != Status::kOk) return s;
   const Avatar::Data& d = *avatar->data();
   const FrameGeometry g = compute_frame_geometry(d, shape.data, texture.data, pose, camera, workspace, draw_rigid,
-                                                 mirror_far_side);
+                                                 mirror_far_side, mirror_beyond_rad);
   const WorkspaceLayout wl = workspace_layout(d);
   const size_t stride = row_stride_bytes ? row_stride_bytes : size_t{camera.width_px} * channels;
   if (channels == 3) render<3>(d, *this, g, workspace, wl, stride);

@@ -65,6 +65,61 @@ TEST(QualityChain, ReportHasEveryViewAndYaw) {
   }
 }
 
+// report_mirror.json: the same run with --mirror (the far side drawn as the mirror image of the
+// captured side past the default threshold, about 37 degrees).
+const json& mirror_report() {
+  static json j = [] {
+    const char* path = std::getenv("FACET_QUALITY_REPORT");
+    json r;
+    if (!path) return r;
+    std::string p = path;
+    const size_t dot = p.rfind(".json");
+    if (dot == std::string::npos) return r;
+    p = p.substr(0, dot) + "_mirror.json";
+    std::ifstream in(p);
+    if (!in) return r;
+    try {
+      in >> r;
+    } catch (const std::exception&) {
+      r = json();
+    }
+    return r;
+  }();
+  return j;
+}
+
+TEST(QualityChain, TheFarSideIsScoredAndMirroredOnlyWhenAsked) {
+  ASSERT_TRUE(report().is_object());
+  ASSERT_TRUE(mirror_report().is_object()) << "no report_mirror.json beside $FACET_QUALITY_REPORT";
+  EXPECT_EQ(report().value("mirror_far_side", true), false);
+  EXPECT_EQ(mirror_report().value("mirror_far_side", false), true);
+  auto find = [](const json& r, const std::string& name) -> const json* {
+    for (const json& v : r["views"])
+      if (v.value("name", "") == name) return &v;
+    return nullptr;
+  };
+  // The capture views and the yaws on the captured side are drawn alike.
+  for (const char* name : {"view1", "view2", "yaw15", "yaw30", "yaw60"}) {
+    const json* a = find(report(), name);
+    const json* b = find(mirror_report(), name);
+    ASSERT_TRUE(a && b) << name;
+    EXPECT_EQ(num(*a, "reconstruction", "mouth_psnr_db"), num(*b, "reconstruction", "mouth_psnr_db")) << name;
+    EXPECT_EQ(num(*a, "planned", "face_psnr_db"), num(*b, "planned", "face_psnr_db")) << name;
+  }
+  // 50 degrees past the plane: scored both ways, and the two differ.
+  const json* a = find(report(), "yaw-50");
+  const json* b = find(mirror_report(), "yaw-50");
+  ASSERT_TRUE(a && b);
+  for (const char* variant : {"reconstruction", "planned"}) {
+    EXPECT_TRUE(std::isfinite(num(*a, variant, "mouth_psnr_db"))) << variant;
+    EXPECT_TRUE(std::isfinite(num(*b, variant, "mouth_psnr_db"))) << variant;
+    EXPECT_NE(num(*a, variant, "face_psnr_db"), num(*b, variant, "face_psnr_db")) << variant;
+  }
+  std::printf("yaw-50 reconstruction mouth / face PSNR dB: as captured %.2f / %.2f, mirrored %.2f / %.2f\n",
+              num(*a, "reconstruction", "mouth_psnr_db"), num(*a, "reconstruction", "face_psnr_db"),
+              num(*b, "reconstruction", "mouth_psnr_db"), num(*b, "reconstruction", "face_psnr_db"));
+}
+
 TEST(QualityChain, TruthAndFitAreSound) {
   ASSERT_TRUE(report().contains("fit"));
   const json& fit = report()["fit"];

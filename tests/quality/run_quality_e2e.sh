@@ -1,6 +1,7 @@
 #!/bin/sh
 # quality_e2e_chain: a small synthetic corpus -> facet-export --hold-out -> facet-eval; writes
-# WORK_DIR/report.json, which facet_quality_e2e_checks asserts (docs/quality.md).
+# WORK_DIR/report.json, which facet_quality_e2e_checks asserts (docs/quality.md), and, with the
+# far side mirrored (--mirror), WORK_DIR/report_mirror.json.
 # usage: run_quality_e2e.sh FACET_CORPUS FACET_EXPORT FACET_EVAL WORK_DIR
 set -eu
 corpus_tool=$1
@@ -11,9 +12,12 @@ sentences=${FACET_QUALITY_SENTENCES:-6}
 held_out=${FACET_QUALITY_HELD_OUT:-1}
 rm -rf "$work"
 mkdir -p "$work"
-echo "== facet-corpus synth --sentences $sentences --novel $held_out"
-"$corpus_tool" synth --out "$work/corpus" --sentences "$sentences" --novel "$held_out" --boards 6
+echo "== facet-corpus synth --sentences $sentences --novel $held_out --novel-yaws -50,15,30,60"
+"$corpus_tool" synth --out "$work/corpus" --sentences "$sentences" --novel "$held_out" --novel-yaws -50,15,30,60 --boards 6
 echo "== facet-export --hold-out $held_out"
 "$export_tool" "$work/corpus" -o "$work/subject.glb" --hold-out "$held_out" --quiet
 echo "== facet-eval --held-out $held_out"
 "$eval_tool" "$work/subject.glb" "$work/corpus" --held-out "$held_out" --json "$work/report.json" --frame-step 3 --quiet
+echo "== facet-eval --held-out $held_out --mirror"
+"$eval_tool" "$work/subject.glb" "$work/corpus" --held-out "$held_out" --json "$work/report_mirror.json" --frame-step 3 \
+  --mirror --quiet

@@ -4,9 +4,9 @@
 //     independently of the SDK), tick i is at t = i / 60;
 //   - every morph and texture weight is finite, texture weights are >= 0 and sum to 1;
 //   - the weights change over the utterance (the mouth moves) and the run is deterministic;
-//   - the camera line says the frame is not mirrored at yaw 0 and -30 degrees (towards the
-//     half-profile camera) and is mirrored at +30 degrees (the side it never saw), where rho is
-//     then the one at -30 degrees.
+//   - the camera line says the frame is not mirrored at yaw 0, and with --mirror not at -50
+//     degrees (towards the half-profile camera) but at +50 degrees (the side it never saw), where
+//     rho is then about the one at -50 degrees.
 //
 //   check_engine_loop ENGINE_LOOP SUBJECT.glb UTTERANCE.lab
 #include <algorithm>
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
   std::string turned[2];
   for (int k = 0; k < 2; ++k) {
     int st = -1;
-    std::istringstream tin(run(cmd + (k ? " --yaw 30" : " --yaw -30"), &st));
+    std::istringstream tin(run(cmd + (k ? " --mirror --yaw 50" : " --mirror --yaw -50"), &st));
     expect(st == 0, "engine loop with --yaw exits with 0");
     std::vector<std::string> tl;
     while (std::getline(tin, line)) tl.push_back(line);
@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
   const std::vector<float> rho_near = parse_list(turned[0], "rho"), rho_far = parse_list(turned[1], "rho");
   expect(rho_near.size() == 2 && rho_far.size() == 2 && rho_near[1] > 0.2f &&
              std::fabs(rho_near[1] - rho_far[1]) < 0.1f,
-         "mirrored at +30 degrees, rho is about that of -30 degrees: " + turned[0] + " / " + turned[1]);
+         "mirrored at +50 degrees, rho is about that of -50 degrees: " + turned[0] + " / " + turned[1]);
   if (g_failures == 0) std::printf("engine loop output OK: %lu ticks, morph range %.3f, texture range %.3f\n", ticks,
                                    static_cast<double>(m_range), static_cast<double>(w_range));
   return g_failures == 0 ? 0 : 1;

@@ -41,6 +41,7 @@ constexpr double kMinImagePsnrDb = 48.0;
 struct Case {
   std::string name;
   float yaw_deg, pitch_deg;
+  bool mirror = false;   // facet-view --mirror, SynthesizeJob::mirror_far_side
 };
 
 bool read_png(const std::string& path, uint32_t w, uint32_t h, std::vector<uint8_t>* rgb) {
@@ -101,7 +102,8 @@ std::string params_file(const std::string& dir, const std::string& name, const s
 bool run_viewer(const std::string& viewer, const std::string& asset, const std::string& params, const Case& c,
                 const std::string& context, const std::string& png) {
   const std::string cmd = "'" + viewer + "' '" + asset + "' --params '" + params + "' --yaw " + std::to_string(c.yaw_deg) +
-                          " --pitch " + std::to_string(c.pitch_deg) + " --size 320x240 --frames 3 --context " + context +
+                          " --pitch " + std::to_string(c.pitch_deg) + (c.mirror ? " --mirror" : "") +
+                          " --size 320x240 --frames 3 --context " + context +
                           " --screenshot '" + png + "'";
   std::printf("$ %s\n", cmd.c_str());
   std::fflush(stdout);
@@ -159,15 +161,16 @@ int main(int argc, char** argv) {
     job.workspace = ws.bytes();
     job.draw_background = everything;
     job.draw_rigid = everything;
-    job.mirror_far_side = true;   // as facet-view draws by default
+    job.mirror_far_side = c.mirror;
     px->assign(size_t{channels} * cam.width_px * cam.height_px, 0);
     job.pixels = *px;
     job.channels = channels;
     return job.Run() == facet::Status::kOk;
   };
 
-  // "far_side": turned to the side the capture views never saw, drawn mirrored by both.
-  const std::vector<Case> cases = {{"front", 0.0f, 0.0f}, {"turned", -25.0f, -6.0f}, {"far_side", 25.0f, 4.0f}};
+  // "far_side": turned to the side the capture views never saw, drawn mirrored by both (--mirror).
+  const std::vector<Case> cases = {
+      {"front", 0.0f, 0.0f}, {"turned", -25.0f, -6.0f}, {"far_side", 50.0f, 4.0f, true}};
   for (const Case& c : cases) {
     std::vector<uint8_t> ref, face;
     expect(cpu(good, c, true, 3, &ref), c.name + ": CPU synthesis runs");

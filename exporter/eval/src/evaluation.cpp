@@ -102,6 +102,16 @@ Camera camera_in_asset_space(const format::Camera& truth, const format::Camera& 
   return c;
 }
 
+// The iBUG-68 mirror partner of a mouth landmark (48-67): 48 <-> 54, 60 <-> 64, ...; 51, 57, 62
+// and 66 lie on the plane of symmetry.
+int mirror_mouth_landmark(int id) {
+  if (id >= 48 && id <= 54) return 102 - id;     // outer upper lip 48..54
+  if (id >= 55 && id <= 59) return 114 - id;     // outer lower lip 55..59
+  if (id >= 60 && id <= 64) return 124 - id;     // inner upper lip 60..64
+  if (id >= 65 && id <= 67) return 132 - id;     // inner lower lip 65..67
+  return id;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
@@ -175,6 +185,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
   cv::setNumThreads(1);   // the work is parallel over frames already; no nested OpenCV pools
   rep->subject = opt.subject_path;
   rep->corpus = opt.corpus_dir;
+  rep->mirror_far_side = opt.mirror_far_side;
   if (opt.held_out == 0) return fail("--held-out must be at least 1");
 
   // --- inputs -----------------------------------------------------------------------------------
@@ -512,6 +523,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
           ev.camera_vertices = Span<float>(cam_xyz);
           ViewBlend vb;
           ev.view_blend = &vb;
+          ev.mirror_far_side = opt.mirror_far_side;
           if (ev.Run() != Status::kOk) continue;
           for (size_t k = 0; k < depth.size(); ++k) depth[k] = cam_xyz[3 * k + 2];
           if (recon_rgb.empty()) continue;
@@ -565,6 +577,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
         job.workspace = workspaces[worker].bytes();
         job.pixels = Span<uint8_t>(pixels);
         job.channels = 3;
+        job.mirror_far_side = opt.mirror_far_side;
         if (job.Run() != Status::kOk) {
           synth_errors[s] = std::string("SynthesizeJob: ") + job.error;
           continue;
@@ -576,12 +589,17 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
         ev.camera = cam;
         ev.workspace = workspaces[worker].bytes();
         ev.screen_vertices = Span<float>(screen);
+        ev.mirror_far_side = opt.mirror_far_side;
+        ViewBlend ev_blend;
+        ev.view_blend = &ev_blend;
         double lm_sum = 0;
         long lm_n = 0;
         if (ev.Run() == Status::kOk)
           for (size_t vx = 0; vx < mouth_vertex_landmark.size(); ++vx) {
             if (mouth_vertex_landmark[vx] < 0) continue;
-            lm_sum += cv::norm(cv::Point2d(screen[2 * vx], screen[2 * vx + 1]) - lm[static_cast<size_t>(mouth_vertex_landmark[vx])]);
+            // A mirrored frame draws each mouth vertex where its mirror partner is.
+            const int id = ev_blend.mirrored ? mirror_mouth_landmark(mouth_vertex_landmark[vx]) : mouth_vertex_landmark[vx];
+            lm_sum += cv::norm(cv::Point2d(screen[2 * vx], screen[2 * vx + 1]) - lm[static_cast<size_t>(id)]);
             ++lm_n;
           }
         const cv::Mat synth(static_cast<int>(cam.height_px), static_cast<int>(cam.width_px), CV_8UC3, pixels.data());
@@ -781,6 +799,7 @@ std::string report_json(const EvalReport& rep) {
   j["corpus"] = rep.corpus;
   j["held_out_utterances"] = rep.held_out_ids;
   j["frames"] = rep.frames;
+  j["mirror_far_side"] = rep.mirror_far_side;
   j["scored_frames"] = rep.scored_frames;
   j["fit"] = {{"landmark_rms_median_px", json_num(rep.fit_landmark_rms_median_px)},
               {"texture_rms_median", json_num(rep.fit_texture_rms_median)},

@@ -171,6 +171,12 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
      << "- Every variant uses the frame's fitted head pose (folded into the camera), so only S and T differ between "
         "them; an application supplies its own pose.\n"
      << "- Regions come from the truth, never from the synthesized frame, so a variant cannot shrink its own region.\n"
+     << (rep.mirror_far_side
+             ? "- A yaw far on the side the capture views never saw (a negative camera yaw) is drawn as the mirror image "
+               "of the captured side (`facet-eval --mirror`, `mirror_far_side` in docs/sdk.md).\n"
+             : "- Every yaw is drawn as captured, the side the capture views never saw (a negative camera yaw) included, "
+               "as the SDK draws it by default (`facet-eval --mirror` draws that side as the mirror image of the "
+               "captured side, docs/sdk.md).\n")
      << "- The stage references use an independent reference renderer painted over the SDK's own frame, so the "
         "rigid part, the background and any triangle outside a view's layout are the same as the SDK's.\n"
      << "- Trajectory RMSE is scaled by the trained model's own spread per dimension (not by the test frames), so "

@@ -14,9 +14,12 @@ void usage(FILE* f) {
   std::fprintf(f,
                "usage: facet-eval SUBJECT.glb CORPUS --held-out N [--json report.json] [--figures DIR]\n"
                "                  [--markdown FILE [--markdown-images DIR] [--command TEXT]]\n"
-               "                  [--threads N] [--frame-step K] [--strip-frames N] [--require-targets] [--quiet]\n"
+               "                  [--threads N] [--frame-step K] [--strip-frames N] [--mirror] [--require-targets]\n"
+               "                  [--quiet]\n"
                "Fits, plans and synthesizes the last N utterances of CORPUS (those facet-export --hold-out N\n"
                "left out) at view 1, view 2 and every novel yaw of truth/, and scores them against the truth.\n"
+               "--mirror: a yaw far on the side the capture views never saw is drawn as the mirror image of the\n"
+               "captured side (default: as captured).\n"
                "Exit 0 when scored (1 with --require-targets if a target of issue 7 is missed), 2 on error.\n");
 }
 
@@ -76,6 +79,8 @@ int main(int argc, char** argv) {
       number("--frame-step", &opt.frame_step);
     } else if (a == "--strip-frames") {
       number("--strip-frames", &opt.strip_frames);
+    } else if (a == "--mirror") {
+      opt.mirror_far_side = true;
     } else if (a == "--require-targets") {
       require = true;
     } else if (a == "--quiet") {

@@ -3,12 +3,13 @@
 //   facet-corpus check DIR [--quick] [--max-problems N] [--progress]
 //       every problem as "file:line: message" on stdout; exit 0 clean, 1 problems, 2 unreadable
 //   facet-corpus synth --out DIR [--seed N] [--sentences N] [--language en|cmn] [--size WxH]
-//                      [--fps F] [--noise PX] [--threads N] [--novel N] [--boards N] [--format jpg|png]
-//                      [--progress]
+//                      [--fps F] [--noise PX] [--threads N] [--novel N] [--novel-yaws Y,Y,...]
+//                      [--boards N] [--format jpg|png] [--progress]
 //       exit 0 written, 2 bad arguments or failure
 //   facet-corpus sheet DIR --out SHEET.png [--frames F,F,...|--count N] [--shrink S] [--landmarks]
 //       a contact sheet of both views (default: the frames with the widest-open mouth)
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -29,7 +30,8 @@ void usage(FILE* f) {
                "usage: facet-corpus check DIR [--quick] [--max-problems N] [--progress]\n"
                "       facet-corpus synth --out DIR [--seed N] [--sentences N] [--language en|cmn]\n"
                "                          [--size WxH] [--fps F] [--noise PX] [--threads N]\n"
-               "                          [--novel N] [--boards N] [--format jpg|png] [--progress]\n"
+               "                          [--novel N] [--novel-yaws Y,Y,...] [--boards N] [--format jpg|png]\n"
+               "                          [--progress]\n"
                "       facet-corpus sheet DIR --out SHEET.png [--frames F,F,...|--count N] [--shrink S]\n"
                "                          [--landmarks]\n"
                "check: reads every file of the corpus and prints each problem as file:line: message;\n"
@@ -37,9 +39,28 @@ void usage(FILE* f) {
                "       --quick reads PNG headers instead of decoding every frame.\n"
                "synth: writes the synthetic talking subject (two views, landmarks, alignments, audio,\n"
                "       calibration, chessboards, truth/) into DIR; defaults: seed 1, 40 sentences, en,\n"
-               "       640x480, 25 fps, noise 0.7 px, 2 threads, 3 novel-view utterances, 10 boards,\n"
-               "       JPEG frames (quality 95; --format png for lossless frames).\n"
+               "       640x480, 25 fps, noise 0.7 px, 2 threads, 3 novel-view utterances rendered at\n"
+               "       camera yaws 15, 30 and 60 degrees (--novel-yaws: whole degrees in (-90, 90); the\n"
+               "       half-profile camera is at 45, negative yaws look at the side it does not see),\n"
+               "       10 boards, JPEG frames (quality 95; --format png for lossless frames).\n"
                "sheet: a contact sheet PNG of both views (default: the 4 widest-open mouths).\n");
+}
+
+// "15,30,-30": comma-separated degrees (the synthesizer checks their range).
+bool parse_yaws(const char* s, std::vector<double>* out) {
+  out->clear();
+  const char* p = s;
+  while (*p) {
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(p, &end);
+    if (end == p || errno == ERANGE || !std::isfinite(v)) return false;
+    out->push_back(v);
+    if (*end == ',') ++end;
+    else if (*end) return false;
+    p = end;
+  }
+  return !out->empty();
 }
 
 bool parse_u64(const char* s, uint64_t* out) {
@@ -139,6 +160,7 @@ int run_synth(int argc, char** argv) {
     else if (a == "--format") o.image_format = v;
     else if (a == "--threads") ok = parse_u32(v, &o.threads);
     else if (a == "--novel") ok = parse_u32(v, &o.novel_view_utterances);
+    else if (a == "--novel-yaws") ok = parse_yaws(v, &o.novel_yaws_deg);
     else if (a == "--boards") ok = parse_u32(v, &o.chessboard_poses);
     else if (a == "--fps") ok = parse_double(v, &o.frame_rate_hz);
     else if (a == "--noise") ok = parse_double(v, &o.landmark_noise_px);

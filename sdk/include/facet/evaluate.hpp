@@ -48,11 +48,16 @@ struct ViewBlend {
   float capture_yaw_rad[2] = {0.0f, 0.0f};
   uint32_t background_view = 0;
   // 1 when the frame is drawn as the mirror image of the captured side (mirror_far_side and a
-  // camera on the far side of Avatar::mirror_plane), else 0; rho and effective_yaw_rad are then
+  // camera far enough on the far side of Avatar::mirror_plane), else 0; rho and effective_yaw_rad are then
   // those of the mirrored viewing direction, on the captured side. (A uint32_t, like
   // background_view, so that the struct has no padding bytes.)
   uint32_t mirrored = 0;
 };
+
+// Default of EvaluateJob::mirror_beyond_rad (about 37 degrees). On the synthetic subject
+// (docs/sdk.md, "The far side of the head") the head as captured scored better at 15 and 30
+// degrees past the plane of symmetry and the mirrored head at 45 and 60 (mouth PSNR).
+constexpr float kMirrorBeyondRad = 0.65f;
 
 struct EvaluateJob {
   // ---- inputs ----
@@ -63,10 +68,14 @@ struct EvaluateJob {
   Camera camera;                  // the target camera (finite, fx, fy > 0; width/height > 0)
   Span<std::byte> workspace;      // >= avatar->workspace_bytes(), 64-byte aligned
   // The capture views see one side of the head's plane of symmetry (Avatar::mirror_plane); a
-  // camera on the other side sees what was never captured. true: such a frame is the mirror image
-  // of the captured side, the head reflected about the plane before the pose (model_to_camera),
-  // so the far cheek shows the near cheek's texture. false (the default): the head as captured.
+  // camera on the other side sees what was never captured. true: a frame whose camera lies more
+  // than mirror_beyond_rad past the plane (the angle between the plane and the direction from the
+  // head origin to the camera centre, in the unposed head frame) is the mirror image of the
+  // captured side, the head reflected about the plane before the pose (model_to_camera), so the
+  // far cheek shows the near cheek's texture (and its shading). false (the default): the head as
+  // captured. mirror_beyond_rad must lie in [0, pi/2) when mirror_far_side is set.
   bool mirror_far_side = false;
+  float mirror_beyond_rad = kMirrorBeyondRad;
 
   // ---- outputs: every span is optional (empty = not written); a non-empty span must have
   // exactly the stated size (kBufferSize otherwise) ----
@@ -93,14 +102,14 @@ struct EvaluateJob {
 
 // Eq. 14 for a camera and pose alone (no parameters needed). No allocation, thread-safe.
 ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const Pose& pose,
-                             bool mirror_far_side = false);
+                             bool mirror_far_side = false, float mirror_beyond_rad = kMirrorBeyondRad);
 
 // The model -> camera map a job uses for a frame, Xc = R X + t: R = R_cam P(pose), t = t_cam; for a
-// mirrored frame (mirror_far_side and a camera on the far side) R = R_cam P(pose) S and t = R_cam
+// mirrored frame (mirror_far_side and a camera past mirror_beyond_rad) R = R_cam P(pose) S and t = R_cam
 // P(pose) m + t_cam, where X -> S X + m is the reflection about Avatar::mirror_plane (det R = -1:
 // an engine drawing the mesh with it flips its front-face winding). Returns whether mirrored.
 // R, t may be null. No allocation, thread-safe.
 bool model_to_camera(const Avatar& avatar, const Camera& camera, const Pose& pose, bool mirror_far_side,
-                     double R[9], double t[3]);
+                     double R[9], double t[3], float mirror_beyond_rad = kMirrorBeyondRad);
 
 }  // namespace facet

@@ -145,9 +145,11 @@ typedef struct FacetFrameOptions {
   int draw_background; /* nonzero (default): the background frame behind the head; 0: pixels
                           outside the head are left as they are (for engines that draw their own) */
   int draw_rigid;      /* nonzero (default): the rigid head part; 0: the non-rigid face alone */
-  int mirror_far_side; /* nonzero: a camera on the far side of the head's plane of symmetry (the side
-                          the capture views never saw) sees the mirror image of the captured side;
-                          0 (default): the head as captured (facet/evaluate.hpp mirror_far_side) */
+  int mirror_far_side; /* nonzero: a camera more than mirror_beyond_rad past the head's plane of
+                          symmetry on the side the capture views never saw sees the mirror image of
+                          the captured side; 0 (default): the head as captured
+                          (facet/evaluate.hpp mirror_far_side) */
+  float mirror_beyond_rad; /* in [0, pi/2); default 0.65 (about 37 degrees) */
 } FacetFrameOptions;
 FacetFrameOptions facet_frame_options_default(void);
 
@@ -162,7 +164,7 @@ FacetStatus facet_evaluate_with_options(const FacetAvatar* avatar, FacetWorkspac
                                         const FacetCamera* camera, const FacetFrameOptions* options,
                                         FacetEvaluateOutput* out);
 /* The model -> camera map of a frame, Xc = R X + t (R row-major), pose folded in and, for a mirrored
- * frame (options->mirror_far_side and a camera on the far side), the reflection about the plane
+ * frame (options->mirror_far_side and a camera far enough on the far side), the reflection about the plane
  * of symmetry too; then det R = -1 and *out_mirrored = 1 (may be NULL): an engine drawing the mesh
  * with it flips its front-face winding. */
 FacetStatus facet_model_to_camera(const FacetAvatar* avatar, const FacetPose* pose,

@@ -45,6 +45,7 @@ struct SynthesizeJob {
   bool draw_background = true;    // false: leave pixels outside the head as they are
   bool draw_rigid = true;         // false: skip the rigid head part
   bool mirror_far_side = false;   // as EvaluateJob::mirror_far_side (the background is never mirrored)
+  float mirror_beyond_rad = kMirrorBeyondRad;   // as EvaluateJob::mirror_beyond_rad
   // ---- output ----
   // 8-bit sRGB, top row first; channels 3 (RGB) or 4 (RGBA, alpha = 255 where written).
   // row_stride_bytes 0 means width_px * channels. pixels.size must be exactly

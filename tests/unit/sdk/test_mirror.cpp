@@ -1,6 +1,7 @@
-// mirror_far_side: the plane of symmetry found at load, frames on the captured side untouched,
-// far-side frames the mirror image of the captured side (geometry, visibility, view blend and
-// pixels), the C API's options, and assets without the landmarks for a plane.
+// mirror_far_side: the plane of symmetry found at load, frames on the captured side and short of
+// mirror_beyond_rad past the plane untouched, far-side frames the mirror image of the captured side
+// (geometry, visibility, view blend and pixels), bad thresholds, the C API's options, and assets
+// without the landmarks for a plane.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,7 +20,8 @@ using facet_test::small_avatar;
 
 // One frame of the reference parameters with mirror_far_side set or not, into a zeroed RGB buffer.
 std::vector<uint8_t> frame(const facet::Avatar& a, facet::Pose pose, const facet::Camera& cam, bool mirror,
-                           bool background, facet::ViewBlend* blend = nullptr) {
+                           bool background, facet::ViewBlend* blend = nullptr,
+                           float beyond = facet::kMirrorBeyondRad) {
   const std::vector<float> p = reference_parameters(a);
   facet::Workspace ws(a);
   std::vector<uint8_t> px(size_t{cam.width_px} * cam.height_px * 3, 0);
@@ -33,6 +35,7 @@ std::vector<uint8_t> frame(const facet::Avatar& a, facet::Pose pose, const facet
   job.pixels = px;
   job.draw_background = background;
   job.mirror_far_side = mirror;
+  job.mirror_beyond_rad = beyond;
   job.view_blend = blend;
   EXPECT_EQ(job.Run(), facet::Status::kOk) << job.error;
   return px;
@@ -96,7 +99,7 @@ TEST(Mirror, FarSideFrameIsTheMirrorImageOfTheCapturedSide) {
   const facet::Avatar& a = small_avatar();
   const facet::Camera cam = a.capture_camera(0);
   const uint32_t W = cam.width_px, H = cam.height_px;
-  for (const float yaw : {0.3f, 0.6f}) {
+  for (const float yaw : {0.8f, 1.0f}) {   // past kMirrorBeyondRad (0.65)
     facet::ViewBlend far_blend, near_blend, plain_blend;
     const std::vector<uint8_t> far = frame(a, {yaw, 0.0f, 0.0f}, cam, true, false, &far_blend);
     const std::vector<uint8_t> near = frame(a, {-yaw, 0.0f, 0.0f}, cam, false, false, &near_blend);
@@ -134,11 +137,57 @@ TEST(Mirror, FarSideFrameIsTheMirrorImageOfTheCapturedSide) {
   }
 }
 
+TEST(Mirror, FramesShortOfTheThresholdAreNotMirrored) {
+  const facet::Avatar& a = small_avatar();
+  const facet::Camera cam = a.capture_camera(0);
+  // The frontal camera lies on the plane, so the head yaw is its angle past the plane.
+  facet::ViewBlend b;
+  EXPECT_EQ(frame(a, {0.5f, 0.0f, 0.0f}, cam, true, true, &b), frame(a, {0.5f, 0.0f, 0.0f}, cam, false, true));
+  EXPECT_EQ(b.mirrored, 0u);
+  frame(a, {0.5f, 0.0f, 0.0f}, cam, true, true, &b, 0.4f);
+  EXPECT_EQ(b.mirrored, 1u);
+  frame(a, {0.5f, 0.0f, 0.0f}, cam, true, true, &b, 0.6f);
+  EXPECT_EQ(b.mirrored, 0u);
+  EXPECT_EQ(facet::compute_view_blend(a, cam, {0.5f, 0.0f, 0.0f}, true, 0.4f).mirrored, 1u);
+  EXPECT_FALSE(facet::model_to_camera(a, cam, {0.5f, 0.0f, 0.0f}, true, nullptr, nullptr));
+}
+
+TEST(Mirror, ThresholdOutsideItsRangeIsRefused) {
+  const facet::Avatar& a = small_avatar();
+  const std::vector<float> p = reference_parameters(a);
+  facet::Workspace ws(a);
+  std::vector<uint8_t> px(size_t{a.capture_camera(0).width_px} * a.capture_camera(0).height_px * 3);
+  for (const float beyond : {-0.1f, 1.6f, std::nanf("")}) {
+    facet::SynthesizeJob job;
+    job.avatar = &a;
+    job.shape = facet::Span<const float>(p.data(), a.shape_mode_count());
+    job.texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
+    job.camera = a.capture_camera(0);
+    job.workspace = ws.bytes();
+    job.pixels = px;
+    job.mirror_far_side = true;
+    job.mirror_beyond_rad = beyond;
+    EXPECT_EQ(job.Run(), facet::Status::kInvalidArgument) << beyond;
+    EXPECT_STREQ(job.error, "mirror_beyond_rad must lie in [0, pi/2)");
+    job.mirror_far_side = false;   // ignored when not mirroring
+    EXPECT_EQ(job.Run(), facet::Status::kOk) << beyond;
+    facet::EvaluateJob ev;
+    ev.avatar = &a;
+    ev.shape = job.shape;
+    ev.texture = job.texture;
+    ev.camera = job.camera;
+    ev.workspace = ws.bytes();
+    ev.mirror_far_side = true;
+    ev.mirror_beyond_rad = beyond;
+    EXPECT_EQ(ev.Run(), facet::Status::kInvalidArgument) << beyond;
+  }
+}
+
 TEST(Mirror, FarSideGeometryIsTheMirrorImage) {
   const facet::Avatar& a = small_avatar();
   const facet::Camera cam = a.capture_camera(0);
-  const Geometry far = geometry(a, {0.5f, 0.0f, 0.0f}, cam, true);
-  const Geometry near = geometry(a, {-0.5f, 0.0f, 0.0f}, cam, false);
+  const Geometry far = geometry(a, {0.9f, 0.0f, 0.0f}, cam, true);
+  const Geometry near = geometry(a, {-0.9f, 0.0f, 0.0f}, cam, false);
   EXPECT_EQ(far.blend.mirrored, 1u);
   EXPECT_EQ(far.visible, near.visible);
   size_t shown = 0;
@@ -150,23 +199,23 @@ TEST(Mirror, FarSideGeometryIsTheMirrorImage) {
   }
   // The map the job used: a reflection folded in (det -1), as model_to_camera reports it.
   double R[9], t[3];
-  EXPECT_TRUE(facet::model_to_camera(a, cam, {0.5f, 0.0f, 0.0f}, true, R, t));
+  EXPECT_TRUE(facet::model_to_camera(a, cam, {0.9f, 0.0f, 0.0f}, true, R, t));
   const double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
                      R[2] * (R[3] * R[7] - R[4] * R[6]);
   EXPECT_NEAR(det, -1.0, 1e-6);   // the capture camera's rotation is stored in single precision
-  EXPECT_FALSE(facet::model_to_camera(a, cam, {0.5f, 0.0f, 0.0f}, false, R, t));
-  EXPECT_FALSE(facet::model_to_camera(a, cam, {-0.5f, 0.0f, 0.0f}, true, R, t));
-  EXPECT_EQ(facet::compute_view_blend(a, cam, {0.5f, 0.0f, 0.0f}, true).mirrored, 1u);
+  EXPECT_FALSE(facet::model_to_camera(a, cam, {0.9f, 0.0f, 0.0f}, false, R, t));
+  EXPECT_FALSE(facet::model_to_camera(a, cam, {-0.9f, 0.0f, 0.0f}, true, R, t));
+  EXPECT_EQ(facet::compute_view_blend(a, cam, {0.9f, 0.0f, 0.0f}, true).mirrored, 1u);
 }
 
 TEST(Mirror, BackgroundIsNotMirrored) {
   const facet::Avatar& a = small_avatar();
   const facet::Camera cam = a.capture_camera(0);
-  const std::vector<uint8_t> with = frame(a, {0.5f, 0.0f, 0.0f}, cam, true, true);
-  const std::vector<uint8_t> head = frame(a, {0.5f, 0.0f, 0.0f}, cam, true, false);
-  const std::vector<uint8_t> plain = frame(a, {0.5f, 0.0f, 0.0f}, cam, false, true);
+  const std::vector<uint8_t> with = frame(a, {0.9f, 0.0f, 0.0f}, cam, true, true);
+  const std::vector<uint8_t> head = frame(a, {0.9f, 0.0f, 0.0f}, cam, true, false);
+  const std::vector<uint8_t> plain = frame(a, {0.9f, 0.0f, 0.0f}, cam, false, true);
   // Where neither frame draws the head, the mirrored frame shows the background as it is.
-  const std::vector<uint8_t> plain_head = frame(a, {0.5f, 0.0f, 0.0f}, cam, false, false);
+  const std::vector<uint8_t> plain_head = frame(a, {0.9f, 0.0f, 0.0f}, cam, false, false);
   long compared = 0;
   for (size_t i = 0; i + 2 < with.size(); i += 3) {
     const bool head_here = head[i] + head[i + 1] + head[i + 2] + plain_head[i] + plain_head[i + 1] + plain_head[i + 2] > 0;
@@ -188,7 +237,7 @@ TEST(Mirror, AssetsWithoutMirrorPairsAreNeverMirrored) {
   EXPECT_EQ(n[0], 7.0);
   const facet::Camera cam = a.capture_camera(0);
   facet::ViewBlend b;
-  EXPECT_EQ(frame(a, {0.5f, 0.0f, 0.0f}, cam, true, true, &b), frame(a, {0.5f, 0.0f, 0.0f}, cam, false, true));
+  EXPECT_EQ(frame(a, {0.9f, 0.0f, 0.0f}, cam, true, true, &b), frame(a, {0.9f, 0.0f, 0.0f}, cam, false, true));
   EXPECT_EQ(b.mirrored, 0u);
 }
 
@@ -204,7 +253,7 @@ TEST(Mirror, CApiOptionsMatchTheJobs) {
   const uint32_t K = a.shape_mode_count(), N = a.prototype_count();
   FacetCamera cam;
   ASSERT_EQ(facet_avatar_capture_camera(ca, 0, &cam), FACET_OK);
-  const FacetPose pose = {0.5f, 0.0f, 0.0f};
+  const FacetPose pose = {0.9f, 0.0f, 0.0f};
   FacetFrameOptions o = facet_frame_options_default();
   EXPECT_EQ(o.draw_background, 1);
   EXPECT_EQ(o.draw_rigid, 1);
@@ -214,7 +263,7 @@ TEST(Mirror, CApiOptionsMatchTheJobs) {
   std::vector<uint8_t> px(size_t{cam.width_px} * cam.height_px * 3, 0);
   ASSERT_EQ(facet_synthesize_with_options(ca, ws, p.data(), K, p.data() + K, N, &pose, &cam, &o, px.data(), px.size(), 3, 0),
             FACET_OK);
-  EXPECT_EQ(px, frame(a, {0.5f, 0.0f, 0.0f}, a.capture_camera(0), true, false));
+  EXPECT_EQ(px, frame(a, {0.9f, 0.0f, 0.0f}, a.capture_camera(0), true, false));
   double R[9], t[3];
   int mirrored = -1;
   ASSERT_EQ(facet_model_to_camera(ca, &pose, &cam, &o, R, t, &mirrored), FACET_OK);
@@ -224,7 +273,7 @@ TEST(Mirror, CApiOptionsMatchTheJobs) {
   out.screen_vertices = screen.data();
   out.screen_vertices_count = screen.size();
   ASSERT_EQ(facet_evaluate_with_options(ca, ws, p.data(), K, p.data() + K, N, &pose, &cam, &o, &out), FACET_OK);
-  EXPECT_EQ(screen, geometry(a, {0.5f, 0.0f, 0.0f}, a.capture_camera(0), true).screen);
+  EXPECT_EQ(screen, geometry(a, {0.9f, 0.0f, 0.0f}, a.capture_camera(0), true).screen);
   EXPECT_EQ(facet_synthesize_with_options(ca, ws, p.data(), K, p.data() + K, N, &pose, &cam, nullptr, px.data(), px.size(), 3, 0),
             FACET_INVALID_ARGUMENT);
   facet_workspace_release(ws);

@@ -64,6 +64,10 @@ struct EvalOptions {
   uint32_t threads = 2;
   uint32_t frame_step = 1;        // score every k-th frame of each utterance (trajectories use all)
   uint32_t strip_frames = 4;      // columns of each strip
+  // --mirror: a yaw far on the side the capture views never saw (a novel view at a negative camera
+  // yaw) is drawn as the mirror image of the captured side (SynthesizeJob::mirror_far_side, default
+  // threshold). Default: as captured, as the SDK and the samples draw it by default.
+  bool mirror_far_side = false;
   std::function<void(const std::string&)> progress;   // one line per event; may be empty
 };
 
@@ -125,6 +129,7 @@ struct EvalReport {
   double truth_check_px = -1;     // mean |projected true landmark - .pts landmark|, capture views
   uint32_t mesh_triangles = 0;    // non-rigid 3-D triangles of the subject
   uint32_t layout_triangles[2] = {0, 0};   // of them, in each view's layout
+  bool mirror_far_side = false;   // EvalOptions::mirror_far_side of the run
   std::vector<TargetScores> targets;
   TrajectoryScores trajectory[kVariantCount];
   std::vector<UtteranceScores> utterances;

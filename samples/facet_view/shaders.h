@@ -19,8 +19,8 @@ constexpr int kMaxPrototypes = 64;
 // Shared by the face and rigid vertex shaders: model space -> pixels -> clip space (w = 1, so
 // every varying interpolates linearly in the image).
 constexpr const char* kProjectGlsl = R"(
-uniform mat3 u_rotation;      // camera R * head pose P (model -> camera)
-uniform vec3 u_translation;   // camera t, metres
+uniform mat3 u_rotation;      // model -> camera R of facet::model_to_camera (pose, maybe reflection)
+uniform vec3 u_translation;   // its t, metres
 uniform vec4 u_intrinsics;    // fx, fy, cx, cy in pixels of the output image
 uniform vec2 u_viewport;      // output width, height in pixels
 vec4 project(vec3 model) {

@@ -205,8 +205,11 @@ FacetStatus facet_trajectory_sample(const FacetTrajectory* t, double time_s, flo
                                                   : "trajectory is empty");
 }
 
+constexpr const char* kOptionsMessage = "options: struct_size != sizeof(FacetFrameOptions); start from facet_frame_options_default()";
+
 FacetFrameOptions facet_frame_options_default(void) {
   FacetFrameOptions o;
+  o.struct_size = sizeof(FacetFrameOptions);
   o.draw_background = 1;
   o.draw_rigid = 1;
   o.mirror_far_side = 0;
@@ -227,6 +230,7 @@ FacetStatus facet_evaluate_with_options(const FacetAvatar* a, FacetWorkspace* w,
                                         const FacetFrameOptions* options, FacetEvaluateOutput* out) {
   if (!a || !w || !pose || !camera || !options || !out)
     return fail(facet::Status::kInvalidArgument, "a required pointer is null");
+  if (options->struct_size != sizeof(FacetFrameOptions)) return fail(facet::Status::kInvalidArgument, kOptionsMessage);
   facet::EvaluateJob job;
   job.mirror_far_side = options->mirror_far_side != 0;
   job.mirror_beyond_rad = options->mirror_beyond_rad;
@@ -267,6 +271,7 @@ FacetStatus facet_model_to_camera(const FacetAvatar* a, const FacetPose* pose, c
                                   const FacetFrameOptions* options, double R[9], double t[3], int* out_mirrored) {
   if (!a || !pose || !camera || !options || !R || !t)
     return fail(facet::Status::kInvalidArgument, "a required pointer is null");
+  if (options->struct_size != sizeof(FacetFrameOptions)) return fail(facet::Status::kInvalidArgument, kOptionsMessage);
   if (!a->avatar.loaded()) return fail(facet::Status::kInvalidArgument, "avatar is not loaded");
   const facet::Camera cam = to_camera(*camera);
   if (!facet::camera_finite(cam)) return fail(facet::Status::kNonFinite, "camera: NaN or infinity");
@@ -297,6 +302,7 @@ FacetStatus facet_synthesize_with_options(const FacetAvatar* a, FacetWorkspace* 
                                           const FacetFrameOptions* options, uint8_t* pixels, size_t pixels_size,
                                           uint32_t channels, size_t row_stride_bytes) {
   if (!a || !w || !pose || !camera || !options) return fail(facet::Status::kInvalidArgument, "a required pointer is null");
+  if (options->struct_size != sizeof(FacetFrameOptions)) return fail(facet::Status::kInvalidArgument, kOptionsMessage);
   facet::SynthesizeJob job;
   job.draw_background = options->draw_background != 0;
   job.draw_rigid = options->draw_rigid != 0;

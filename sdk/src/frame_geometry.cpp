@@ -117,10 +117,11 @@ Status validate_frame_inputs(const Avatar* avatar, Span<const float> shape, Span
 namespace {
 
 // Whether a camera whose centre in the unposed head frame is c lies on the far side of the plane
-// of symmetry (the side away from view 1's camera), more than `beyond` radians past it as seen
-// from the head origin, so that a mirroring job mirrors the frame.
+// of symmetry (the side away from view 1's camera), more than `beyond` radians past it: its signed
+// distance s from the plane against its distance |c| from the head origin, |s| > |c| sin(beyond).
+// A threshold outside [0, pi/2) (which the jobs refuse) mirrors nothing.
 bool on_far_side(const Avatar::Data& d, const double c[3], float beyond) {
-  if (!d.mirror_available) return false;
+  if (!d.mirror_available || !(beyond >= 0.0f && beyond < 1.5707963f)) return false;
   const double s = d.mirror_normal[0] * c[0] + d.mirror_normal[1] * c[1] + d.mirror_normal[2] * c[2] - d.mirror_offset;
   if (!(s * d.mirror_view1_side < 0)) return false;
   const double r = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);

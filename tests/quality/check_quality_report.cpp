@@ -115,6 +115,9 @@ TEST(QualityChain, TheFarSideIsScoredAndMirroredOnlyWhenAsked) {
     EXPECT_TRUE(std::isfinite(num(*b, variant, "mouth_psnr_db"))) << variant;
     EXPECT_NE(num(*a, variant, "face_psnr_db"), num(*b, variant, "face_psnr_db")) << variant;
   }
+  // Mirrored, each mouth vertex stands for its mirror partner's landmark (facet-eval pairs them);
+  // paired by id instead, the error would be the mouth's width.
+  EXPECT_LT(num(*b, "reconstruction", "landmark_error_px"), 2.0);
   std::printf("yaw-50 reconstruction mouth / face PSNR dB: as captured %.2f / %.2f, mirrored %.2f / %.2f\n",
               num(*a, "reconstruction", "mouth_psnr_db"), num(*a, "reconstruction", "face_psnr_db"),
               num(*b, "reconstruction", "mouth_psnr_db"), num(*b, "reconstruction", "face_psnr_db"));

@@ -172,6 +172,11 @@ int main(int argc, char** argv) {
   const std::vector<Case> cases = {
       {"front", 0.0f, 0.0f}, {"turned", -25.0f, -6.0f}, {"far_side", 50.0f, 4.0f, true}};
   for (const Case& c : cases) {
+    if (c.mirror) {
+      const float r = 3.14159265358979323846f / 180.0f;
+      expect(facet::compute_view_blend(avatar, cam, {c.yaw_deg * r, c.pitch_deg * r, 0.0f}, true).mirrored == 1,
+             c.name + ": the pose is past the mirroring threshold (the frames compared are mirrored)");
+    }
     std::vector<uint8_t> ref, face;
     expect(cpu(good, c, true, 3, &ref), c.name + ": CPU synthesis runs");
     expect(cpu(good, c, false, 4, &face), c.name + ": CPU face coverage");

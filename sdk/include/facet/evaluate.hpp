@@ -69,11 +69,12 @@ struct EvaluateJob {
   Span<std::byte> workspace;      // >= avatar->workspace_bytes(), 64-byte aligned
   // The capture views see one side of the head's plane of symmetry (Avatar::mirror_plane); a
   // camera on the other side sees what was never captured. true: a frame whose camera lies more
-  // than mirror_beyond_rad past the plane (the angle between the plane and the direction from the
-  // head origin to the camera centre, in the unposed head frame) is the mirror image of the
-  // captured side, the head reflected about the plane before the pose (model_to_camera), so the
-  // far cheek shows the near cheek's texture (and its shading). false (the default): the head as
-  // captured. mirror_beyond_rad must lie in [0, pi/2) when mirror_far_side is set.
+  // than mirror_beyond_rad past the plane (in the unposed head frame, the camera centre's distance
+  // from the plane over its distance from the head origin exceeds sin(mirror_beyond_rad)) is the
+  // mirror image of the captured side, the head reflected about the plane before the pose
+  // (model_to_camera), so the far cheek shows the near cheek's texture (and its shading). false
+  // (the default): the head as captured. mirror_beyond_rad must lie in [0, pi/2) when
+  // mirror_far_side is set.
   bool mirror_far_side = false;
   float mirror_beyond_rad = kMirrorBeyondRad;
 
@@ -108,7 +109,8 @@ ViewBlend compute_view_blend(const Avatar& avatar, const Camera& camera, const P
 // mirrored frame (mirror_far_side and a camera past mirror_beyond_rad) R = R_cam P(pose) S and t = R_cam
 // P(pose) m + t_cam, where X -> S X + m is the reflection about Avatar::mirror_plane (det R = -1:
 // an engine drawing the mesh with it flips its front-face winding). Returns whether mirrored.
-// R, t may be null. No allocation, thread-safe.
+// R, t may be null. A mirror_beyond_rad outside [0, pi/2) mirrors nothing here (the jobs refuse
+// it). No allocation, thread-safe.
 bool model_to_camera(const Avatar& avatar, const Camera& camera, const Pose& pose, bool mirror_far_side,
                      double R[9], double t[3], float mirror_beyond_rad = kMirrorBeyondRad);
 

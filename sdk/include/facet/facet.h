@@ -140,8 +140,11 @@ FacetStatus facet_trajectory_sample(const FacetTrajectory* trajectory, double ti
                                     float* parameters, size_t count);
 
 /* ---- per frame ---- */
-/* Options of the *_with_options calls; start from facet_frame_options_default(). */
+/* Options of the *_with_options calls; start from facet_frame_options_default(), which sets
+ * struct_size (a struct not made by it, a zeroed one for instance, is refused with
+ * FACET_INVALID_ARGUMENT, so that fields added later cannot be read from old callers' memory). */
 typedef struct FacetFrameOptions {
+  size_t struct_size;  /* sizeof(FacetFrameOptions) */
   int draw_background; /* nonzero (default): the background frame behind the head; 0: pixels
                           outside the head are left as they are (for engines that draw their own) */
   int draw_rigid;      /* nonzero (default): the rigid head part; 0: the non-rigid face alone */
@@ -157,7 +160,7 @@ FacetStatus facet_evaluate(const FacetAvatar* avatar, FacetWorkspace* workspace,
                            const float* shape, size_t shape_count, const float* texture,
                            size_t texture_count, const FacetPose* pose, const FacetCamera* camera,
                            FacetEvaluateOutput* out);
-/* facet_evaluate with options (only mirror_far_side applies to it). */
+/* facet_evaluate with options (mirror_far_side and mirror_beyond_rad apply to it). */
 FacetStatus facet_evaluate_with_options(const FacetAvatar* avatar, FacetWorkspace* workspace,
                                         const float* shape, size_t shape_count, const float* texture,
                                         size_t texture_count, const FacetPose* pose,

@@ -21,7 +21,7 @@ using facet_test::small_avatar;
 // One frame of the reference parameters with mirror_far_side set or not, into a zeroed RGB buffer.
 std::vector<uint8_t> frame(const facet::Avatar& a, facet::Pose pose, const facet::Camera& cam, bool mirror,
                            bool background, facet::ViewBlend* blend = nullptr,
-                           float beyond = facet::kMirrorBeyondRad) {
+                           float beyond = facet::kMirrorBeyondRad, bool rigid = true) {
   const std::vector<float> p = reference_parameters(a);
   facet::Workspace ws(a);
   std::vector<uint8_t> px(size_t{cam.width_px} * cam.height_px * 3, 0);
@@ -34,6 +34,7 @@ std::vector<uint8_t> frame(const facet::Avatar& a, facet::Pose pose, const facet
   job.workspace = ws.bytes();
   job.pixels = px;
   job.draw_background = background;
+  job.draw_rigid = rigid;
   job.mirror_far_side = mirror;
   job.mirror_beyond_rad = beyond;
   job.view_blend = blend;
@@ -42,7 +43,7 @@ std::vector<uint8_t> frame(const facet::Avatar& a, facet::Pose pose, const facet
 }
 
 struct Geometry {
-  std::vector<float> screen;
+  std::vector<float> screen, camera, model;
   std::vector<uint8_t> visible;
   facet::ViewBlend blend;
 };
@@ -52,6 +53,8 @@ Geometry geometry(const facet::Avatar& a, facet::Pose pose, const facet::Camera&
   facet::Workspace ws(a);
   Geometry g;
   g.screen.resize(2 * size_t{a.vertex_count()});
+  g.camera.resize(3 * size_t{a.vertex_count()});
+  g.model.resize(3 * size_t{a.vertex_count()});
   g.visible.resize(a.triangle_count());
   facet::EvaluateJob job;
   job.avatar = &a;
@@ -62,6 +65,8 @@ Geometry geometry(const facet::Avatar& a, facet::Pose pose, const facet::Camera&
   job.workspace = ws.bytes();
   job.mirror_far_side = mirror;
   job.screen_vertices = g.screen;
+  job.camera_vertices = g.camera;
+  job.model_vertices = g.model;
   job.triangle_visible = g.visible;
   job.view_blend = &g.blend;
   EXPECT_EQ(job.Run(), facet::Status::kOk) << job.error;
@@ -208,6 +213,44 @@ TEST(Mirror, FarSideGeometryIsTheMirrorImage) {
   EXPECT_EQ(facet::compute_view_blend(a, cam, {0.9f, 0.0f, 0.0f}, true).mirrored, 1u);
 }
 
+// A head off the origin: the plane no longer passes through it, so the reflection's translation
+// counts (2 x 6 mm here). Mirrored, every vertex goes through X -> X - 2 (n . X - offset) n (the
+// plane of Avatar::mirror_plane) before the unmirrored map, and model_to_camera reports the map the
+// vertices went through.
+TEST(Mirror, ReflectionAboutAPlaneOffTheOrigin) {
+  facet::format::Asset asset = small_asset();
+  constexpr float kShiftM = 0.006f;
+  for (size_t i = 0; i < asset.shape.mean.size(); i += 3) asset.shape.mean[i] += kShiftM;
+  for (size_t i = 0; i < asset.rigid.positions.size(); i += 3) asset.rigid.positions[i] += kShiftM;
+  facet::Avatar a;
+  ASSERT_TRUE(facet::Avatar::create(asset, &a).ok());
+  double n[3], offset = 0;
+  ASSERT_TRUE(a.mirror_plane(n, &offset));
+  EXPECT_NEAR(offset * (n[0] > 0 ? 1 : -1), kShiftM, 1e-4);
+  const facet::Camera cam = a.capture_camera(0);
+  const facet::Pose pose{0.9f, 0.1f, 0.0f};
+  const size_t L = a.vertex_count();
+  const Geometry g = geometry(a, pose, cam, true);
+  ASSERT_EQ(g.blend.mirrored, 1u);
+  const std::vector<float>& mirrored = g.camera;
+  const std::vector<float>& model = g.model;
+  double R[9], t[3], R0[9], t0[3];
+  ASSERT_TRUE(facet::model_to_camera(a, cam, pose, true, R, t));
+  ASSERT_FALSE(facet::model_to_camera(a, cam, pose, false, R0, t0));
+  for (size_t v = 0; v < L; ++v) {
+    double X[3] = {model[3 * v], model[3 * v + 1], model[3 * v + 2]};
+    const double d = n[0] * X[0] + n[1] * X[1] + n[2] * X[2] - offset;
+    double Y[3];
+    for (int k = 0; k < 3; ++k) Y[k] = X[k] - 2 * d * n[k];
+    for (int r = 0; r < 3; ++r) {
+      const double via_plane = R0[3 * r] * Y[0] + R0[3 * r + 1] * Y[1] + R0[3 * r + 2] * Y[2] + t0[r];
+      const double via_map = R[3 * r] * X[0] + R[3 * r + 1] * X[1] + R[3 * r + 2] * X[2] + t[r];
+      EXPECT_NEAR(via_plane, mirrored[3 * v + r], 2e-5) << "vertex " << v;
+      EXPECT_NEAR(via_map, mirrored[3 * v + r], 2e-5) << "vertex " << v;
+    }
+  }
+}
+
 TEST(Mirror, BackgroundIsNotMirrored) {
   const facet::Avatar& a = small_avatar();
   const facet::Camera cam = a.capture_camera(0);
@@ -275,6 +318,30 @@ TEST(Mirror, CApiOptionsMatchTheJobs) {
   ASSERT_EQ(facet_evaluate_with_options(ca, ws, p.data(), K, p.data() + K, N, &pose, &cam, &o, &out), FACET_OK);
   EXPECT_EQ(screen, geometry(a, {0.9f, 0.0f, 0.0f}, a.capture_camera(0), true).screen);
   EXPECT_EQ(facet_synthesize_with_options(ca, ws, p.data(), K, p.data() + K, N, &pose, &cam, nullptr, px.data(), px.size(), 3, 0),
+            FACET_INVALID_ARGUMENT);
+  // Options not made by facet_frame_options_default (a zeroed struct) are refused.
+  FacetFrameOptions zero = {};
+  EXPECT_EQ(facet_synthesize_with_options(ca, ws, p.data(), K, p.data() + K, N, &pose, &cam, &zero, px.data(), px.size(), 3, 0),
+            FACET_INVALID_ARGUMENT);
+  EXPECT_EQ(facet_evaluate_with_options(ca, ws, p.data(), K, p.data() + K, N, &pose, &cam, &zero, &out), FACET_INVALID_ARGUMENT);
+  EXPECT_EQ(facet_model_to_camera(ca, &pose, &cam, &zero, R, t, &mirrored), FACET_INVALID_ARGUMENT);
+  // The threshold and draw_rigid reach the jobs.
+  FacetFrameOptions d = facet_frame_options_default();
+  EXPECT_FLOAT_EQ(d.mirror_beyond_rad, facet::kMirrorBeyondRad);
+  d.mirror_far_side = 1;
+  const FacetPose half = {0.5f, 0.0f, 0.0f};
+  ASSERT_EQ(facet_model_to_camera(ca, &half, &cam, &d, R, t, &mirrored), FACET_OK);
+  EXPECT_EQ(mirrored, 0);
+  d.mirror_beyond_rad = 0.4f;
+  ASSERT_EQ(facet_model_to_camera(ca, &half, &cam, &d, R, t, &mirrored), FACET_OK);
+  EXPECT_EQ(mirrored, 1);
+  d.draw_rigid = 0;
+  ASSERT_EQ(facet_synthesize_with_options(ca, ws, p.data(), K, p.data() + K, N, &half, &cam, &d, px.data(), px.size(), 3, 0),
+            FACET_OK);
+  EXPECT_EQ(px, frame(a, {0.5f, 0.0f, 0.0f}, a.capture_camera(0), true, true, nullptr, 0.4f, false));
+  d.mirror_beyond_rad = 1.6f;
+  EXPECT_EQ(facet_model_to_camera(ca, &half, &cam, &d, R, t, &mirrored), FACET_INVALID_ARGUMENT);
+  EXPECT_EQ(facet_synthesize_with_options(ca, ws, p.data(), K, p.data() + K, N, &half, &cam, &d, px.data(), px.size(), 3, 0),
             FACET_INVALID_ARGUMENT);
   facet_workspace_release(ws);
   facet_avatar_release(ca);

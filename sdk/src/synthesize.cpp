@@ -78,6 +78,16 @@ struct Sampler {
       : pixels(p), width(w), height(h), stride(w * channels), max_x(((w - 1) << 16) - 1), max_y(((h - 1) << 16) - 1) {}
 };
 
+// A per-pixel step of the affine map (texels per pixel) in 16.16 fixed point, clamped to the int32
+// range so that the conversion is defined for a triangle seen nearly edge-on (the same value as a
+// plain conversion wherever that is defined). Steps are added with step_fixed, which wraps.
+inline int32_t to_step(float a) {
+  const float s = a * 65536.0f;
+  if (!(s > -2147483648.0f)) return INT32_MIN;
+  if (!(s < 2147483648.0f)) return INT32_MAX;
+  return static_cast<int32_t>(s);
+}
+
 inline int32_t to_fixed(float v) {
   // Texel space (v - 0.5), clamped far outside so the int conversion is defined.
   const float f = std::min(std::max(v - 0.5f, -4.0f), 20000.0f);
@@ -735,11 +745,11 @@ __attribute__((target("avx2"))) void face_triangle_avx2(const Sampler* const col
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   __m256i lane_du[2], lane_dv[2], su[2], sv[2];
   for (int i = 0; i < nv; ++i) {
-    const int32_t du = static_cast<int32_t>(aff[i][0] * 65536.0f), dv = static_cast<int32_t>(aff[i][3] * 65536.0f);
+    const int32_t du = to_step(aff[i][0]), dv = to_step(aff[i][3]);
     lane_du[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(du));
     lane_dv[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(dv));
-    su[i] = _mm256_set1_epi32(8 * du);
-    sv[i] = _mm256_set1_epi32(8 * dv);
+    su[i] = _mm256_set1_epi32(step_fixed(0, 8, du));
+    sv[i] = _mm256_set1_epi32(step_fixed(0, 8, dv));
   }
   scan_triangle(s0, s1, s2, o.width, o.height, [&](int y, int xa, int xb) __attribute__((target("avx2"))) {
     const float yc = static_cast<float>(y) + 0.5f, xc = static_cast<float>(xa) + 0.5f;
@@ -765,11 +775,11 @@ __attribute__((target("avx2"))) void rigid_triangle_avx2(const Sampler* const vs
   __m256i lane_du[2], lane_dv[2], su[2], sv[2];
   int32_t du[2], dv[2];
   for (int i = 0; i < nv; ++i) {
-    du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f), dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
+    du[i] = to_step(aff[i][0]), dv[i] = to_step(aff[i][3]);
     lane_du[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(du[i]));
     lane_dv[i] = _mm256_mullo_epi32(lane, _mm256_set1_epi32(dv[i]));
-    su[i] = _mm256_set1_epi32(8 * du[i]);
-    sv[i] = _mm256_set1_epi32(8 * dv[i]);
+    su[i] = _mm256_set1_epi32(step_fixed(0, 8, du[i]));
+    sv[i] = _mm256_set1_epi32(step_fixed(0, 8, dv[i]));
   }
   scan_triangle(s0, s1, s2, o.width, o.height, [&](int y, int xa, int xb) __attribute__((target("avx2"))) {
     const float yc = static_cast<float>(y) + 0.5f, xc = static_cast<float>(xa) + 0.5f;
@@ -905,7 +915,7 @@ __attribute__((target(FACET_AVX512_TARGET))) void rigid_triangle_avx512(const Sa
   __m512i lane_du[2], lane_dv[2], su[2], sv[2];
   int32_t du[2], dv[2];
   for (int i = 0; i < nv; ++i) {
-    du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f), dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
+    du[i] = to_step(aff[i][0]), dv[i] = to_step(aff[i][3]);
     lane_du[i] = _mm512_mullo_epi32(lane, _mm512_set1_epi32(du[i]));
     lane_dv[i] = _mm512_mullo_epi32(lane, _mm512_set1_epi32(dv[i]));
     su[i] = _mm512_set1_epi32(static_cast<int32_t>(16u * static_cast<uint32_t>(du[i])));
@@ -1034,8 +1044,8 @@ void draw_rigid(const Avatar::Data& d, const FrameGeometry& g, const float rho[2
       for (int i = 0; i < nv; ++i) {
         fu0[i] = to_fixed(aff[i][0] * xc + aff[i][1] * yc + aff[i][2]);
         fv0[i] = to_fixed(aff[i][3] * xc + aff[i][4] * yc + aff[i][5]);
-        du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f);
-        dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
+        du[i] = to_step(aff[i][0]);
+        dv[i] = to_step(aff[i][3]);
       }
       uncovered_parts(covered, y, xa, xb, [&](int x0, int x1, int k) {
         uint8_t* dst = o.pixels + static_cast<size_t>(y) * o.stride + static_cast<size_t>(x0) * C;
@@ -1107,8 +1117,8 @@ void draw_face(const Avatar::Data& d, const FrameGeometry& g, const float rho[2]
       for (int i = 0; i < nv; ++i) {
         fu[i] = to_fixed(aff[i][0] * xc + aff[i][1] * yc + aff[i][2]);
         fv[i] = to_fixed(aff[i][3] * xc + aff[i][4] * yc + aff[i][5]);
-        du[i] = static_cast<int32_t>(aff[i][0] * 65536.0f);
-        dv[i] = static_cast<int32_t>(aff[i][3] * 65536.0f);
+        du[i] = to_step(aff[i][0]);
+        dv[i] = to_step(aff[i][3]);
       }
       for (int x = xa; x <= xb; ++x, dst += C) {
         uint32_t col[3], alpha = 255;
@@ -1121,7 +1131,7 @@ void draw_face(const Avatar::Data& d, const FrameGeometry& g, const float rho[2]
           for (int ch = 0; ch < 3; ++ch) col[ch] = (col[ch] * q[0] + c1[ch] * q[1] + 128u) >> 8;
           alpha = (alpha * q[0] + a1 * q[1] + 128u) >> 8;
         }
-        for (int i = 0; i < nv; ++i) fu[i] += du[i], fv[i] += dv[i];
+        for (int i = 0; i < nv; ++i) fu[i] = step_fixed(fu[i], 1, du[i]), fv[i] = step_fixed(fv[i], 1, dv[i]);
         if (alpha == 0) continue;
         if (alpha >= 255) {
           dst[0] = static_cast<uint8_t>(col[0]);

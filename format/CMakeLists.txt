@@ -24,7 +24,8 @@ add_library(facet_format
   src/tinygltf_draco.cpp
   src/validate.cpp
   src/synthetic_asset.cpp
-  src/animation.cpp)
+  src/animation.cpp
+  src/landmarks.cpp)
 add_library(facet::format ALIAS facet_format)
 set_target_properties(facet_format PROPERTIES EXPORT_NAME format OUTPUT_NAME facet_format)
 target_compile_features(facet_format PUBLIC cxx_std_17)

@@ -23,6 +23,7 @@
 #include "frame_geometry.h"
 #include "facet/format/asset.h"
 #include "facet/format/gltf_io.h"
+#include "facet/format/landmarks.h"
 #include "facet/format/image_codec.h"
 #include "facet/format/validate.h"
 #include "facet/workspace.hpp"
@@ -186,43 +187,41 @@ float camera_yaw(const Camera& c) {
 Error invalid(std::string msg) { return Error::make(Status::kInvalidAsset, std::move(msg)); }
 
 // The head's plane of symmetry in model space (n . X = offset, |n| = 1), from the iBUG-68 mirror
-// pairs among the landmarks of the rigid part and the mean shape: brows, nose wings, eyes and lips.
-// The jaw outline is left out: an occluding contour, its triangulated depth is the least certain.
-// n is the mean direction from each pair's right point to its left one, the offset the mean of
-// their midpoints along it. False with fewer than 4 pairs.
+// pairs (format::ibug_mirror_partner) among the landmarks of the rigid part and the mean shape:
+// brows, nose wings, eyes and lips. The jaw outline (0-16) is left out: an occluding contour, its
+// triangulated depth is the least certain. n is the mean of the pairs' differences, each turned
+// the way of the first; the offset the mean of their midpoints along n. False with fewer than 4
+// pairs.
 bool mirror_plane_of(const format::Asset& a, double n[3], double* offset) {
-  static constexpr int kPairs[][2] = {{17, 26}, {18, 25}, {19, 24}, {20, 23}, {21, 22}, {31, 35}, {32, 34},
-                                      {36, 45}, {37, 44}, {38, 43}, {39, 42}, {40, 47}, {41, 46}, {48, 54},
-                                      {49, 53}, {50, 52}, {59, 55}, {58, 56}, {60, 64}, {61, 63}, {67, 65}};
-  std::array<const float*, 68> at{};
-  for (size_t i = 0; i < a.rigid.landmark_ids.size() && 3 * i + 2 < a.rigid.positions.size(); ++i) {
-    const int id = a.rigid.landmark_ids[i];
-    if (id >= 0 && id < 68 && !at[static_cast<size_t>(id)]) at[static_cast<size_t>(id)] = &a.rigid.positions[3 * i];
+  std::array<const float*, format::kIbugLandmarkCount> at{};
+  auto mark = [&at](const std::vector<int32_t>& ids, const std::vector<float>& xyz) {
+    for (size_t i = 0; i < ids.size() && 3 * i + 2 < xyz.size(); ++i)
+      if (ids[i] >= 0 && ids[i] < format::kIbugLandmarkCount && !at[static_cast<size_t>(ids[i])])
+        at[static_cast<size_t>(ids[i])] = &xyz[3 * i];
+  };
+  mark(a.rigid.landmark_ids, a.rigid.positions);
+  mark(a.shape.landmark_ids, a.shape.mean);
+  std::vector<std::array<const float*, 2>> pairs;
+  for (int id = 17; id < format::kIbugLandmarkCount; ++id) {
+    const int partner = format::ibug_mirror_partner(id);
+    if (partner > id && at[static_cast<size_t>(id)] && at[static_cast<size_t>(partner)])
+      pairs.push_back({at[static_cast<size_t>(id)], at[static_cast<size_t>(partner)]});
   }
-  for (size_t i = 0; i < a.shape.landmark_ids.size() && 3 * i + 2 < a.shape.mean.size(); ++i) {
-    const int id = a.shape.landmark_ids[i];
-    if (id >= 0 && id < 68 && !at[static_cast<size_t>(id)]) at[static_cast<size_t>(id)] = &a.shape.mean[3 * i];
-  }
-  double dir[3] = {0, 0, 0};
-  int pairs = 0;
-  for (const auto& pr : kPairs) {
-    const float* r = at[static_cast<size_t>(pr[0])];
-    const float* l = at[static_cast<size_t>(pr[1])];
-    if (!r || !l) continue;
-    for (int k = 0; k < 3; ++k) dir[k] += static_cast<double>(l[k]) - r[k];
-    ++pairs;
+  if (pairs.size() < 4) return false;
+  double dir[3] = {0, 0, 0}, first[3];
+  for (int k = 0; k < 3; ++k) first[k] = static_cast<double>(pairs[0][1][k]) - pairs[0][0][k];
+  for (const auto& pr : pairs) {
+    double d[3], dot = 0;
+    for (int k = 0; k < 3; ++k) d[k] = static_cast<double>(pr[1][k]) - pr[0][k], dot += d[k] * first[k];
+    for (int k = 0; k < 3; ++k) dir[k] += dot < 0 ? -d[k] : d[k];
   }
   const double len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
-  if (pairs < 4 || !(len > 0) || !std::isfinite(len)) return false;
+  if (!(len > 0) || !std::isfinite(len)) return false;
   for (int k = 0; k < 3; ++k) n[k] = dir[k] / len;
   double sum = 0;
-  for (const auto& pr : kPairs) {
-    const float* r = at[static_cast<size_t>(pr[0])];
-    const float* l = at[static_cast<size_t>(pr[1])];
-    if (!r || !l) continue;
-    for (int k = 0; k < 3; ++k) sum += n[k] * 0.5 * (static_cast<double>(l[k]) + r[k]);
-  }
-  *offset = sum / pairs;
+  for (const auto& pr : pairs)
+    for (int k = 0; k < 3; ++k) sum += n[k] * 0.5 * (static_cast<double>(pr[0][k]) + pr[1][k]);
+  *offset = sum / static_cast<double>(pairs.size());
   return std::isfinite(*offset);
 }
 

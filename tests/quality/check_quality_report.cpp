@@ -17,26 +17,30 @@ namespace {
 
 using nlohmann::json;
 
+// The JSON at `path`, or null when it is absent or does not parse.
+json read_json(const std::string& path) {
+  json r;
+  std::ifstream in(path);
+  if (!in) return r;
+  try {
+    in >> r;
+  } catch (const std::exception&) {
+    r = json();
+  }
+  return r;
+}
+
 const json& report() {
-  static json j = [] {
+  static const json j = [] {
     const char* path = std::getenv("FACET_QUALITY_REPORT");
-    json r;
-    if (!path) return r;
-    std::ifstream in(path);
-    if (!in) return r;
-    try {
-      in >> r;
-    } catch (const std::exception&) {
-      r = json();
-    }
-    return r;
+    return path ? read_json(path) : json();
   }();
   return j;
 }
 
-const json* view(const std::string& name) {
-  if (!report().contains("views")) return nullptr;
-  for (const json& v : report()["views"])
+const json* view(const std::string& name, const json& r = report()) {
+  if (!r.contains("views")) return nullptr;
+  for (const json& v : r["views"])
     if (v.value("name", "") == name) return &v;
   return nullptr;
 }
@@ -68,22 +72,12 @@ TEST(QualityChain, ReportHasEveryViewAndYaw) {
 // report_mirror.json: the same run with --mirror (the far side drawn as the mirror image of the
 // captured side past the default threshold, about 37 degrees).
 const json& mirror_report() {
-  static json j = [] {
+  static const json j = [] {
     const char* path = std::getenv("FACET_QUALITY_REPORT");
-    json r;
-    if (!path) return r;
-    std::string p = path;
+    if (!path) return json();
+    const std::string p = path;
     const size_t dot = p.rfind(".json");
-    if (dot == std::string::npos) return r;
-    p = p.substr(0, dot) + "_mirror.json";
-    std::ifstream in(p);
-    if (!in) return r;
-    try {
-      in >> r;
-    } catch (const std::exception&) {
-      r = json();
-    }
-    return r;
+    return dot == std::string::npos ? json() : read_json(p.substr(0, dot) + "_mirror.json");
   }();
   return j;
 }
@@ -93,22 +87,17 @@ TEST(QualityChain, TheFarSideIsScoredAndMirroredOnlyWhenAsked) {
   ASSERT_TRUE(mirror_report().is_object()) << "no report_mirror.json beside $FACET_QUALITY_REPORT";
   EXPECT_EQ(report().value("mirror_far_side", true), false);
   EXPECT_EQ(mirror_report().value("mirror_far_side", false), true);
-  auto find = [](const json& r, const std::string& name) -> const json* {
-    for (const json& v : r["views"])
-      if (v.value("name", "") == name) return &v;
-    return nullptr;
-  };
   // The capture views and the yaws on the captured side are drawn alike.
   for (const char* name : {"view1", "view2", "yaw15", "yaw30", "yaw60"}) {
-    const json* a = find(report(), name);
-    const json* b = find(mirror_report(), name);
+    const json* a = view(name);
+    const json* b = view(name, mirror_report());
     ASSERT_TRUE(a && b) << name;
     EXPECT_EQ(num(*a, "reconstruction", "mouth_psnr_db"), num(*b, "reconstruction", "mouth_psnr_db")) << name;
     EXPECT_EQ(num(*a, "planned", "face_psnr_db"), num(*b, "planned", "face_psnr_db")) << name;
   }
   // 50 degrees past the plane: scored both ways, and the two differ.
-  const json* a = find(report(), "yaw-50");
-  const json* b = find(mirror_report(), "yaw-50");
+  const json* a = view("yaw-50");
+  const json* b = view("yaw-50", mirror_report());
   ASSERT_TRUE(a && b);
   for (const char* variant : {"reconstruction", "planned"}) {
     EXPECT_TRUE(std::isfinite(num(*a, variant, "mouth_psnr_db"))) << variant;

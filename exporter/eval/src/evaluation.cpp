@@ -26,6 +26,7 @@
 #include "facet/eval/trajectory_baselines.h"
 #include "facet/exporter/camera_model.h"
 #include "facet/exporter/corpus.h"
+#include "facet/exporter/landmarks.h"
 #include "facet/format/gltf_io.h"
 #include "facet/synthesize.hpp"
 #include "facet/workspace.hpp"
@@ -100,16 +101,6 @@ Camera camera_in_asset_space(const format::Camera& truth, const format::Camera& 
   for (int i = 0; i < 9; ++i) c.R[static_cast<size_t>(i)] = Rn.val[i];
   for (int i = 0; i < 3; ++i) c.t[static_cast<size_t>(i)] = tn[i];
   return c;
-}
-
-// The iBUG-68 mirror partner of a mouth landmark (48-67): 48 <-> 54, 60 <-> 64, ...; 51, 57, 62
-// and 66 lie on the plane of symmetry.
-int mirror_mouth_landmark(int id) {
-  if (id >= 48 && id <= 54) return 102 - id;     // outer upper lip 48..54
-  if (id >= 55 && id <= 59) return 114 - id;     // outer lower lip 55..59
-  if (id >= 60 && id <= 64) return 124 - id;     // inner upper lip 60..64
-  if (id >= 65 && id <= 67) return 132 - id;     // inner lower lip 65..67
-  return id;
 }
 
 double median(std::vector<double> v) {
@@ -598,7 +589,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
           for (size_t vx = 0; vx < mouth_vertex_landmark.size(); ++vx) {
             if (mouth_vertex_landmark[vx] < 0) continue;
             // A mirrored frame draws each mouth vertex where its mirror partner is.
-            const int id = ev_blend.mirrored ? mirror_mouth_landmark(mouth_vertex_landmark[vx]) : mouth_vertex_landmark[vx];
+            const int id = ev_blend.mirrored ? exporter::mirror_partner(mouth_vertex_landmark[vx]) : mouth_vertex_landmark[vx];
             lm_sum += cv::norm(cv::Point2d(screen[2 * vx], screen[2 * vx + 1]) - lm[static_cast<size_t>(id)]);
             ++lm_n;
           }

@@ -47,10 +47,12 @@ inline std::vector<float> reference_parameters(const facet::Avatar& a) {
 }
 
 // One frame of `a` with parameters p (shape then texture) at `pose`, as SynthesizeJob draws it
-// into a buffer filled with `fill` (row stride `stride`, 0: packed).
+// into a buffer filled with `fill` (row stride `stride`, 0: packed), mirroring the far side past
+// `beyond` if `mirror`; the view blend into *blend when given.
 inline std::vector<uint8_t> synthesize(const facet::Avatar& a, const std::vector<float>& p, facet::Pose pose,
                                        const facet::Camera& cam, uint32_t channels, bool background, bool rigid,
-                                       size_t stride = 0, uint8_t fill = 0) {
+                                       size_t stride = 0, uint8_t fill = 0, bool mirror = false,
+                                       float beyond = facet::kMirrorBeyondRad, facet::ViewBlend* blend = nullptr) {
   facet::Workspace ws(a);
   const size_t row = size_t{cam.width_px} * channels;
   const size_t st = stride ? stride : row;
@@ -67,6 +69,9 @@ inline std::vector<uint8_t> synthesize(const facet::Avatar& a, const std::vector
   job.row_stride_bytes = stride;
   job.draw_background = background;
   job.draw_rigid = rigid;
+  job.mirror_far_side = mirror;
+  job.mirror_beyond_rad = beyond;
+  job.view_blend = blend;
   EXPECT_EQ(job.Run(), facet::Status::kOk) << job.error;
   return px;
 }

@@ -22,24 +22,8 @@ using facet_test::small_avatar;
 std::vector<uint8_t> frame(const facet::Avatar& a, facet::Pose pose, const facet::Camera& cam, bool mirror,
                            bool background, facet::ViewBlend* blend = nullptr,
                            float beyond = facet::kMirrorBeyondRad, bool rigid = true) {
-  const std::vector<float> p = reference_parameters(a);
-  facet::Workspace ws(a);
-  std::vector<uint8_t> px(size_t{cam.width_px} * cam.height_px * 3, 0);
-  facet::SynthesizeJob job;
-  job.avatar = &a;
-  job.shape = facet::Span<const float>(p.data(), a.shape_mode_count());
-  job.texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
-  job.pose = pose;
-  job.camera = cam;
-  job.workspace = ws.bytes();
-  job.pixels = px;
-  job.draw_background = background;
-  job.draw_rigid = rigid;
-  job.mirror_far_side = mirror;
-  job.mirror_beyond_rad = beyond;
-  job.view_blend = blend;
-  EXPECT_EQ(job.Run(), facet::Status::kOk) << job.error;
-  return px;
+  return facet_test::synthesize(a, reference_parameters(a), pose, cam, 3, background, rigid, 0, 0, mirror, beyond,
+                                blend);
 }
 
 struct Geometry {

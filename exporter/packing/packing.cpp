@@ -136,6 +136,20 @@ Status pack_asset(const TrainedSubject& s, format::Asset* out) {
       for (uint32_t i = 0; i < K; ++i)
         for (uint32_t j = 0; j < K; ++j) pm.shape_covariances.push_back(static_cast<float>(S(i, j)));
   }
+  const DominanceModel& dm = s.dominance;
+  if (dm.targets.size() > 0) {
+    const Eigen::Index C = tm.means.rows();
+    if (dm.targets.rows() != C || dm.targets.cols() != static_cast<Eigen::Index>(K + N) || dm.weights.rows() != C ||
+        dm.weights.cols() != dm.targets.cols() || dm.timing.rows() != C || dm.timing.cols() != 3)
+      return Status::error(kStep, "the dominance model does not match the phoneme classes");
+    for (Eigen::Index c = 0; c < C; ++c) {
+      for (Eigen::Index d = 0; d < dm.targets.cols(); ++d) {
+        pm.dominance_targets.push_back(static_cast<float>(dm.targets(c, d)));
+        pm.dominance_weights.push_back(static_cast<float>(dm.weights(c, d)));
+      }
+      for (int k = 0; k < 3; ++k) pm.dominance_timing.push_back(static_cast<float>(dm.timing(c, k)));
+    }
+  }
   *out = std::move(a);
   return Status::success();
 }

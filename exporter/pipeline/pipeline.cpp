@@ -44,6 +44,10 @@ const cv::Matx33d kGltfFromCv(1, 0, 0, 0, -1, 0, 0, 0, -1);
 // (docs/exporter-decisions.md): about a second of speech, enough for a stable mean and variance
 // of every parameter.
 constexpr uint32_t kMinSymbolFrames = 25;
+// The dominance model's prior strengths tried on the validation split (multiples of
+// DominanceOptions' priors), and the iterations of the final fit that starts from the best.
+constexpr double kDominancePriorStrengths[] = {0.5, 1.0, 2.0};
+constexpr int kDominanceFinalIterations = 10;
 
 ViewLandmarks to_view_landmarks(const FrameLandmarks& f) {
   ViewLandmarks lm;
@@ -1248,11 +1252,82 @@ Status Exporter::step_trajectory() {
     }
   mean /= std::max<long>(1, n);
   const Eigen::VectorXd scale = (sq / std::max<long>(1, n) - mean.cwiseProduct(mean)).cwiseMax(1e-12).cwiseSqrt();
+  // The dominance model (docs/exporter-decisions.md): fitted on the training split, with the final
+  // classes, for each strength of its priors; the best on the validation split is compared with
+  // the tuned Gaussians there (both in the split's spread units) and, if it is at least 1 % better,
+  // fitted again on every training utterance starting from it.
+  DominanceModel dominance;
+  if (opt_.dominance && !val.empty()) {
+    rep_->dominance_tried = true;
+    Eigen::VectorXd tmean = Eigen::VectorXd::Zero(K + N), tsq = tmean;
+    long tn = 0;
+    for (const auto& u : train)
+      for (Eigen::Index i = 0; i < u.parameters.rows(); ++i) {
+        tmean += u.parameters.row(i).transpose();
+        tsq += u.parameters.row(i).transpose().array().square().matrix();
+        ++tn;
+      }
+    tmean /= std::max<long>(1, tn);
+    const Eigen::VectorXd tscale = (tsq / std::max<long>(1, tn) - tmean.cwiseProduct(tmean)).cwiseMax(1e-12).cwiseSqrt();
+    double se = 0;
+    long nv = 0;
+    for (const auto& u : val) {
+      Eigen::MatrixXd y;
+      st = plan_with_model(tuned, u.phonemes, rate, u.parameters.rows(), tuned.smoothness, &y);
+      if (!st.ok()) return st;
+      const double r = trajectory_rmse(y, u.parameters, tscale);
+      se += r * r * static_cast<double>(u.parameters.size());
+      nv += u.parameters.size();
+    }
+    rep_->gaussian_validation_rmse = std::sqrt(se / static_cast<double>(std::max<long>(1, nv)));
+    DominanceModel best;
+    double best_rmse = std::numeric_limits<double>::infinity(), best_strength = 0;
+    for (double strength : kDominancePriorStrengths) {
+      DominanceOptions dopt;
+      dopt.threads = opt_.threads;
+      dopt.weight_prior *= strength;
+      dopt.target_prior *= strength;
+      dopt.timing_prior *= strength;
+      DominanceModel dv;
+      st = train_dominance_model(model.table, model.means, train, dopt, &dv);
+      if (!st.ok()) return st;
+      const double r = dominance_rmse(dv, model.table, val, tscale);
+      rep_->dominance_curve.emplace_back(strength, r);
+      rep_->dominance_iterations += dv.iterations;
+      rep_->dominance_seconds += dv.seconds;
+      say(cv::format("  dominance model, prior strength %g: validation RMSE %.4f (%d LM iterations, %.1f s)", strength, r,
+                     dv.iterations, dv.seconds));
+      if (r >= 0 && r < best_rmse) best_rmse = r, best_strength = strength, best = std::move(dv);
+    }
+    rep_->dominance_validation_rmse = best_rmse;
+    rep_->dominance_prior_strength = best_strength;
+    if (best_rmse < 0.99 * rep_->gaussian_validation_rmse) {
+      DominanceOptions dopt;
+      dopt.threads = opt_.threads;
+      dopt.weight_prior *= best_strength;
+      dopt.target_prior *= best_strength;
+      dopt.timing_prior *= best_strength;
+      dopt.max_iterations = kDominanceFinalIterations;
+      st = train_dominance_model(model.table, model.means, all_train, dopt, &dominance, &best);
+      if (!st.ok()) return st;
+      rep_->dominance_kept = true;
+      rep_->dominance_iterations += dominance.iterations;
+      rep_->dominance_seconds += dominance.seconds;
+    }
+    say(cv::format("  dominance model: validation RMSE %.4f against the Gaussians' %.4f (%d LM iterations, %.1f s): %s",
+                   rep_->dominance_validation_rmse, rep_->gaussian_validation_rmse, rep_->dominance_iterations,
+                   rep_->dominance_seconds, rep_->dominance_kept ? "kept, the SDK plans with it" : "not kept"));
+  }
   for (size_t u : held_utts_) {
     const TrajectoryUtterance& tu = traj_utts_[u];
     Eigen::MatrixXd y, step_y;
     st = plan_with_model(model, tu.phonemes, rate, tu.parameters.rows(), model.smoothness, &y);
     if (!st.ok()) return st;
+    const double gaussian_rmse = trajectory_rmse(y, tu.parameters, scale);
+    if (rep_->dominance_kept) {
+      st = plan_with_dominance(dominance, model.table, tu.phonemes, rate, tu.parameters.rows(), &y);
+      if (!st.ok()) return st;
+    }
     std::vector<int> cls, runs;
     frame_classes(model.table, tu.phonemes, rate, tu.parameters.rows(), &cls, &runs);
     step_y.resize(tu.parameters.rows(), K + N);
@@ -1261,10 +1336,12 @@ Status Exporter::step_trajectory() {
     ue.id = tu.id;
     ue.frames = static_cast<uint32_t>(tu.parameters.rows());
     ue.planned_rmse = trajectory_rmse(y, tu.parameters, scale);
+    ue.gaussian_rmse = gaussian_rmse;
     ue.step_baseline_rmse = trajectory_rmse(step_y, tu.parameters, scale);
     rep_->held_out.push_back(ue);
   }
   subject_.trajectory = std::move(model);
+  subject_.dominance = std::move(dominance);
   say(cv::format("  %d phoneme classes (%zu symbols with a class of their own), lambda %.4g shape / %.4g texture "
                  "(variance units, order %u), %s shape covariances, validation RMSE %.3f (diagonal %.3f, full %.3f)",
                  rep_->phoneme_classes, rep_->split_symbols.size(), rep_->shape_lambda, rep_->texture_lambda,

@@ -79,7 +79,9 @@ std::string report_json(const ExportReport& r) {
   json held = json::array();
   for (const auto& u : r.held_out)
     held.push_back({{"utterance", u.id}, {"frames", u.frames}, {"planned_rmse", u.planned_rmse},
-                    {"step_baseline_rmse", u.step_baseline_rmse}});
+                    {"gaussian_rmse", u.gaussian_rmse}, {"step_baseline_rmse", u.step_baseline_rmse}});
+  json dominance_curve = json::array();
+  for (const auto& p : r.dominance_curve) dominance_curve.push_back({{"prior_strength", p.first}, {"validation_rmse", p.second}});
   j["trajectory"] = {{"smoothness", r.smoothness}, {"order", r.smoothness_order},
                      {"phoneme_classes", r.phoneme_classes},
                      {"validation_rmse", r.validation_rmse}, {"lambda_curve", curve},
@@ -97,6 +99,12 @@ std::string report_json(const ExportReport& r) {
                      {"texture_mean_gamma", std::isfinite(r.texture_mean_gamma) ? json(r.texture_mean_gamma) : json(nullptr)},
                      {"texture_validation_rmse_sample_means", r.texture_validation_rmse_sample_means},
                      {"texture_validation_rmse_refined", r.texture_validation_rmse_refined},
+                     {"dominance_tried", r.dominance_tried}, {"dominance_kept", r.dominance_kept},
+                     {"dominance_validation_rmse", r.dominance_validation_rmse},
+                     {"gaussian_validation_rmse", r.gaussian_validation_rmse},
+                     {"dominance_prior_strength", r.dominance_prior_strength},
+                     {"dominance_curve", dominance_curve},
+                     {"dominance_iterations", r.dominance_iterations}, {"dominance_seconds", r.dominance_seconds},
                      {"held_out", held},
                      {"rmse_units", "per-dimension RMSE divided by the dimension's standard deviation over the training frames"}};
   json times = json::array();

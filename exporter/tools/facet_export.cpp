@@ -2,7 +2,7 @@
 //
 //   facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--modes N|auto]
 //                [--hull-prototypes N] [--prototype-rounds N] [--texel-cache-mb N] [--hold-out N]
-//                [--sample-means] [--draco] [--head-shell] [--threads N] [--quiet]
+//                [--sample-means] [--no-dominance] [--draco] [--head-shell] [--threads N] [--quiet]
 //   facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB
 //                -o calibration.yml
 //
@@ -44,7 +44,8 @@ constexpr int kExitUsage = 64;
 const char* const kUsage =
     "usage: facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--hull-prototypes N]\n"
     "                    [--prototype-rounds N] [--texel-cache-mb N] [--modes N|auto]\n"
-    "                    [--hold-out N] [--sample-means] [--draco] [--head-shell] [--threads N] [--quiet]\n"
+    "                    [--hold-out N] [--sample-means] [--no-dominance] [--draco] [--head-shell]\n"
+    "                    [--threads N] [--quiet]\n"
     "       facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB\n"
     "                    -o calibration.yml\n"
     "\n"
@@ -65,6 +66,8 @@ const char* const kUsage =
     "                       model on them (default 0)\n"
     "  --sample-means       keep the phoneme classes' sample means instead of refining them for the\n"
     "                       trajectory planner\n"
+    "  --no-dominance       do not fit the dominance trajectory model (by default it is fitted and\n"
+    "                       kept when it plans the validation utterances better than the Gaussians)\n"
     "  --draco              Draco-compress the rigid head primitive\n"
     "  --head-shell         with clean plates of both views: the rigid part reaches out to the\n"
     "                       subject's outline (hair, ears, neck) and the background leaves out what\n"
@@ -289,6 +292,8 @@ int run_export_command(int argc, char** argv) {
       ++i;
     } else if (a == "--sample-means") {
       opt.refine_means = false;
+    } else if (a == "--no-dominance") {
+      opt.dominance = false;
     } else if (a == "--draco") {
       opt.draco = true;
     } else if (a == "--head-shell") {

@@ -654,6 +654,26 @@ Error read_extension(const Json& doc, const Json& ext, const tinygltf::Model& m,
                          php + "/shapeCovariances");
     FACET_TRY(read_ext_accessor(m, *ph, "shapeCovariances", php, kFloat1, C * K * K, &pm.shape_covariances));
   }
+  {
+    const bool t = member(*ph, "dominanceTargets") != nullptr, w = member(*ph, "dominanceWeights") != nullptr,
+               g = member(*ph, "dominanceTiming") != nullptr;
+    if (t || w || g) {
+      if (!(t && w && g)) {
+        const char* missing = !t ? "dominanceTargets" : !w ? "dominanceWeights" : "dominanceTiming";
+        return Error::make(ErrorCode::kMissingProperty,
+                           std::string("required property '") + missing +
+                               "' is missing (dominanceTargets, dominanceWeights and dominanceTiming come together)",
+                           php);
+      }
+      if (pm.parameter_count == 0)
+        return Error::make(ErrorCode::kCountMismatch, "the dominance model needs parameterCount >= 1",
+                           php + "/dominanceTargets");
+      const uint64_t D = pm.parameter_count;
+      FACET_TRY(read_ext_accessor(m, *ph, "dominanceTargets", php, kFloat1, C * D, &pm.dominance_targets));
+      FACET_TRY(read_ext_accessor(m, *ph, "dominanceWeights", php, kFloat1, C * D, &pm.dominance_weights));
+      FACET_TRY(read_ext_accessor(m, *ph, "dominanceTiming", php, kFloat1, C * 3, &pm.dominance_timing));
+    }
+  }
 
   // Other root extensions are kept verbatim.
   Json others = doc["extensions"];

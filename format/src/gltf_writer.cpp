@@ -153,6 +153,13 @@ Error check_writable(const Asset& a) {
     if (!std::isfinite(w)) return Error::make(ErrorCode::kNonFinite, "a smoothness weight is not finite");
   for (float w : p.shape_covariances)
     if (!std::isfinite(w)) return Error::make(ErrorCode::kNonFinite, "a shape covariance is not finite");
+  if (!p.dominance_targets.empty() || !p.dominance_weights.empty() || !p.dominance_timing.empty()) {
+    if (p.dominance_targets.size() != C * D) return count_error("phonemes.dominance_targets", p.dominance_targets.size(), C * D);
+    if (p.dominance_weights.size() != C * D) return count_error("phonemes.dominance_weights", p.dominance_weights.size(), C * D);
+    if (p.dominance_timing.size() != C * 3) return count_error("phonemes.dominance_timing", p.dominance_timing.size(), C * 3);
+    for (const auto* v : {&p.dominance_targets, &p.dominance_weights, &p.dominance_timing})
+      if (!all_finite(*v)) return Error::make(ErrorCode::kNonFinite, "the dominance model holds NaN or infinity");
+  }
   for (const Camera& c : a.cameras) {
     bool ok = std::isfinite(c.fx_px) && std::isfinite(c.fy_px) && std::isfinite(c.cx_px) && std::isfinite(c.cy_px);
     for (double d : c.distortion) ok = ok && std::isfinite(d);
@@ -381,6 +388,15 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
     phon_ext["shapeCovariances"] =
         b.add_floats(ph.shape_covariances.data(), ph.shape_covariances.size(), 1, "SCALAR", 0, false);
 
+  if (!ph.dominance_targets.empty()) {
+    phon_ext["dominanceTargets"] =
+        b.add_floats(ph.dominance_targets.data(), ph.dominance_targets.size(), 1, "SCALAR", 0, false);
+    phon_ext["dominanceWeights"] =
+        b.add_floats(ph.dominance_weights.data(), ph.dominance_weights.size(), 1, "SCALAR", 0, false);
+    phon_ext["dominanceTiming"] =
+        b.add_floats(ph.dominance_timing.data(), ph.dominance_timing.size(), 1, "SCALAR", 0, false);
+  }
+
   // --- Nodes, cameras, materials. ---
   json nodes = json::array({{{"name", "face"}, {"mesh", 0}}});
   int rigid_node = -1;
@@ -415,7 +431,8 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
 
   const bool uses_1_1 = !a.phonemes.smoothness_weights.empty() || !a.phonemes.shape_covariances.empty();
   const bool uses_1_2 = !a.views[0].background_frame.encoded.empty() || !a.views[1].background_frame.encoded.empty();
-  const uint32_t minor = std::max(a.version_minor, uses_1_2 ? 2u : uses_1_1 ? 1u : 0u);
+  const bool uses_1_3 = !a.phonemes.dominance_targets.empty();
+  const uint32_t minor = std::max(a.version_minor, uses_1_3 ? 3u : uses_1_2 ? 2u : uses_1_1 ? 1u : 0u);
   json ext = {{"version", std::to_string(a.version_major) + "." + std::to_string(minor)},
               {"subject", {{"name", a.subject.name}, {"language", a.subject.language},
                            {"landmarkMarkup", a.subject.landmark_markup}, {"generator", a.subject.generator}}},

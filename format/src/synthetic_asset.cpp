@@ -497,6 +497,13 @@ Asset make_synthetic_asset(const SyntheticAssetOptions& options) {
   }
   ph.smoothness = 2.0f;
   ph.smoothness_order = 2;
+  if (o.dominance_model) {
+    ph.dominance_targets = ph.means;
+    ph.dominance_weights.assign(ph.means.size(), 1.0f);
+    if (C > 4)
+      for (uint32_t k = 0; k < K; ++k) ph.dominance_weights[size_t{4} * ph.parameter_count + k] = 4.0f;
+    for (uint32_t c = 0; c < C; ++c) ph.dominance_timing.insert(ph.dominance_timing.end(), {0.3f, 4.0f, 4.0f});
+  }
   return a;
 }
 

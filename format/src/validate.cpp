@@ -408,6 +408,37 @@ ValidationReport validate(const Asset& a) {
       }
     }
   }
+  if (!ph.dominance_targets.empty() || !ph.dominance_weights.empty() || !ph.dominance_timing.empty()) {
+    const bool ok_t = check_count(&r, ph.dominance_targets.size(), C * D, php + "/dominanceTargets", "dominance targets");
+    const bool ok_w = check_count(&r, ph.dominance_weights.size(), C * D, php + "/dominanceWeights", "dominance weights");
+    const bool ok_g = check_count(&r, ph.dominance_timing.size(), C * 3, php + "/dominanceTiming", "dominance timing");
+    if (ok_t)
+      for (size_t i = 0; i < ph.dominance_targets.size(); ++i)
+        if (!std::isfinite(ph.dominance_targets[i])) {
+          r.add("FACET_VALUE_INVALID", Severity::kError, php + "/dominanceTargets",
+                "the dominance target of class " + std::to_string(i / D) + ", dimension " + std::to_string(i % D) +
+                    " is not finite");
+          break;
+        }
+    if (ok_w)
+      for (size_t i = 0; i < ph.dominance_weights.size(); ++i)
+        if (!(ph.dominance_weights[i] > 0) || !std::isfinite(ph.dominance_weights[i])) {
+          r.add("FACET_VALUE_INVALID", Severity::kError, php + "/dominanceWeights",
+                "the dominance weight of class " + std::to_string(i / D) + ", dimension " + std::to_string(i % D) +
+                    " is " + num(ph.dominance_weights[i]) + "; it must be finite and > 0");
+          break;
+        }
+    if (ok_g)
+      for (size_t c = 0; c < C; ++c) {
+        const float* g = ph.dominance_timing.data() + 3 * c;
+        if (!(g[0] >= 0 && g[0] <= 0.5f) || !(g[1] > 0) || !(g[2] > 0) || !std::isfinite(g[1]) || !std::isfinite(g[2])) {
+          r.add("FACET_VALUE_INVALID", Severity::kError, php + "/dominanceTiming",
+                "the dominance timing of class " + std::to_string(c) + " is (" + num(g[0]) + ", " + num(g[1]) + ", " +
+                    num(g[2]) + "); the plateau fraction must be in [0, 0.5] and both rates finite and > 0");
+          break;
+        }
+      }
+  }
   return r;
 }
 

@@ -278,6 +278,19 @@ Error check_structure(const format::Asset& a) {
     if (!(w > 0) || !std::isfinite(w)) return invalid("phoneme smoothness weights must be positive");
   if (!p.shape_covariances.empty() && (K == 0 || p.shape_covariances.size() != C * K * K))
     return invalid("phoneme shape_covariances size != class_count * K * K");
+  if (!p.dominance_targets.empty() || !p.dominance_weights.empty() || !p.dominance_timing.empty()) {
+    if (p.dominance_targets.size() != C * D || p.dominance_weights.size() != C * D || p.dominance_timing.size() != C * 3)
+      return invalid("phoneme dominance model sizes != class_count * (K + N), class_count * (K + N), class_count * 3");
+    for (float v : p.dominance_targets)
+      if (!std::isfinite(v)) return invalid("phoneme dominance targets must be finite");
+    for (float v : p.dominance_weights)
+      if (!(v > 0) || !std::isfinite(v)) return invalid("phoneme dominance weights must be finite and positive");
+    for (size_t c = 0; c < C; ++c) {
+      const float* g = p.dominance_timing.data() + 3 * c;
+      if (!(g[0] >= 0 && g[0] <= 0.5f) || !(g[1] > 0) || !(g[2] > 0) || !std::isfinite(g[1]) || !std::isfinite(g[2]))
+        return invalid("phoneme dominance timing: plateau fraction in [0, 0.5], rates finite and positive");
+    }
+  }
   if (!(a.frame_rate_hz > 0) || !std::isfinite(a.frame_rate_hz)) return invalid("frame_rate_hz must be positive");
   return {};
 }
@@ -787,6 +800,11 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     const float* vars = p.copy(a.phonemes.variances.data(), a.phonemes.variances.size());
     float* smooth_w = p.place<float>(size_t{K} + N);
     const float* shape_prec = precisions.empty() ? nullptr : p.copy(precisions.data(), precisions.size());
+    const auto& ph = a.phonemes;
+    const bool dominance = !ph.dominance_targets.empty();
+    const float* dom_t = dominance ? p.copy(ph.dominance_targets.data(), ph.dominance_targets.size()) : nullptr;
+    const float* dom_w = dominance ? p.copy(ph.dominance_weights.data(), ph.dominance_weights.size()) : nullptr;
+    const float* dom_g = dominance ? p.copy(ph.dominance_timing.data(), ph.dominance_timing.size()) : nullptr;
     const char* str = p.copy(strings.data(), strings.size());
     const uint32_t* cn = p.copy(class_names.data(), C);
     uint32_t* inv_sym = p.place<uint32_t>(inv.size());
@@ -867,6 +885,9 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
         smooth_w[j] = a.phonemes.smoothness_weights.empty() ? 1.0f : a.phonemes.smoothness_weights[j];
       d->smoothness_weights = smooth_w;
       d->shape_precisions = shape_prec;
+      d->dominance_targets = dom_t;
+      d->dominance_weights = dom_w;
+      d->dominance_timing = dom_g;
       d->strings = str;
       d->class_name_offsets = cn;
       d->inventory_symbol = inv_sym;
@@ -1061,6 +1082,21 @@ Span<const float> Avatar::class_variance(uint32_t cls) const {
   if (!data_ || cls >= data_->class_count) return {};
   const size_t D = data_->mode_count + data_->prototype_count;
   return Span<const float>(data_->class_variances + cls * D, D);
+}
+bool Avatar::has_dominance_model() const { return data_ && data_->dominance_targets; }
+Span<const float> Avatar::dominance_target(uint32_t cls) const {
+  if (!has_dominance_model() || cls >= data_->class_count) return {};
+  const size_t D = data_->mode_count + data_->prototype_count;
+  return Span<const float>(data_->dominance_targets + cls * D, D);
+}
+Span<const float> Avatar::dominance_weight(uint32_t cls) const {
+  if (!has_dominance_model() || cls >= data_->class_count) return {};
+  const size_t D = data_->mode_count + data_->prototype_count;
+  return Span<const float>(data_->dominance_weights + cls * D, D);
+}
+Span<const float> Avatar::dominance_timing(uint32_t cls) const {
+  if (!has_dominance_model() || cls >= data_->class_count) return {};
+  return Span<const float>(data_->dominance_timing + cls * 3, 3);
 }
 #undef FACET_Q
 

@@ -88,6 +88,10 @@ struct Avatar::Data {
   const float* class_variances = nullptr;    // C x D
   const float* smoothness_weights = nullptr; // D (1 where the asset gives none)
   const float* shape_precisions = nullptr;   // C x K x K inverse shape covariances, or null (diagonal)
+  // The dominance model (all null without one): C x D targets, C x D weights, C x 3 timing.
+  const float* dominance_targets = nullptr;
+  const float* dominance_weights = nullptr;
+  const float* dominance_timing = nullptr;
   const char* strings = nullptr;             // NUL-terminated strings
   const uint32_t* class_name_offsets = nullptr;      // C
   // Inventory sorted by symbol (strcmp) and, separately, by normalized symbol.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -170,6 +171,66 @@ Status Trajectory::sample(double time_s, Span<float> parameters) const {
   return Status::kOk;
 }
 
+// x_i(t) of facet/plan.hpp's dominance model for one segment; g = its class's timing.
+static double dominance_exponent(const DominanceSegment& s, const float* g, double t) {
+  const double dur = std::max(s.end_s - s.start_s, 1e-3);
+  const double centre = 0.5 * (s.start_s + s.end_s);
+  const double far = std::max(0.0, std::fabs(t - centre) - static_cast<double>(g[0]) * dur);
+  return static_cast<double>(t < centre ? g[1] : g[2]) * far / (dur + kDominanceRateOffset_s);
+}
+
+std::vector<DominanceSegment> dominance_segments(const std::vector<TimedPhoneme>& phonemes, Span<const int32_t> classes,
+                                                 uint32_t silence_class, double end_s) {
+  std::vector<DominanceSegment> out;
+  out.reserve(2 * phonemes.size() + 1);
+  double at = 0;
+  constexpr double kMinGap_s = 1e-6;
+  for (size_t i = 0; i < phonemes.size(); ++i) {
+    const TimedPhoneme& p = phonemes[i];
+    if (p.start_s > at + kMinGap_s) out.push_back({silence_class, at, p.start_s});
+    const int32_t c = i < classes.size && classes[i] >= 0 ? classes[i] : static_cast<int32_t>(silence_class);
+    out.push_back({static_cast<uint32_t>(c), p.start_s, p.end_s});
+    at = std::max(at, p.end_s);
+  }
+  if (end_s > at + kMinGap_s) out.push_back({silence_class, at, end_s});
+  return out;
+}
+
+Status evaluate_dominance(Span<const DominanceSegment> segments, uint32_t class_count, uint32_t parameter_count,
+                          Span<const float> targets, Span<const float> weights, Span<const float> timing, double time_s,
+                          Span<double> scratch, Span<double> out) {
+  const size_t C = class_count, D = parameter_count;
+  if (targets.size != C * D || weights.size != C * D || timing.size != C * 3 || out.size != D || scratch.size < D ||
+      (D > 0 && (!out.data || !scratch.data)) || !targets.data || !weights.data || !timing.data)
+    return Status::kBufferSize;
+  if (segments.size == 0 || !segments.data) return Status::kInvalidArgument;
+  if (!std::isfinite(time_s)) return Status::kNonFinite;
+  double x_min = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < segments.size; ++i) {
+    if (segments[i].class_index >= C) return Status::kInvalidArgument;
+    x_min = std::min(x_min, dominance_exponent(segments[i], timing.data + 3 * segments[i].class_index, time_s));
+  }
+  double* num = out.data;
+  double* den = scratch.data;
+  std::fill(num, num + D, 0.0);
+  std::fill(den, den + D, 0.0);
+  for (size_t i = 0; i < segments.size; ++i) {
+    const uint32_t c = segments[i].class_index;
+    const double x = dominance_exponent(segments[i], timing.data + 3 * c, time_s) - x_min;
+    if (x > kDominanceCutoff) continue;
+    const double e = std::exp(-x);
+    const float* a = weights.data + c * D;
+    const float* T = targets.data + c * D;
+    for (size_t d = 0; d < D; ++d) {
+      const double w = e * static_cast<double>(a[d]);
+      num[d] += w * static_cast<double>(T[d]);
+      den[d] += w;
+    }
+  }
+  for (size_t d = 0; d < D; ++d) num[d] /= den[d];
+  return Status::kOk;
+}
+
 struct TrajectoryBuilder {
   static Error plan(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, const PlanOptions& options,
                     Trajectory* out) {
@@ -184,6 +245,11 @@ struct TrajectoryBuilder {
       return Error::make(Status::kInvalidArgument, "PlanOptions::tail_s must be finite and >= 0");
     if (!(options.smoothness_scale > 0) || !std::isfinite(options.smoothness_scale))
       return Error::make(Status::kInvalidArgument, "PlanOptions::smoothness_scale must be > 0");
+    if (options.planner != Planner::kAuto && options.planner != Planner::kGaussian &&
+        options.planner != Planner::kDominance)
+      return Error::make(Status::kInvalidArgument, "PlanOptions::planner is invalid");
+    if (options.planner == Planner::kDominance && !avatar.has_dominance_model())
+      return Error::make(Status::kInvalidArgument, "PlanOptions::planner is kDominance but the asset has no dominance model");
     const Avatar::Data& d = *avatar.data();
     char buf[256];
     std::vector<std::string> warnings;
@@ -280,6 +346,25 @@ struct TrajectoryBuilder {
     for (size_t f = 0; f < F; ++f)
       tr.classes_[f] = seg[f] >= 0 ? cls[static_cast<size_t>(seg[f])] : static_cast<int32_t>(d.silence_class);
 
+    const bool dominance = options.planner == Planner::kDominance ||
+                           (options.planner == Planner::kAuto && avatar.has_dominance_model());
+    if (dominance) {
+      const std::vector<DominanceSegment> segs = dominance_segments(phonemes, Span<const int32_t>(cls.data(), cls.size()),
+                                                                    d.silence_class, end_s);
+      const size_t C = d.class_count;
+      std::vector<double> row(D), den(D);
+      const Span<const float> targets(d.dominance_targets, C * D), weights(d.dominance_weights, C * D),
+          timing(d.dominance_timing, C * 3);
+      for (size_t f = 0; f < F; ++f) {
+        const Status s = evaluate_dominance(segs, d.class_count, static_cast<uint32_t>(D), targets, weights, timing,
+                                            f / rate, den, row);
+        if (s != Status::kOk) return Error::make(s, "dominance trajectory evaluation failed");
+        for (size_t j = 0; j < D; ++j) tr.frames_[f * D + j] = static_cast<float>(row[j]);
+      }
+      tr.warnings_ = std::move(warnings);
+      *out = std::move(tr);
+      return {};
+    }
     const double lambda = static_cast<double>(d.smoothness) * options.smoothness_scale;
     std::vector<double> target(F), weight(F), y(F), scratch(trajectory_scratch_doubles(F));
     size_t first_single = 0;   // dimensions below this were solved jointly

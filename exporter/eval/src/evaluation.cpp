@@ -186,6 +186,9 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
   Avatar avatar;
   const Error ae = Avatar::create(asset, &avatar);
   if (!ae.ok()) return fail(opt.subject_path + ": " + ae.message);
+  if (opt.planner == Planner::kDominance && !avatar.has_dominance_model())
+    return fail(opt.subject_path + ": --planner dominance, but the subject has no dominance model");
+  rep->planner = opt.planner == Planner::kGaussian || !avatar.has_dominance_model() ? "gaussian" : "dominance";
   Corpus corpus;
   fe = Corpus::open(opt.corpus_dir, &corpus);
   if (!fe.ok()) return fail(opt.corpus_dir + ": " + fe.to_string());
@@ -346,7 +349,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       fitted.resize(F, D);
       for (uint32_t k = 0; k < F; ++k, ++i)
         std::copy(fits[i].parameters.begin(), fits[i].parameters.end(), fitted.row(k));
-      if (!plan_track(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kPlanned)], &err))
+      if (!plan_track(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kPlanned)], &err, opt.planner))
         return fail("utterance " + u.id + ": " + err);
       step_baseline(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kStepBaseline)]);
       linear_baseline(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kLinearBaseline)]);
@@ -791,6 +794,7 @@ std::string report_json(const EvalReport& rep) {
   j["held_out_utterances"] = rep.held_out_ids;
   j["frames"] = rep.frames;
   j["mirror_far_side"] = rep.mirror_far_side;
+  j["planner"] = rep.planner;
   j["scored_frames"] = rep.scored_frames;
   j["fit"] = {{"landmark_rms_median_px", json_num(rep.fit_landmark_rms_median_px)},
               {"texture_rms_median", json_num(rep.fit_texture_rms_median)},

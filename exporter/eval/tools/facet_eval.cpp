@@ -14,12 +14,14 @@ void usage(FILE* f) {
   std::fprintf(f,
                "usage: facet-eval SUBJECT.glb CORPUS --held-out N [--json report.json] [--figures DIR]\n"
                "                  [--markdown FILE [--markdown-images DIR] [--command TEXT]]\n"
-               "                  [--threads N] [--frame-step K] [--strip-frames N] [--mirror] [--require-targets]\n"
-               "                  [--quiet]\n"
+               "                  [--threads N] [--frame-step K] [--strip-frames N] [--mirror]\n"
+               "                  [--planner auto|gaussian|dominance] [--require-targets] [--quiet]\n"
                "Fits, plans and synthesizes the last N utterances of CORPUS (those facet-export --hold-out N\n"
                "left out) at view 1, view 2 and every novel yaw of truth/, and scores them against the truth.\n"
                "--mirror: a yaw far on the side the capture views never saw is drawn as the mirror image of the\n"
                "captured side (default: as captured).\n"
+               "--planner: the trajectory model that plans the planned frames (default auto: the dominance\n"
+               "model where the subject has one, as the SDK plans; gaussian: the class Gaussians).\n"
                "Exit 0 when scored (1 with --require-targets if a target of issue 7 is missed), 2 on error.\n");
 }
 
@@ -81,6 +83,15 @@ int main(int argc, char** argv) {
       number("--strip-frames", &opt.strip_frames);
     } else if (a == "--mirror") {
       opt.mirror_far_side = true;
+    } else if (a == "--planner") {
+      const std::string v = value("--planner");
+      if (v == "auto") opt.planner = facet::Planner::kAuto;
+      else if (v == "gaussian") opt.planner = facet::Planner::kGaussian;
+      else if (v == "dominance") opt.planner = facet::Planner::kDominance;
+      else {
+        std::fprintf(stderr, "facet-eval: --planner needs auto, gaussian or dominance\n");
+        return 2;
+      }
     } else if (a == "--require-targets") {
       require = true;
     } else if (a == "--quiet") {

@@ -181,6 +181,13 @@ class Avatar {
   // D multipliers of smoothness(): dimension d is planned with smoothness() * weight[d] (all 1 for
   // an asset without phonemes.smoothnessWeights).
   Span<const float> smoothness_weights() const;
+  // The asset's dominance model (FACET_talking_head 1.3; facet/plan.hpp, "Dominance planning"):
+  // per class D targets, D weights (> 0) and 3 timing values (plateau fraction, rate before, rate
+  // after); empty spans for an asset without one (or a class out of range).
+  bool has_dominance_model() const;
+  Span<const float> dominance_target(uint32_t cls) const;   // D
+  Span<const float> dominance_weight(uint32_t cls) const;   // D
+  Span<const float> dominance_timing(uint32_t cls) const;   // 3
 
   // Implementation detail: the single immutable block.
   struct Data;

@@ -52,10 +52,18 @@ enum class UnknownPhonemePolicy : uint8_t {
   kFail = 2,                // plan fails with Status::kUnknownPhoneme naming the phoneme
 };
 
+// Which of the asset's trajectory models plans the utterance.
+enum class Planner : uint8_t {
+  kAuto = 0,       // the dominance model where the asset has one, else the Gaussians (default)
+  kGaussian = 1,   // the class Gaussians and the smoothness cost above (Ezzat et al.)
+  kDominance = 2,  // the dominance model (below); kInvalidArgument if the asset has none
+};
+
 struct PlanOptions {
   UnknownPhonemePolicy unknown_phonemes = UnknownPhonemePolicy::kSilenceWithWarning;
   double tail_s = 0.0;        // silence appended after the last phoneme, seconds, >= 0
-  float smoothness_scale = 1.0f;  // multiplies the asset's lambda (> 0); 1 = as trained
+  float smoothness_scale = 1.0f;  // multiplies the asset's lambda (> 0); 1 = as trained (Gaussians only)
+  Planner planner = Planner::kAuto;
 };
 
 // A planned utterance: F frames of D = K + N parameters at the asset's frame rate. Immutable after
@@ -138,5 +146,45 @@ Status solve_trajectory_joint(uint32_t K, Span<const double> target, Span<const 
 constexpr size_t trajectory_joint_scratch_doubles(size_t frame_count, size_t K, uint32_t order) {
   return frame_count * K * (order * K + K);
 }
+
+// --- Dominance planning (FACET_talking_head 1.3, phonemes.dominance*) ------------------------------
+//
+// A coarticulation model after Cohen & Massaro (1993): each phoneme (and each silent stretch)
+// pulls every parameter towards its class's target with a dominance that is flat over the middle
+// of the phoneme and falls off exponentially before and after it. For segment i of class c, with
+// start s_i, end e_i, duration d_i = max(e_i - s_i, 1 ms), centre m_i and the class's timing
+// (h_c, r_c^-, r_c^+), at time t:
+//
+//     x_i(t) = r_c^{-|+} * max(0, |t - m_i| - h_c d_i) / (d_i + kDominanceRateOffset_s)
+//
+// (r^- where t < m_i), and dimension d of the frame is the dominance-weighted mean of the targets
+//
+//     y_d(t) = sum_i a_{c,d} exp(-(x_i - x_min)) T_{c,d}  /  sum_i a_{c,d} exp(-(x_i - x_min)),
+//
+// x_min = min_i x_i, the sums leaving out the segments with x_i - x_min > kDominanceCutoff. The
+// segments of an utterance are its phonemes with their classes and, with the silence class, every
+// gap before, between and after them up to the trajectory's end (dominance_segments). The
+// exporter fits a, T and (h, r^-, r^+) to the training utterances by Levenberg-Marquardt.
+struct DominanceSegment {
+  uint32_t class_index = 0;
+  double start_s = 0, end_s = 0;
+};
+constexpr double kDominanceRateOffset_s = 0.08;
+constexpr double kDominanceCutoff = 30.0;
+
+// The segments of an utterance: phonemes[i] with class classes[i] (< class count, -1: silence),
+// and silence_class segments for the gaps (longer than 1 microsecond) before, between and after
+// them up to end_s. Phonemes must be sorted (plan_trajectory checks them). Allocates.
+std::vector<DominanceSegment> dominance_segments(const std::vector<TimedPhoneme>& phonemes,
+                                                 Span<const int32_t> classes, uint32_t silence_class,
+                                                 double end_s);
+
+// One frame of the dominance model at time_s: out[D] from the segments and the model's
+// targets[C * D], weights[C * D] (> 0) and timing[C * 3]; scratch holds D doubles. kBufferSize for
+// bad sizes, kInvalidArgument for no segments or a class index >= C, kNonFinite for a non-finite
+// time. No allocation. Thread safety: reentrant.
+Status evaluate_dominance(Span<const DominanceSegment> segments, uint32_t class_count,
+                          uint32_t parameter_count, Span<const float> targets, Span<const float> weights,
+                          Span<const float> timing, double time_s, Span<double> scratch, Span<double> out);
 
 }  // namespace facet

@@ -99,6 +99,43 @@ TEST(GltfIoRoundTrip, BackgroundFramesAndTheVersionTheyNeed) {
   EXPECT_EQ(pp.json["extensions"]["FACET_talking_head"]["version"], "1.0");
 }
 
+// phonemes.dominance* (1.3): round-trip bit-exactly, declare 1.3, and a glb with only some of the
+// three accessors is refused naming the missing one.
+TEST(GltfIoRoundTrip, DominanceModelAndTheVersionItNeeds) {
+  SyntheticAssetOptions o;
+  o.dominance_model = true;
+  const Asset a = make_synthetic_asset(o);
+  ASSERT_FALSE(a.phonemes.dominance_targets.empty());
+  std::vector<uint8_t> glb;
+  const Asset b = round_trip(a, &glb);
+  const GlbParts parts = GlbParts::split(glb);
+  const auto& ph = parts.json["extensions"]["FACET_talking_head"]["phonemes"];
+  EXPECT_EQ(parts.json["extensions"]["FACET_talking_head"]["version"], "1.3");
+  for (const char* k : {"dominanceTargets", "dominanceWeights", "dominanceTiming"}) EXPECT_TRUE(ph.contains(k)) << k;
+  EXPECT_TRUE(testing::same_floats(a.phonemes.dominance_targets, b.phonemes.dominance_targets));
+  EXPECT_TRUE(testing::same_floats(a.phonemes.dominance_weights, b.phonemes.dominance_weights));
+  EXPECT_TRUE(testing::same_floats(a.phonemes.dominance_timing, b.phonemes.dominance_timing));
+  EXPECT_EQ(b.version_minor, 3u);
+  const ValidationReport r = validate(b);
+  EXPECT_EQ(r.num_errors(), 0) << r.to_text();
+  EXPECT_EQ(r.num_warnings(), 0) << r.to_text();
+  for (const char* k : {"dominanceTargets", "dominanceWeights", "dominanceTiming"}) {
+    GlbParts p = parts;
+    p.json["extensions"]["FACET_talking_head"]["phonemes"].erase(k);
+    const std::vector<uint8_t> bad = p.join();
+    Asset out;
+    const Error e = read_glb(bad.data(), bad.size(), &out);
+    EXPECT_EQ(e.code, ErrorCode::kMissingProperty) << k << ": " << e.to_string();
+    EXPECT_NE(e.message.find(std::string("'") + k + "'"), std::string::npos) << e.to_string();
+    EXPECT_EQ(e.pointer, "/extensions/FACET_talking_head/phonemes") << e.to_string();
+  }
+  // Wrong counts are refused by the writer.
+  Asset c = a;
+  c.phonemes.dominance_timing.pop_back();
+  std::vector<uint8_t> none;
+  EXPECT_EQ(write_glb(c, &none).code, ErrorCode::kCountMismatch);
+}
+
 TEST(GltfIoRoundTrip, DracoRigidPartIsLossless) {
   SyntheticAssetOptions o;
   o.draco_rigid = true;

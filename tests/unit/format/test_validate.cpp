@@ -192,6 +192,31 @@ TEST(Validate, ShapeCovariances) {
   expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/shapeCovariances");
 }
 
+TEST(Validate, DominanceModel) {
+  SyntheticAssetOptions o;
+  o.dominance_model = true;
+  const Asset g = make_synthetic_asset(o);
+  EXPECT_EQ(validate(g).num_errors(), 0) << validate(g).to_text();
+  Asset a = g;
+  a.phonemes.dominance_weights.pop_back();
+  expect_issue(a, "FACET_COUNT_MISMATCH", kExt + "/phonemes/dominanceWeights");
+  a = g;
+  a.phonemes.dominance_timing.push_back(1.0f);
+  expect_issue(a, "FACET_COUNT_MISMATCH", kExt + "/phonemes/dominanceTiming");
+  a = g;
+  a.phonemes.dominance_weights[5] = -1.0f;
+  expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/dominanceWeights");
+  a = g;
+  a.phonemes.dominance_targets[2] = NAN;
+  expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/dominanceTargets");
+  a = g;
+  a.phonemes.dominance_timing[3] = 0.6f;   // class 1's plateau fraction
+  expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/dominanceTiming");
+  a = g;
+  a.phonemes.dominance_timing[4] = 0.0f;   // class 1's rate before
+  expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/dominanceTiming");
+}
+
 TEST(Validate, OtherValues) {
   Asset a = good();
   a.phonemes.smoothness_order = 3;

@@ -5,6 +5,7 @@ add_executable(facet_sdk_tests
   alloc_counter.cpp
   test_avatar.cpp
   test_trajectory.cpp
+  test_dominance.cpp
   test_evaluate.cpp
   test_synthesize.cpp
   test_c_api.cpp

@@ -36,12 +36,14 @@ namespace facet::format {
 
 // Version of the FACET_talking_head extension that this library reads (newer minor versions are
 // read with a warning). 1.1 added phonemes.smoothnessWeights and phonemes.shapeCovariances, 1.2
-// the views' backgroundFrame.
+// the views' backgroundFrame, 1.3 the phonemes' dominance model (dominanceTargets,
+// dominanceWeights, dominanceTiming).
 constexpr uint32_t kExtensionVersionMajor = 1;
-constexpr uint32_t kExtensionVersionMinor = 2;
+constexpr uint32_t kExtensionVersionMinor = 3;
 // The oldest minor version that can hold an asset; the writer declares 1.1 only for an asset that
-// uses smoothnessWeights or shapeCovariances and 1.2 only for one with a background frame, so
-// assets without them stay readable as 1.0 by older readers.
+// uses smoothnessWeights or shapeCovariances, 1.2 only for one with a background frame and 1.3
+// only for one with a dominance model, so assets without them stay readable as 1.0 by older
+// readers.
 constexpr uint32_t kExtensionVersionMinorBase = 0;
 constexpr const char* kExtensionName = "FACET_talking_head";
 
@@ -132,6 +134,14 @@ struct PhonemeModel {
   // (dimensions 0..K-1), symmetric positive definite, its diagonal the class's shape variances.
   // When present the shape dimensions are planned together with these (empty: diagonal).
   std::vector<float> shape_covariances;
+  // Optional (1.3), all three or none: a dominance (coarticulation) trajectory model, planned
+  // instead of the Gaussians above when present (docs/format-spec.md, "Dominance planning").
+  // C x D class targets; C x D dominance weights (> 0); C x 3 timing per class: the plateau as a
+  // fraction of the phoneme's duration (0 .. 0.5), the fall-off rate before and after the
+  // phoneme's centre (> 0, per (duration + 80 ms)).
+  std::vector<float> dominance_targets;
+  std::vector<float> dominance_weights;
+  std::vector<float> dominance_timing;
 };
 
 // Who and what the asset was made from.

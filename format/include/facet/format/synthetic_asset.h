@@ -37,6 +37,9 @@ struct SyntheticAssetOptions {
   uint64_t seed = 1;                   // varies prototype coefficients and patterns
   bool draco_rigid = false;            // sets Asset::draco_rigid
   bool background_frames = false;      // each view gets a background frame: its backdrop alone
+  // The phonemes get a dominance model (1.3): the class means as targets, weight 1 (the bilabial
+  // class "m" 4 on the shape dimensions), plateau 0.3, both rates 4.
+  bool dominance_model = false;
 };
 
 // Builds the asset. Out-of-range options are clamped to the nearest valid value.

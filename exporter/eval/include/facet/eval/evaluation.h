@@ -30,6 +30,8 @@
 #include <string>
 #include <vector>
 
+#include "facet/plan.hpp"
+
 namespace facet::eval {
 
 // The variants synthesized and scored, in report order. The first four are parameter trajectories
@@ -68,6 +70,9 @@ struct EvalOptions {
   // yaw) is drawn as the mirror image of the captured side (SynthesizeJob::mirror_far_side, default
   // threshold). Default: as captured, as the SDK and the samples draw it by default.
   bool mirror_far_side = false;
+  // --planner: which of the asset's trajectory models plans the "planned" variant (PlanOptions::
+  // planner; default: as the SDK plans, the dominance model where the asset has one).
+  Planner planner = Planner::kAuto;
   std::function<void(const std::string&)> progress;   // one line per event; may be empty
 };
 
@@ -130,6 +135,7 @@ struct EvalReport {
   uint32_t mesh_triangles = 0;    // non-rigid 3-D triangles of the subject
   uint32_t layout_triangles[2] = {0, 0};   // of them, in each view's layout
   bool mirror_far_side = false;   // EvalOptions::mirror_far_side of the run
+  std::string planner;            // the model that planned: "dominance" or "gaussian"
   std::vector<TargetScores> targets;
   TrajectoryScores trajectory[kVariantCount];
   std::vector<UtteranceScores> utterances;

@@ -21,6 +21,7 @@
 
 #include "facet/alignment.h"
 #include "facet/avatar.hpp"
+#include "facet/plan.hpp"
 
 namespace facet::eval {
 
@@ -47,7 +48,7 @@ std::vector<uint32_t> frame_classes(const Avatar& avatar, const std::vector<Time
 // weights are thereby clamped >= 0 and renormalized, exactly what an application synthesizes).
 // Returns false with *error set if planning fails.
 bool plan_track(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, uint32_t frame_count,
-                ParameterTrack* out, std::string* error);
+                ParameterTrack* out, std::string* error, Planner planner = Planner::kAuto);
 
 // Baseline 1: every frame takes the class mean of its phoneme (a step function).
 void step_baseline(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, uint32_t frame_count,

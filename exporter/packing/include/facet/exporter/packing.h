@@ -19,6 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include "facet/exporter/camera_model.h"
+#include "facet/exporter/dominance_training.h"
 #include "facet/exporter/layout.h"
 #include "facet/exporter/mesh_topology.h"
 #include "facet/exporter/pdm.h"
@@ -41,6 +42,7 @@ struct TrainedSubject {
   std::vector<uint32_t> prototype_frames;          // N corpus frame indices
   uint32_t reference_prototype = 0;
   TrajectoryModel trajectory;
+  DominanceModel dominance;                        // empty targets: the asset has none
   format::RigidPart rigid;
   bool draco_rigid = false;
 };

@@ -38,6 +38,9 @@ struct ExportOptions {
   // Refine the phoneme classes' means for the planner (TrajectoryOptions); false keeps the sample
   // means (--sample-means).
   bool refine_means = true;
+  // Fit the dominance trajectory model too and keep it where it plans the validation utterances
+  // better than the class Gaussians (FACET 1.3); false: the Gaussians only (--no-dominance).
+  bool dominance = true;
   // At most this many rounds of refining the prototype images for the blends (the reference
   // frame's kept as recorded; it stops earlier once a round gains less than 1 % texture RMS); 0
   // keeps every prototype as recorded, the paper's texture space (--prototype-rounds).

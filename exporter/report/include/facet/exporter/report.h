@@ -39,7 +39,8 @@ struct FrameFitRecord {
 struct UtteranceError {
   std::string id;
   uint32_t frames = 0;
-  double planned_rmse = 0;         // normalized parameter RMSE, planned vs fitted
+  double planned_rmse = 0;         // normalized parameter RMSE, planned vs fitted (what the SDK plays)
+  double gaussian_rmse = 0;        // the class Gaussians' plan (= planned_rmse without a dominance model)
   double step_baseline_rmse = 0;   // each phoneme's class mean held as a step
 };
 
@@ -105,6 +106,14 @@ struct ExportReport {
   double texture_mean_gamma = std::numeric_limits<double>::infinity();
   double texture_validation_rmse_sample_means = 0, texture_validation_rmse_refined = 0;
   double validation_rmse = 0;
+  // The dominance model (FACET 1.3): fitted on the training split and compared with the class
+  // Gaussians on the validation split (same units); kept when it is at least 1 % lower.
+  bool dominance_tried = false, dominance_kept = false;
+  double dominance_validation_rmse = 0, gaussian_validation_rmse = 0;
+  double dominance_prior_strength = 0;                          // the best of the grid
+  std::vector<std::pair<double, double>> dominance_curve;       // (prior strength, validation RMSE)
+  int dominance_iterations = 0;
+  double dominance_seconds = 0;
   std::vector<UtteranceError> held_out;
   int phoneme_classes = 0;
   // Run.

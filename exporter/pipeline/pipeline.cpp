@@ -47,7 +47,7 @@ constexpr uint32_t kMinSymbolFrames = 25;
 // The dominance model's prior strengths tried on the validation split (multiples of
 // DominanceOptions' priors), and the iterations of the final fit that starts from the best.
 constexpr double kDominancePriorStrengths[] = {0.5, 1.0, 2.0};
-constexpr int kDominanceFinalIterations = 10;
+constexpr int kDominanceFinalIterations = 8;
 
 ViewLandmarks to_view_landmarks(const FrameLandmarks& f) {
   ViewLandmarks lm;

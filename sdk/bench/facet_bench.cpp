@@ -37,6 +37,10 @@ struct Fixture {
   facet::Camera camera;        // the frontal capture camera, 512 x 512
   facet::Pose pose{-0.30f, 0.06f, 0.02f};  // novel pose between the two capture views
   std::vector<facet::TimedPhoneme> ten_seconds;
+  // For the dominance planner: the asset itself if it has a dominance model, else the synthetic
+  // asset with one.
+  facet::Avatar dominance_own;
+  const facet::Avatar* dominance = nullptr;
 
   Fixture() {
     if (!g_asset_path.empty()) {
@@ -70,6 +74,13 @@ struct Fixture {
       t += d;
     }
     facet::plan_trajectory(avatar, ten_seconds, {}, &trajectory);
+    if (avatar.has_dominance_model()) {
+      dominance = &avatar;
+    } else {
+      facet::format::SyntheticAssetOptions o = facet_bench::benchmark_asset_options();
+      o.dominance_model = true;
+      if (facet::Avatar::create(facet::format::make_synthetic_asset(o), &dominance_own).ok()) dominance = &dominance_own;
+    }
     params.resize(avatar.parameter_count());
     trajectory.sample(1.37, params);
     camera = avatar.capture_camera(0);
@@ -282,6 +293,22 @@ void BM_Plan10s(benchmark::State& state) {
   state.counters["phonemes"] = static_cast<double>(f.ten_seconds.size());
 }
 
+void BM_Plan10sDominance(benchmark::State& state) {
+  Fixture& f = fixture();
+  if (!f.dominance) {
+    state.SkipWithError("no asset with a dominance model");
+    return;
+  }
+  facet::PlanOptions po;
+  po.planner = facet::Planner::kDominance;
+  for (auto _ : state) {
+    facet::Trajectory t;
+    facet::plan_trajectory(*f.dominance, f.ten_seconds, po, &t);
+    benchmark::DoNotOptimize(t.frame_count());
+  }
+  state.counters["phonemes"] = static_cast<double>(f.ten_seconds.size());
+}
+
 void BM_SampleTrajectory(benchmark::State& state) {
   Fixture& f = fixture();
   std::vector<float> p(f.avatar.parameter_count());
@@ -316,6 +343,7 @@ FACET_BENCH(BM_StreamingReadFloor, benchmark::kMillisecond);
 FACET_BENCH(BM_StreamingFullFrameFloor, benchmark::kMillisecond);
 FACET_BENCH(BM_Evaluate, benchmark::kMicrosecond);
 FACET_BENCH(BM_Plan10s, benchmark::kMillisecond);
+FACET_BENCH(BM_Plan10sDominance, benchmark::kMillisecond);
 FACET_BENCH(BM_SampleTrajectory, benchmark::kMicrosecond);
 BENCHMARK(BM_LoadFromBytes)->Unit(benchmark::kMillisecond)->Repetitions(5)->Iterations(3)->MeasureProcessCPUTime()
     ->ComputeStatistics("min", fastest);
@@ -381,6 +409,7 @@ void summary(const std::map<std::string, double>& wall, const std::map<std::stri
       {"the same + reference bytes read + frame written", "BM_StreamingFullFrameFloor", -1, "", false},
       {"evaluate", "BM_Evaluate", 0.010, "<= 0.010 ms", false},
       {"plan 10 s of speech", "BM_Plan10s", 1.0, "<= 1 ms", false},
+      {"plan 10 s of speech, dominance model", "BM_Plan10sDominance", 1.0, "<= 1 ms", false},
       {"sample the trajectory", "BM_SampleTrajectory", -1, "", false},
       {"load asset from .glb (cpu: all threads)", "BM_LoadFromBytes", 50.0, "<= 50 ms wall", true},
   };

@@ -26,7 +26,7 @@ struct DominanceOptions {
   double weight_prior = 1.0;    // on the log dominance weight (towards 0, i.e. weight 1)
   double target_prior = 1.0;    // on the target, in spread units, towards the class's initial mean
   double timing_prior = 1.0;    // on the timing's parameters (logit plateau, log rates)
-  int max_iterations = 25;
+  int max_iterations = 12;
   int threads = 1;
 };
 

@@ -62,7 +62,7 @@ FacetStatus load_result(facet::Avatar&& avatar, const facet::Error& e, FacetAvat
 }
 
 FacetStatus plan(const FacetAvatar* avatar, const FacetPhoneme* phonemes, size_t count, FacetTrajectory** out,
-                 facet::UnknownPhonemePolicy policy) {
+                 facet::UnknownPhonemePolicy policy, facet::Planner planner = facet::Planner::kAuto) {
   if (!out) return fail(facet::Status::kInvalidArgument, "out is null");
   *out = nullptr;
   if (!avatar) return fail(facet::Status::kInvalidArgument, "avatar is null");
@@ -76,6 +76,7 @@ FacetStatus plan(const FacetAvatar* avatar, const FacetPhoneme* phonemes, size_t
   }
   facet::PlanOptions options;
   options.unknown_phonemes = policy;
+  options.planner = planner;
   auto* h = new (std::nothrow) FacetTrajectory;
   if (!h) return fail(facet::Status::kInternal, "out of memory");
   const facet::Error e = facet::plan_trajectory(avatar->avatar, list, options, &h->trajectory);
@@ -170,6 +171,18 @@ FacetStatus facet_plan_phonemes(const FacetAvatar* a, const FacetPhoneme* p, siz
 
 FacetStatus facet_plan_phonemes_strict(const FacetAvatar* a, const FacetPhoneme* p, size_t n, FacetTrajectory** out) {
   return plan(a, p, n, out, facet::UnknownPhonemePolicy::kFail);
+}
+
+int facet_avatar_has_dominance_model(const FacetAvatar* a) { return a && a->avatar.has_dominance_model() ? 1 : 0; }
+
+FacetStatus facet_plan_phonemes_with_planner(const FacetAvatar* a, const FacetPhoneme* p, size_t n, FacetPlanner planner,
+                                             int strict, FacetTrajectory** out) {
+  if (planner != FACET_PLANNER_AUTO && planner != FACET_PLANNER_GAUSSIAN && planner != FACET_PLANNER_DOMINANCE) {
+    if (out) *out = nullptr;
+    return fail(facet::Status::kInvalidArgument, "planner is not a FacetPlanner");
+  }
+  return plan(a, p, n, out, strict ? facet::UnknownPhonemePolicy::kFail : facet::UnknownPhonemePolicy::kSilenceWithWarning,
+              static_cast<facet::Planner>(planner));
 }
 
 FacetStatus facet_plan_alignment_file(const FacetAvatar* a, const char* path, FacetTrajectory** out) {

@@ -46,7 +46,12 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
         "and the fitted parameters are synthesized with the SDK (`facet::SynthesizeJob`). This is the loss of "
         "the representation alone.\n"
      << "- **planned** — the real use: the utterance's phoneme alignment is planned with the SDK "
-        "(`facet::plan_trajectory`, the trained Ezzat trajectory model) and synthesized.\n"
+        "(`facet::plan_trajectory`) and synthesized. "
+     << (rep.planner == "dominance"
+             ? "The subject carries a dominance model (FACET_talking_head 1.3, fitted by the exporter) and the SDK "
+               "plans with it; `facet-eval --planner gaussian` scores the class Gaussians after Ezzat et al. "
+               "instead (docs/exporter-decisions.md has both).\n"
+             : "The subject is planned with its class Gaussians and smoothness (Ezzat et al. 2002).\n")
      << "- **step baseline** — each phoneme's class mean held for the phoneme's duration.\n"
      << "- **linear baseline** — the class means placed at the phoneme centres, linearly interpolated.\n\n"
      << "All four use the head pose fitted to the frame's landmarks, so they differ only in the shape and texture "

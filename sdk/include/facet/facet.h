@@ -127,6 +127,19 @@ FacetStatus facet_plan_phonemes(const FacetAvatar* avatar, const FacetPhoneme* p
 /* Same, failing with FACET_UNKNOWN_PHONEME on a phoneme outside the inventory. */
 FacetStatus facet_plan_phonemes_strict(const FacetAvatar* avatar, const FacetPhoneme* phonemes,
                                        size_t count, FacetTrajectory** out);
+/* Which trajectory model plans (facet::Planner): AUTO, the default of the calls above, plans with
+ * the dominance model where the asset has one (FACET_talking_head 1.3) and with the class
+ * Gaussians otherwise; DOMINANCE on an asset without one fails with FACET_INVALID_ARGUMENT. */
+typedef enum FacetPlanner {
+  FACET_PLANNER_AUTO = 0,
+  FACET_PLANNER_GAUSSIAN = 1,
+  FACET_PLANNER_DOMINANCE = 2
+} FacetPlanner;
+int facet_avatar_has_dominance_model(const FacetAvatar* avatar); /* 1 or 0 */
+/* facet_plan_phonemes (strict == 0) or facet_plan_phonemes_strict (strict != 0) with the planner. */
+FacetStatus facet_plan_phonemes_with_planner(const FacetAvatar* avatar, const FacetPhoneme* phonemes,
+                                             size_t count, FacetPlanner planner, int strict,
+                                             FacetTrajectory** out);
 /* From an HTK .lab or Praat .TextGrid file. */
 FacetStatus facet_plan_alignment_file(const FacetAvatar* avatar, const char* path,
                                       FacetTrajectory** out);

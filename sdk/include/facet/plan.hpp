@@ -1,5 +1,9 @@
 // facet/plan.hpp — speech planning: timed phonemes -> a smooth trajectory of frame parameters.
 //
+// Two trajectory models: the class Gaussians below (every asset), and the dominance model at the
+// end of this header (FACET_talking_head 1.3, optional), which plan_trajectory uses by default
+// where the asset has one (PlanOptions::planner).
+//
 // Implements the trajectory synthesis of Ezzat, Geiger & Poggio 2002 ("Trainable videorealistic
 // speech animation", used by the paper in section 4): each phoneme class has a Gaussian
 // (mean mu_c, diagonal variance sigma_c^2) over the parameter vector [S, T]; for an utterance of F

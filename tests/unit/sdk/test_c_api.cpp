@@ -190,4 +190,53 @@ TEST(CApi, PlansFromAnAlignmentFile) {
   std::remove(lab_path.c_str());
 }
 
+// The planner choice reaches the C++ planner: AUTO and DOMINANCE give the C++ dominance plan on an
+// asset with one, GAUSSIAN the Gaussians' plan; DOMINANCE without one and a bad enum are refused.
+TEST(CApi, PlannerChoice) {
+  facet::format::SyntheticAssetOptions o = facet_test::small_options();
+  o.dominance_model = true;
+  std::vector<uint8_t> glb;
+  ASSERT_TRUE(facet::format::write_glb(facet::format::make_synthetic_asset(o), &glb).ok());
+  FacetAvatar* with = nullptr;
+  FacetAvatar* without = nullptr;
+  ASSERT_EQ(facet_avatar_load_bytes(glb.data(), glb.size(), &with), FACET_OK) << facet_last_error_message();
+  const std::vector<uint8_t> plain = small_glb();
+  ASSERT_EQ(facet_avatar_load_bytes(plain.data(), plain.size(), &without), FACET_OK);
+  EXPECT_EQ(facet_avatar_has_dominance_model(with), 1);
+  EXPECT_EQ(facet_avatar_has_dominance_model(without), 0);
+  EXPECT_EQ(facet_avatar_has_dominance_model(nullptr), 0);
+  const FacetPhoneme phones[] = {{"sil", 0.0, 0.2}, {"a", 0.2, 0.32}, {"m", 0.32, 0.4}, {"i:", 0.4, 0.7}};
+  facet::Avatar cpp;
+  ASSERT_TRUE(facet::Avatar::create(facet::format::make_synthetic_asset(o), &cpp).ok());
+  const std::vector<facet::TimedPhoneme> list = {{"sil", 0.0, 0.2}, {"a", 0.2, 0.32}, {"m", 0.32, 0.4}, {"i:", 0.4, 0.7}};
+  const uint32_t D = cpp.parameter_count();
+  std::vector<float> got(D), want(D);
+  for (FacetPlanner planner : {FACET_PLANNER_AUTO, FACET_PLANNER_GAUSSIAN, FACET_PLANNER_DOMINANCE}) {
+    FacetTrajectory* t = nullptr;
+    ASSERT_EQ(facet_plan_phonemes_with_planner(with, phones, 4, planner, 0, &t), FACET_OK) << facet_last_error_message();
+    facet::PlanOptions po;
+    po.planner = static_cast<facet::Planner>(planner);
+    facet::Trajectory ref;
+    ASSERT_TRUE(facet::plan_trajectory(cpp, list, po, &ref).ok());
+    for (double time : {0.1, 0.3, 0.36, 0.55}) {
+      ASSERT_EQ(facet_trajectory_sample(t, time, got.data(), D), FACET_OK);
+      ASSERT_EQ(ref.sample(time, want), facet::Status::kOk);
+      for (uint32_t k = 0; k < D; ++k) EXPECT_EQ(got[k], want[k]) << planner << " " << time << " " << k;
+    }
+    facet_trajectory_release(t);
+  }
+  FacetTrajectory* t = nullptr;
+  EXPECT_EQ(facet_plan_phonemes_with_planner(without, phones, 4, FACET_PLANNER_DOMINANCE, 0, &t), FACET_INVALID_ARGUMENT);
+  EXPECT_EQ(t, nullptr);
+  EXPECT_NE(std::string(facet_last_error_message()).find("no dominance model"), std::string::npos);
+  EXPECT_EQ(facet_plan_phonemes_with_planner(with, phones, 4, static_cast<FacetPlanner>(9), 0, &t), FACET_INVALID_ARGUMENT);
+  const FacetPhoneme odd[] = {{"sil", 0.0, 0.2}, {"zz", 0.2, 0.3}};
+  EXPECT_EQ(facet_plan_phonemes_with_planner(with, odd, 2, FACET_PLANNER_AUTO, 1, &t), FACET_UNKNOWN_PHONEME);
+  ASSERT_EQ(facet_plan_phonemes_with_planner(with, odd, 2, FACET_PLANNER_AUTO, 0, &t), FACET_OK);
+  EXPECT_EQ(facet_trajectory_warning_count(t), 1u);
+  facet_trajectory_release(t);
+  facet_avatar_release(with);
+  facet_avatar_release(without);
+}
+
 }  // namespace

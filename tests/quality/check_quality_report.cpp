@@ -71,14 +71,22 @@ TEST(QualityChain, ReportHasEveryViewAndYaw) {
 
 // report_mirror.json: the same run with --mirror (the far side drawn as the mirror image of the
 // captured side past the default threshold, about 37 degrees).
+// The report beside $FACET_QUALITY_REPORT with `suffix` before ".json".
+json sibling_report(const std::string& suffix) {
+  const char* path = std::getenv("FACET_QUALITY_REPORT");
+  if (!path) return json();
+  const std::string p = path;
+  const size_t dot = p.rfind(".json");
+  return dot == std::string::npos ? json() : read_json(p.substr(0, dot) + suffix + ".json");
+}
+
 const json& mirror_report() {
-  static const json j = [] {
-    const char* path = std::getenv("FACET_QUALITY_REPORT");
-    if (!path) return json();
-    const std::string p = path;
-    const size_t dot = p.rfind(".json");
-    return dot == std::string::npos ? json() : read_json(p.substr(0, dot) + "_mirror.json");
-  }();
+  static const json j = sibling_report("_mirror");
+  return j;
+}
+
+const json& gaussian_report() {
+  static const json j = sibling_report("_gaussian");
   return j;
 }
 
@@ -110,6 +118,29 @@ TEST(QualityChain, TheFarSideIsScoredAndMirroredOnlyWhenAsked) {
   std::printf("yaw-50 reconstruction mouth / face PSNR dB: as captured %.2f / %.2f, mirrored %.2f / %.2f\n",
               num(*a, "reconstruction", "mouth_psnr_db"), num(*a, "reconstruction", "face_psnr_db"),
               num(*b, "reconstruction", "mouth_psnr_db"), num(*b, "reconstruction", "face_psnr_db"));
+}
+
+// The exported subject carries a dominance model and facet-eval plans with it as the SDK does; the
+// same subject planned with its class Gaussians (--planner gaussian) reconstructs alike and plans
+// worse, in parameter RMSE and in mouth PSNR at both capture views.
+TEST(QualityChain, TheDominanceModelPlansBetterThanTheGaussians) {
+  ASSERT_TRUE(report().is_object());
+  ASSERT_TRUE(gaussian_report().is_object()) << "no report_gaussian.json beside $FACET_QUALITY_REPORT";
+  EXPECT_EQ(report().value("planner", ""), "dominance");
+  EXPECT_EQ(gaussian_report().value("planner", ""), "gaussian");
+  for (const char* name : {"view1", "view2"}) {
+    const json* d = view(name);
+    const json* g = view(name, gaussian_report());
+    ASSERT_TRUE(d && g) << name;
+    EXPECT_EQ(num(*d, "reconstruction", "mouth_psnr_db"), num(*g, "reconstruction", "mouth_psnr_db")) << name;
+    EXPECT_GT(num(*d, "planned", "mouth_psnr_db"), num(*g, "planned", "mouth_psnr_db")) << name;
+    std::printf("%s planned mouth PSNR dB: dominance %.2f, Gaussians %.2f\n", name, num(*d, "planned", "mouth_psnr_db"),
+                num(*g, "planned", "mouth_psnr_db"));
+  }
+  const double rd = report()["trajectory"]["planned"]["rmse"].get<double>();
+  const double rg = gaussian_report()["trajectory"]["planned"]["rmse"].get<double>();
+  EXPECT_LT(rd, rg);
+  std::printf("planned parameter RMSE: dominance %.4f, Gaussians %.4f\n", rd, rg);
 }
 
 TEST(QualityChain, TruthAndFitAreSound) {

@@ -1,7 +1,8 @@
 #!/bin/sh
 # quality_e2e_chain: a small synthetic corpus -> facet-export --hold-out -> facet-eval; writes
 # WORK_DIR/report.json, which facet_quality_e2e_checks asserts (docs/quality.md), and, with the
-# far side mirrored (--mirror), WORK_DIR/report_mirror.json.
+# far side mirrored (--mirror), WORK_DIR/report_mirror.json, and planned with the class Gaussians
+# (--planner gaussian), WORK_DIR/report_gaussian.json.
 # usage: run_quality_e2e.sh FACET_CORPUS FACET_EXPORT FACET_EVAL WORK_DIR
 set -eu
 corpus_tool=$1
@@ -21,3 +22,6 @@ echo "== facet-eval --held-out $held_out"
 echo "== facet-eval --held-out $held_out --mirror"
 "$eval_tool" "$work/subject.glb" "$work/corpus" --held-out "$held_out" --json "$work/report_mirror.json" --frame-step 3 \
   --mirror --quiet
+echo "== facet-eval --held-out $held_out --planner gaussian"
+"$eval_tool" "$work/subject.glb" "$work/corpus" --held-out "$held_out" --json "$work/report_gaussian.json" --frame-step 3 \
+  --planner gaussian --quiet

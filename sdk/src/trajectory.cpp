@@ -355,9 +355,34 @@ struct TrajectoryBuilder {
       std::vector<double> row(D), den(D);
       const Span<const float> targets(d.dominance_targets, C * D), weights(d.dominance_weights, C * D),
           timing(d.dominance_timing, C * 3);
+      // Only the segments that can pass the cutoff, so that long utterances cost O(F): a segment
+      // at distance dist from t has x >= r_min * dist / (d_max + offset) (r_min the smallest rate,
+      // d_max the longest segment), and x_min is at most x_near, the x of the segment nearest t;
+      // segments farther than (cutoff + x_near) (d_max + offset) / r_min would be cut anyway.
+      double r_min = std::numeric_limits<double>::infinity(), d_max = 1e-3;
+      for (const DominanceSegment& sg : segs) {
+        r_min = std::min({r_min, static_cast<double>(timing[3 * sg.class_index + 1]),
+                          static_cast<double>(timing[3 * sg.class_index + 2])});
+        d_max = std::max(d_max, sg.end_s - sg.start_s);
+      }
+      // Segments are sorted by start and, up to the alignment tolerance, by end (the margin).
+      const double margin = 2 * kAlignmentTolerance_s;
+      size_t near = 0;
       for (size_t f = 0; f < F; ++f) {
-        const Status s = evaluate_dominance(segs, d.class_count, static_cast<uint32_t>(D), targets, weights, timing,
-                                            f / rate, den, row);
+        const double t = f / rate;
+        while (near + 1 < segs.size() && segs[near].end_s <= t) ++near;
+        const double x_near = dominance_exponent(segs[near], timing.data + 3 * segs[near].class_index, t);
+        const double reach = (kDominanceCutoff + x_near) * (d_max + kDominanceRateOffset_s) / r_min + margin;
+        const size_t lo = static_cast<size_t>(
+            std::partition_point(segs.begin(), segs.begin() + static_cast<std::ptrdiff_t>(near),
+                                 [&](const DominanceSegment& sg) { return sg.end_s < t - reach; }) -
+            segs.begin());
+        const size_t hi = static_cast<size_t>(
+            std::partition_point(segs.begin() + static_cast<std::ptrdiff_t>(near) + 1, segs.end(),
+                                 [&](const DominanceSegment& sg) { return sg.start_s <= t + reach; }) -
+            segs.begin());
+        const Status s = evaluate_dominance(Span<const DominanceSegment>(segs.data() + lo, hi - lo), d.class_count,
+                                            static_cast<uint32_t>(D), targets, weights, timing, t, den, row);
         if (s != Status::kOk) return Error::make(s, "dominance trajectory evaluation failed");
         for (size_t j = 0; j < D; ++j) tr.frames_[f * D + j] = static_cast<float>(row[j]);
       }

@@ -82,6 +82,40 @@ TEST(Dominance, PlanFollowsTheSpecFormula) {
   }
 }
 
+// A long utterance (a thousand phonemes, pauses among them) is planned from the segments near each
+// frame only; the frames are bit for bit those of the sums over every segment.
+TEST(Dominance, LongUtterancesMatchTheSumOverEverySegment) {
+  const facet::format::Asset asset = dominance_asset();
+  facet::Avatar avatar;
+  ASSERT_TRUE(facet::Avatar::create(asset, &avatar).ok());
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> len(0.03, 0.25);
+  std::uniform_int_distribution<int> pick(0, 6);
+  const char* symbols[] = {"a", "i:", "u:", "m", "f", "E", "sil"};
+  std::vector<facet::TimedPhoneme> phones;
+  double t = 0.1;
+  for (int i = 0; i < 1000; ++i) {
+    const double d = i % 97 == 0 ? 1.5 : len(rng);   // a long pause now and then
+    phones.push_back({symbols[pick(rng)], t, t + d});
+    t += d + (i % 13 == 0 ? 0.2 : 0.0);              // and gaps
+  }
+  facet::Trajectory tr;
+  ASSERT_TRUE(facet::plan_trajectory(avatar, phones, {}, &tr).ok());
+  std::vector<int32_t> cls;
+  for (const auto& p : phones) cls.push_back(avatar.phoneme_class(p.symbol.c_str()));
+  const double end_s = (tr.frame_count() - 1) / 25.0;
+  const std::vector<facet::DominanceSegment> segs = facet::dominance_segments(phones, cls, avatar.silence_class(), end_s);
+  const auto& pm = asset.phonemes;
+  const uint32_t D = avatar.parameter_count();
+  std::vector<double> row(D), scratch(D);
+  for (uint32_t f = 0; f < tr.frame_count(); f += 7) {
+    ASSERT_EQ(facet::evaluate_dominance(segs, static_cast<uint32_t>(pm.class_names.size()), D, pm.dominance_targets,
+                                        pm.dominance_weights, pm.dominance_timing, f / 25.0, scratch, row),
+              facet::Status::kOk);
+    for (uint32_t k = 0; k < D; ++k) ASSERT_EQ(tr.frame(f)[k], static_cast<float>(row[k])) << "frame " << f << " dim " << k;
+  }
+}
+
 // A long phoneme holds its target over its plateau; a dominant short consonant between two vowels
 // gets nearer its own target than it would with weight 1.
 TEST(Dominance, LongPhonemesReachTheirTargetsAndDominanceWins) {

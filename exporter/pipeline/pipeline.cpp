@@ -1242,16 +1242,7 @@ Status Exporter::step_trajectory() {
   rep_->texture_validation_rmse_refined = tuned.texture_rmse_refined;
   rep_->phoneme_classes = static_cast<int>(model.table.class_names.size());
   // Scale for the normalized RMSE: the per-dimension standard deviation of the training frames.
-  Eigen::VectorXd mean = Eigen::VectorXd::Zero(K + N), sq = mean;
-  long n = 0;
-  for (const auto& u : all_train)
-    for (Eigen::Index i = 0; i < u.parameters.rows(); ++i) {
-      mean += u.parameters.row(i).transpose();
-      sq += u.parameters.row(i).transpose().array().square().matrix();
-      ++n;
-    }
-  mean /= std::max<long>(1, n);
-  const Eigen::VectorXd scale = (sq / std::max<long>(1, n) - mean.cwiseProduct(mean)).cwiseMax(1e-12).cwiseSqrt();
+  const Eigen::VectorXd scale = trajectory_spread(all_train, K + N);
   // The dominance model (docs/exporter-decisions.md): fitted on the training split, with the final
   // classes, for each strength of its priors; the best on the validation split is compared with
   // the tuned Gaussians there (both in the split's spread units) and, if it is at least 1 % better,
@@ -1259,27 +1250,9 @@ Status Exporter::step_trajectory() {
   DominanceModel dominance;
   if (opt_.dominance && !val.empty()) {
     rep_->dominance_tried = true;
-    Eigen::VectorXd tmean = Eigen::VectorXd::Zero(K + N), tsq = tmean;
-    long tn = 0;
-    for (const auto& u : train)
-      for (Eigen::Index i = 0; i < u.parameters.rows(); ++i) {
-        tmean += u.parameters.row(i).transpose();
-        tsq += u.parameters.row(i).transpose().array().square().matrix();
-        ++tn;
-      }
-    tmean /= std::max<long>(1, tn);
-    const Eigen::VectorXd tscale = (tsq / std::max<long>(1, tn) - tmean.cwiseProduct(tmean)).cwiseMax(1e-12).cwiseSqrt();
-    double se = 0;
-    long nv = 0;
-    for (const auto& u : val) {
-      Eigen::MatrixXd y;
-      st = plan_with_model(tuned, u.phonemes, rate, u.parameters.rows(), tuned.smoothness, &y);
-      if (!st.ok()) return st;
-      const double r = trajectory_rmse(y, u.parameters, tscale);
-      se += r * r * static_cast<double>(u.parameters.size());
-      nv += u.parameters.size();
-    }
-    rep_->gaussian_validation_rmse = std::sqrt(se / static_cast<double>(std::max<long>(1, nv)));
+    const Eigen::VectorXd tscale = trajectory_spread(train, K + N);
+    rep_->gaussian_validation_rmse = planned_rmse(tuned, val, tscale);
+    if (rep_->gaussian_validation_rmse < 0) return Status::error("trajectory", "the tuned Gaussians cannot plan the validation utterances");
     DominanceModel best;
     double best_rmse = std::numeric_limits<double>::infinity(), best_strength = 0;
     for (double strength : kDominancePriorStrengths) {

@@ -156,15 +156,7 @@ Status train_dominance_model(const PhonemeClassTable& table, const Eigen::Matrix
   }
   if (frames == 0) return Status::error(kStep, "dominance model: no training frames");
   // Spread of every dimension over the training frames.
-  Eigen::VectorXd mean = Eigen::VectorXd::Zero(D), sq = Eigen::VectorXd::Zero(D);
-  for (const TrajectoryUtterance& u : train)
-    for (Eigen::Index i = 0; i < u.parameters.rows(); ++i) {
-      mean += u.parameters.row(i).transpose();
-      sq += u.parameters.row(i).transpose().array().square().matrix();
-    }
-  mean /= static_cast<double>(frames);
-  const Eigen::VectorXd scale =
-      (sq / static_cast<double>(frames) - mean.cwiseProduct(mean)).cwiseMax(1e-18).cwiseSqrt();
+  const Eigen::VectorXd scale = trajectory_spread(train, D);
 
   Parameters P;
   P.target.resize(static_cast<size_t>(C * D));
@@ -302,16 +294,9 @@ Status plan_with_dominance(const DominanceModel& model, const PhonemeClassTable&
 
 double dominance_rmse(const DominanceModel& model, const PhonemeClassTable& table,
                       const std::vector<TrajectoryUtterance>& utts, const Eigen::VectorXd& dim_scale) {
-  double se = 0;
-  long n = 0;
-  for (const TrajectoryUtterance& u : utts) {
-    Eigen::MatrixXd y;
-    if (!plan_with_dominance(model, table, u.phonemes, u.frame_rate_hz, u.parameters.rows(), &y).ok()) return -1;
-    const double r = trajectory_rmse(y, u.parameters, dim_scale);
-    se += r * r * static_cast<double>(u.parameters.size());
-    n += u.parameters.size();
-  }
-  return n > 0 ? std::sqrt(se / static_cast<double>(n)) : 0.0;
+  return utterances_rmse(utts, dim_scale, [&](const TrajectoryUtterance& u, Eigen::MatrixXd* y) {
+    return plan_with_dominance(model, table, u.phonemes, u.frame_rate_hz, u.parameters.rows(), y);
+  });
 }
 
 }  // namespace facet::exporter

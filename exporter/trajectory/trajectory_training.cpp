@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "facet/plan.hpp"
@@ -157,6 +158,40 @@ double trajectory_rmse(const Eigen::MatrixXd& planned, const Eigen::MatrixXd& fi
   Eigen::ArrayXXd d = planned.topRows(F) - fitted.topRows(F);
   if (scale.size() == d.cols()) d.rowwise() /= scale.transpose().array();
   return std::sqrt(d.square().mean());
+}
+
+Eigen::VectorXd trajectory_spread(const std::vector<TrajectoryUtterance>& utts, Eigen::Index dimensions) {
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(dimensions), sq = Eigen::VectorXd::Zero(dimensions);
+  long n = 0;
+  for (const TrajectoryUtterance& u : utts)
+    for (Eigen::Index i = 0; i < u.parameters.rows() && u.parameters.cols() == dimensions; ++i) {
+      mean += u.parameters.row(i).transpose();
+      sq += u.parameters.row(i).transpose().array().square().matrix();
+      ++n;
+    }
+  mean /= static_cast<double>(std::max<long>(1, n));
+  return (sq / static_cast<double>(std::max<long>(1, n)) - mean.cwiseProduct(mean)).cwiseMax(1e-12).cwiseSqrt();
+}
+
+double utterances_rmse(const std::vector<TrajectoryUtterance>& utts, const Eigen::VectorXd& dim_scale,
+                       const std::function<Status(const TrajectoryUtterance&, Eigen::MatrixXd*)>& plan) {
+  double se = 0;
+  long n = 0;
+  for (const TrajectoryUtterance& u : utts) {
+    Eigen::MatrixXd y;
+    if (!plan(u, &y).ok()) return -1;
+    const double r = trajectory_rmse(y, u.parameters, dim_scale);
+    se += r * r * static_cast<double>(u.parameters.size());
+    n += u.parameters.size();
+  }
+  return n > 0 ? std::sqrt(se / static_cast<double>(n)) : 0.0;
+}
+
+double planned_rmse(const TrajectoryModel& model, const std::vector<TrajectoryUtterance>& utts,
+                    const Eigen::VectorXd& dim_scale) {
+  return utterances_rmse(utts, dim_scale, [&](const TrajectoryUtterance& u, Eigen::MatrixXd* y) {
+    return plan_with_model(model, u.phonemes, u.frame_rate_hz, u.parameters.rows(), model.smoothness, y);
+  });
 }
 
 namespace {

@@ -30,8 +30,6 @@ struct DominanceOptions {
   int threads = 1;
 };
 
-struct DominanceModel;
-
 struct DominanceModel {
   Eigen::MatrixXd targets;   // C x D
   Eigen::MatrixXd weights;   // C x D, > 0

@@ -23,6 +23,7 @@
 // Thread safety: pure functions.
 #pragma once
 
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -112,6 +113,19 @@ Status plan_with_model(const TrajectoryModel& model, const std::vector<TimedPhon
 // deviation `dim_scale` (so shape and texture weigh alike); raw RMSE if dim_scale is empty.
 double trajectory_rmse(const Eigen::MatrixXd& planned, const Eigen::MatrixXd& fitted,
                        const Eigen::VectorXd& dim_scale);
+
+// Per-dimension standard deviation of the frames of `utts` (D values, at least 1e-6): the scale
+// of the normalized RMSE.
+Eigen::VectorXd trajectory_spread(const std::vector<TrajectoryUtterance>& utts, Eigen::Index dimensions);
+
+// Normalized RMSE (trajectory_rmse with dim_scale) of `plan`'s trajectories of `utts` against
+// their fitted frames, each utterance weighted by its frames; -1 if a plan fails.
+double utterances_rmse(const std::vector<TrajectoryUtterance>& utts, const Eigen::VectorXd& dim_scale,
+                       const std::function<Status(const TrajectoryUtterance&, Eigen::MatrixXd*)>& plan);
+
+// utterances_rmse of the model's plans at its own smoothness.
+double planned_rmse(const TrajectoryModel& model, const std::vector<TrajectoryUtterance>& utts,
+                    const Eigen::VectorXd& dim_scale);
 
 // Trains the class Gaussians on `train` and lambda on `validation` (if empty, on `train`).
 // Symbols outside the table get their own class (warning); classes without frames take their

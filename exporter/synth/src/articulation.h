@@ -4,8 +4,9 @@
 //   D_i(t) = alpha_i * exp(-theta_i * max(0, |t - c_i| - plateau_i)),
 //   z(t) = sum_i D_i(t) T_i / sum_i D_i(t),
 // with separate anticipatory (before the centre) and carry-over rates. This is deliberately not
-// the Gaussian-trajectory model of the exporter (Ezzat et al.), so the exporter learns something it
-// was not handed.
+// the Gaussian-trajectory model of the paper (Ezzat et al.), so the exporter learns something it
+// was not handed. The exporter's optional dominance model (FACET_talking_head 1.3) is of this
+// family, over PDM modes and texture weights instead of these channels: docs/synth-decisions.md #4.
 #pragma once
 
 #include <string>

@@ -2,6 +2,7 @@
 #include "facet/exporter/pipeline.h"
 
 #include <algorithm>
+#include <iterator>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -1244,26 +1245,38 @@ Status Exporter::step_trajectory() {
   // Scale for the normalized RMSE: the per-dimension standard deviation of the training frames.
   const Eigen::VectorXd scale = trajectory_spread(all_train, K + N);
   // The dominance model (docs/exporter-decisions.md): fitted on the training split, with the final
-  // classes, for each strength of its priors; the best on the validation split is compared with
-  // the tuned Gaussians there (both in the split's spread units) and, if it is at least 1 % better,
-  // fitted again on every training utterance starting from it.
+  // classes and, to start from and pull towards, those classes' means from the training split
+  // alone (refined as the final ones are), for each strength of its priors; the best on the
+  // validation split is compared with the tuned Gaussians there (both in the split's spread
+  // units) and, if it is at least 1 % better, fitted again on every training utterance starting
+  // from it. A fit that fails leaves the asset with the Gaussians alone (a warning says so).
   DominanceModel dominance;
   if (opt_.dominance && !val.empty()) {
     rep_->dominance_tried = true;
     const Eigen::VectorXd tscale = trajectory_spread(train, K + N);
     rep_->gaussian_validation_rmse = planned_rmse(tuned, val, tscale);
-    if (rep_->gaussian_validation_rmse < 0) return Status::error("trajectory", "the tuned Gaussians cannot plan the validation utterances");
+    TrajectoryOptions split_opt = final_opt;
+    split_opt.min_symbol_frames = 0;   // model.table's classes as they are
+    TrajectoryModel split;
+    std::string failure;
+    st = train_trajectory_model(model.table, train, {}, split_opt, &split);
+    if (!st.ok()) failure = st.to_string();
+    else if (split.means.rows() != model.means.rows()) failure = "the training split has other phoneme classes";
     DominanceModel best;
     double best_rmse = std::numeric_limits<double>::infinity(), best_strength = 0;
-    for (double strength : kDominancePriorStrengths) {
+    for (size_t g = 0; failure.empty() && g < std::size(kDominancePriorStrengths); ++g) {
+      const double strength = kDominancePriorStrengths[g];
       DominanceOptions dopt;
       dopt.threads = opt_.threads;
       dopt.weight_prior *= strength;
       dopt.target_prior *= strength;
       dopt.timing_prior *= strength;
       DominanceModel dv;
-      st = train_dominance_model(model.table, model.means, train, dopt, &dv);
-      if (!st.ok()) return st;
+      st = train_dominance_model(model.table, split.means, train, dopt, &dv);
+      if (!st.ok()) {
+        failure = st.to_string();
+        break;
+      }
       const double r = dominance_rmse(dv, model.table, val, tscale);
       rep_->dominance_curve.emplace_back(strength, r);
       rep_->dominance_iterations += dv.iterations;
@@ -1272,9 +1285,9 @@ Status Exporter::step_trajectory() {
                      dv.iterations, dv.seconds));
       if (r >= 0 && r < best_rmse) best_rmse = r, best_strength = strength, best = std::move(dv);
     }
-    rep_->dominance_validation_rmse = best_rmse;
+    rep_->dominance_validation_rmse = std::isfinite(best_rmse) ? best_rmse : -1;
     rep_->dominance_prior_strength = best_strength;
-    if (best_rmse < 0.99 * rep_->gaussian_validation_rmse) {
+    if (failure.empty() && std::isfinite(best_rmse) && best_rmse < 0.99 * rep_->gaussian_validation_rmse) {
       DominanceOptions dopt;
       dopt.threads = opt_.threads;
       dopt.weight_prior *= best_strength;
@@ -1282,11 +1295,16 @@ Status Exporter::step_trajectory() {
       dopt.timing_prior *= best_strength;
       dopt.max_iterations = kDominanceFinalIterations;
       st = train_dominance_model(model.table, model.means, all_train, dopt, &dominance, &best);
-      if (!st.ok()) return st;
-      rep_->dominance_kept = true;
-      rep_->dominance_iterations += dominance.iterations;
-      rep_->dominance_seconds += dominance.seconds;
+      if (st.ok()) {
+        rep_->dominance_kept = true;
+        rep_->dominance_iterations += dominance.iterations;
+        rep_->dominance_seconds += dominance.seconds;
+      } else {
+        failure = st.to_string();
+        dominance = DominanceModel();
+      }
     }
+    if (!failure.empty()) rep_->warnings.push_back("dominance model not fitted (the asset plans with the Gaussians): " + failure);
     say(cv::format("  dominance model: validation RMSE %.4f against the Gaussians' %.4f (%d LM iterations, %.1f s): %s",
                    rep_->dominance_validation_rmse, rep_->gaussian_validation_rmse, rep_->dominance_iterations,
                    rep_->dominance_seconds, rep_->dominance_kept ? "kept, the SDK plans with it" : "not kept"));

@@ -18,10 +18,10 @@ constexpr const char* kStep = "trajectory";
 constexpr double kInitialPlateauLogit = 0.4054651081081644;   // log(0.6 / 0.4)
 constexpr double kInitialLogRate = 1.3862943611198906;        // log(4)
 // A segment takes part in a frame's residual when, at the starting rates, its exponent there can
-// be below this (a bound: the plateau is at most half the segment). The planner sums over every
-// segment; the fitted rates stay above the starting ones (3.8 .. 12.4 on the quality subject) and
-// the weights within exp(+-5.3), so what the fit leaves out weighs at most about 1e-3 of the
-// nearest segment; 12 and 24 gave the same validation RMSE to 4 digits, 12 in a third of the time.
+// be below this (a bound: the plateau is at most half the segment). The fit is thereby an
+// approximation of what the planner sums (every segment; the validation RMSE is computed that
+// way): on the quality subject the fitted rates came out at 3.8 .. 12.4 and the weights within
+// exp(+-5.3), and 12 and 24 gave the same validation RMSE to 4 digits, 12 in a third of the time.
 constexpr double kTrainingReach = 12.0;
 
 // Classes of an utterance's phonemes as the SDK resolves them (unknown symbols: silence).

@@ -208,6 +208,7 @@ Status evaluate_dominance(Span<const DominanceSegment> segments, uint32_t class_
   double x_min = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < segments.size; ++i) {
     if (segments[i].class_index >= C) return Status::kInvalidArgument;
+    if (!std::isfinite(segments[i].start_s) || !std::isfinite(segments[i].end_s)) return Status::kNonFinite;
     x_min = std::min(x_min, dominance_exponent(segments[i], timing.data + 3 * segments[i].class_index, time_s));
   }
   double* num = out.data;
@@ -227,7 +228,10 @@ Status evaluate_dominance(Span<const DominanceSegment> segments, uint32_t class_
       den[d] += w;
     }
   }
-  for (size_t d = 0; d < D; ++d) num[d] /= den[d];
+  for (size_t d = 0; d < D; ++d) {
+    if (!(den[d] > 0) || !std::isfinite(den[d])) return Status::kInvalidArgument;   // weights not > 0
+    num[d] /= den[d];
+  }
   return Status::kOk;
 }
 
@@ -365,8 +369,10 @@ struct TrajectoryBuilder {
                           static_cast<double>(timing[3 * sg.class_index + 2])});
         d_max = std::max(d_max, sg.end_s - sg.start_s);
       }
-      // Segments are sorted by start and, up to the alignment tolerance, by end (the margin).
-      const double margin = 2 * kAlignmentTolerance_s;
+      // The margin: segments are sorted by start and, up to the alignment tolerance, by end; and a
+      // segment shorter than 1 ms counts as 1 ms long, so its plateau may reach up to 0.5 ms past
+      // its interval.
+      const double margin = 2 * kAlignmentTolerance_s + 0.5e-3;
       size_t near = 0;
       for (size_t f = 0; f < F; ++f) {
         const double t = f / rate;

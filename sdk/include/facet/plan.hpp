@@ -185,8 +185,8 @@ std::vector<DominanceSegment> dominance_segments(const std::vector<TimedPhoneme>
 
 // One frame of the dominance model at time_s: out[D] from the segments and the model's
 // targets[C * D], weights[C * D] (> 0) and timing[C * 3]; scratch holds D doubles. kBufferSize for
-// bad sizes, kInvalidArgument for no segments or a class index >= C, kNonFinite for a non-finite
-// time. No allocation. Thread safety: reentrant.
+// bad sizes, kInvalidArgument for no segments, a class index >= C or a dimension whose weights sum
+// to 0, kNonFinite for a non-finite time. No allocation. Thread safety: reentrant.
 Status evaluate_dominance(Span<const DominanceSegment> segments, uint32_t class_count,
                           uint32_t parameter_count, Span<const float> targets, Span<const float> weights,
                           Span<const float> timing, double time_s, Span<double> scratch, Span<double> out);

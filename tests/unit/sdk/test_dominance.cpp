@@ -95,7 +95,7 @@ TEST(Dominance, LongUtterancesMatchTheSumOverEverySegment) {
   std::vector<facet::TimedPhoneme> phones;
   double t = 0.1;
   for (int i = 0; i < 1000; ++i) {
-    const double d = i % 97 == 0 ? 1.5 : len(rng);   // a long pause now and then
+    const double d = i % 97 == 0 ? 1.5 : i % 31 == 0 ? 0.0004 : len(rng);   // long pauses, sub-ms phonemes
     phones.push_back({symbols[pick(rng)], t, t + d});
     t += d + (i % 13 == 0 ? 0.2 : 0.0);              // and gaps
   }
@@ -197,6 +197,10 @@ TEST(Dominance, EvaluateRejectsBadArguments) {
   const std::vector<facet::DominanceSegment> bad = {{2, 0.0, 0.2}};
   EXPECT_EQ(facet::evaluate_dominance(bad, 2, 3, T, A, G, 0.1, scratch, out), facet::Status::kInvalidArgument);
   EXPECT_EQ(facet::evaluate_dominance(segs, 2, 3, T, A, G, NAN, scratch, out), facet::Status::kNonFinite);
+  const std::vector<facet::DominanceSegment> nan_seg = {{0, 0.0, NAN}};
+  EXPECT_EQ(facet::evaluate_dominance(nan_seg, 2, 3, T, A, G, 0.1, scratch, out), facet::Status::kNonFinite);
+  const std::vector<float> zero(2 * 3, 0.0f);
+  EXPECT_EQ(facet::evaluate_dominance(segs, 2, 3, T, zero, G, 0.1, scratch, out), facet::Status::kInvalidArgument);
 }
 
 // The segments: the lead, gaps and tail are silence; unknown classes (-1) too.

@@ -50,7 +50,8 @@ Status train_dominance_model(const PhonemeClassTable& table, const Eigen::Matrix
                              DominanceModel* out, const DominanceModel* start = nullptr);
 
 // Plans one utterance (F x D) with the model through the SDK's evaluation (dominance_segments,
-// evaluate_dominance), so that the exporter scores exactly what the SDK will play.
+// evaluate_dominance), the segments running to the later of the last phoneme's end and the last
+// frame (the SDK plans to the last phoneme's end plus PlanOptions::tail_s and holds its last frame).
 Status plan_with_dominance(const DominanceModel& model, const PhonemeClassTable& table,
                            const std::vector<TimedPhoneme>& phonemes, double frame_rate_hz, long frame_count,
                            Eigen::MatrixXd* y);

@@ -1251,10 +1251,11 @@ Status Exporter::step_trajectory() {
   // units) and, if it is at least 1 % better, fitted again on every training utterance starting
   // from it. A fit that fails leaves the asset with the Gaussians alone (a warning says so).
   DominanceModel dominance;
-  if (opt_.dominance && !val.empty()) {
+  const bool force_dominance = opt_.dominance == ExportOptions::Dominance::kOn;
+  if (opt_.dominance != ExportOptions::Dominance::kOff && (!val.empty() || force_dominance)) {
     rep_->dominance_tried = true;
     const Eigen::VectorXd tscale = trajectory_spread(train, K + N);
-    rep_->gaussian_validation_rmse = planned_rmse(tuned, val, tscale);
+    rep_->gaussian_validation_rmse = val.empty() ? -1 : planned_rmse(tuned, val, tscale);
     TrajectoryOptions split_opt = final_opt;
     split_opt.min_symbol_frames = 0;   // model.table's classes as they are
     TrajectoryModel split;
@@ -1264,7 +1265,7 @@ Status Exporter::step_trajectory() {
     else if (split.means.rows() != model.means.rows()) failure = "the training split has other phoneme classes";
     DominanceModel best;
     double best_rmse = std::numeric_limits<double>::infinity(), best_strength = 0;
-    for (size_t g = 0; failure.empty() && g < std::size(kDominancePriorStrengths); ++g) {
+    for (size_t g = 0; failure.empty() && !val.empty() && g < std::size(kDominancePriorStrengths); ++g) {
       const double strength = kDominancePriorStrengths[g];
       DominanceOptions dopt;
       dopt.threads = opt_.threads;
@@ -1286,15 +1287,18 @@ Status Exporter::step_trajectory() {
       if (r >= 0 && r < best_rmse) best_rmse = r, best_strength = strength, best = std::move(dv);
     }
     rep_->dominance_validation_rmse = std::isfinite(best_rmse) ? best_rmse : -1;
+    const bool validated = std::isfinite(best_rmse) && best_rmse < 0.99 * rep_->gaussian_validation_rmse;
+    if (!std::isfinite(best_rmse)) best_strength = 1.0;   // nothing to choose on: the default priors
     rep_->dominance_prior_strength = best_strength;
-    if (failure.empty() && std::isfinite(best_rmse) && best_rmse < 0.99 * rep_->gaussian_validation_rmse) {
+    if (failure.empty() && (validated || force_dominance)) {
       DominanceOptions dopt;
       dopt.threads = opt_.threads;
       dopt.weight_prior *= best_strength;
       dopt.target_prior *= best_strength;
       dopt.timing_prior *= best_strength;
-      dopt.max_iterations = kDominanceFinalIterations;
-      st = train_dominance_model(model.table, model.means, all_train, dopt, &dominance, &best);
+      const bool start = std::isfinite(best_rmse);
+      if (start) dopt.max_iterations = kDominanceFinalIterations;
+      st = train_dominance_model(model.table, model.means, all_train, dopt, &dominance, start ? &best : nullptr);
       if (st.ok()) {
         rep_->dominance_kept = true;
         rep_->dominance_iterations += dominance.iterations;
@@ -1307,7 +1311,10 @@ Status Exporter::step_trajectory() {
     if (!failure.empty()) rep_->warnings.push_back("dominance model not fitted (the asset plans with the Gaussians): " + failure);
     say(cv::format("  dominance model: validation RMSE %.4f against the Gaussians' %.4f (%d LM iterations, %.1f s): %s",
                    rep_->dominance_validation_rmse, rep_->gaussian_validation_rmse, rep_->dominance_iterations,
-                   rep_->dominance_seconds, rep_->dominance_kept ? "kept, the SDK plans with it" : "not kept"));
+                   rep_->dominance_seconds,
+                   !rep_->dominance_kept ? "not kept"
+                   : validated           ? "kept, the SDK plans with it"
+                                         : "kept as --dominance on asks, the SDK plans with it"));
   }
   for (size_t u : held_utts_) {
     const TrajectoryUtterance& tu = traj_utts_[u];

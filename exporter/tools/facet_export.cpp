@@ -2,7 +2,8 @@
 //
 //   facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--modes N|auto]
 //                [--hull-prototypes N] [--prototype-rounds N] [--texel-cache-mb N] [--hold-out N]
-//                [--sample-means] [--no-dominance] [--draco] [--head-shell] [--threads N] [--quiet]
+//                [--sample-means] [--dominance auto|on|off] [--draco] [--head-shell] [--threads N]
+//                [--quiet]
 //   facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB
 //                -o calibration.yml
 //
@@ -44,7 +45,7 @@ constexpr int kExitUsage = 64;
 const char* const kUsage =
     "usage: facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--hull-prototypes N]\n"
     "                    [--prototype-rounds N] [--texel-cache-mb N] [--modes N|auto]\n"
-    "                    [--hold-out N] [--sample-means] [--no-dominance] [--draco] [--head-shell]\n"
+    "                    [--hold-out N] [--sample-means] [--dominance auto|on|off] [--draco] [--head-shell]\n"
     "                    [--threads N] [--quiet]\n"
     "       facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB\n"
     "                    -o calibration.yml\n"
@@ -66,8 +67,9 @@ const char* const kUsage =
     "                       model on them (default 0)\n"
     "  --sample-means       keep the phoneme classes' sample means instead of refining them for the\n"
     "                       trajectory planner\n"
-    "  --no-dominance       do not fit the dominance trajectory model (by default it is fitted and\n"
-    "                       kept when it plans the validation utterances better than the Gaussians)\n"
+    "  --dominance MODE     the dominance trajectory model: auto fits it and keeps it when it plans\n"
+    "                       the validation utterances better than the Gaussians (default), on keeps\n"
+    "                       it whatever the validation says, off leaves it out\n"
     "  --draco              Draco-compress the rigid head primitive\n"
     "  --head-shell         with clean plates of both views: the rigid part reaches out to the\n"
     "                       subject's outline (hair, ears, neck) and the background leaves out what\n"
@@ -292,8 +294,13 @@ int run_export_command(int argc, char** argv) {
       ++i;
     } else if (a == "--sample-means") {
       opt.refine_means = false;
-    } else if (a == "--no-dominance") {
-      opt.dominance = false;
+    } else if (a == "--dominance") {
+      const std::string m = v ? v : "";
+      if (m == "auto") opt.dominance = facet::exporter::ExportOptions::Dominance::kAuto;
+      else if (m == "on") opt.dominance = facet::exporter::ExportOptions::Dominance::kOn;
+      else if (m == "off") opt.dominance = facet::exporter::ExportOptions::Dominance::kOff;
+      else return usage_error("--dominance needs auto, on or off");
+      ++i;
     } else if (a == "--draco") {
       opt.draco = true;
     } else if (a == "--head-shell") {

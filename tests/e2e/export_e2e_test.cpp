@@ -252,6 +252,16 @@ TEST(ExportEndToEnd, HeadShellCarriesTheWholeHeadAndTheBackgroundLeavesItOut) {
   EXPECT_LT(head_shell, 0.9 * static_cast<double>(head_plain));
 }
 
+TEST(ExportEndToEnd, DominanceModeIsChecked) {
+  const std::string dir = std::string(FACET_E2E_DIR) + "/dominance_usage";
+  ::mkdir(FACET_E2E_DIR, 0755);
+  const ToolRun run = run_tool({FACET_EXPORT_BIN, dir, "-o", dir + "/out.glb", "--dominance", "maybe"}, 30);
+  EXPECT_EQ(run.exit_code, 64) << run.err;
+  EXPECT_NE(run.err.find("--dominance needs auto, on or off"), std::string::npos) << run.err;
+  const ToolRun none = run_tool({FACET_EXPORT_BIN, dir, "-o", dir + "/out.glb", "--dominance"}, 30);
+  EXPECT_EQ(none.exit_code, 64) << none.err;
+}
+
 TEST(ExportEndToEnd, RefusesABrokenCorpusWithTheChecksMessages) {
   const std::string dir = std::string(FACET_E2E_DIR) + "/broken_corpus";
   ::mkdir(FACET_E2E_DIR, 0755);

@@ -15,8 +15,10 @@ rm -rf "$work"
 mkdir -p "$work"
 echo "== facet-corpus synth --sentences $sentences --novel $held_out --novel-yaws -50,15,30,60"
 "$corpus_tool" synth --out "$work/corpus" --sentences "$sentences" --novel "$held_out" --novel-yaws -50,15,30,60 --boards 6
-echo "== facet-export --hold-out $held_out"
-"$export_tool" "$work/corpus" -o "$work/subject.glb" --hold-out "$held_out" --quiet
+echo "== facet-export --hold-out $held_out --dominance on"
+# --dominance on: with 5 training utterances the validation split is a single one, too few to
+# decide on; the checks compare the dominance model with the Gaussians on the held-out utterance.
+"$export_tool" "$work/corpus" -o "$work/subject.glb" --hold-out "$held_out" --dominance on --quiet
 echo "== facet-eval --held-out $held_out"
 "$eval_tool" "$work/subject.glb" "$work/corpus" --held-out "$held_out" --json "$work/report.json" --frame-step 3 --quiet
 echo "== facet-eval --held-out $held_out --mirror"

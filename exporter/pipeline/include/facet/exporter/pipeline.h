@@ -38,9 +38,12 @@ struct ExportOptions {
   // Refine the phoneme classes' means for the planner (TrajectoryOptions); false keeps the sample
   // means (--sample-means).
   bool refine_means = true;
-  // Fit the dominance trajectory model too and keep it where it plans the validation utterances
-  // better than the class Gaussians (FACET 1.3); false: the Gaussians only (--no-dominance).
-  bool dominance = true;
+  // The dominance trajectory model (FACET 1.3): kAuto fits it and keeps it where it plans the
+  // validation utterances at least 1 % better than the class Gaussians; kOn keeps it whatever the
+  // validation says (with no validation utterances, fitted at prior strength 1); kOff leaves it out
+  // (--dominance auto|on|off).
+  enum class Dominance { kAuto, kOn, kOff };
+  Dominance dominance = Dominance::kAuto;
   // At most this many rounds of refining the prototype images for the blends (the reference
   // frame's kept as recorded; it stops earlier once a round gains less than 1 % texture RMS); 0
   // keeps every prototype as recorded, the paper's texture space (--prototype-rounds).

@@ -143,6 +143,30 @@ TEST(QualityChain, TheDominanceModelPlansBetterThanTheGaussians) {
   std::printf("planned parameter RMSE: dominance %.4f, Gaussians %.4f\n", rd, rg);
 }
 
+// --figures also draws the first held-out utterance's trajectories: a PNG of the figure's size
+// (960 wide, three panels of the shape modes, with the legend and the phoneme rows).
+TEST(QualityChain, TheTrajectoryFigureIsDrawn) {
+  ASSERT_TRUE(report().is_object());
+  const std::string name = report().value("trajectory_figure", "");
+  ASSERT_EQ(name, "quality-trajectory.png");
+  const char* path = std::getenv("FACET_QUALITY_REPORT");
+  ASSERT_NE(path, nullptr);
+  std::string dir = path;
+  dir = dir.substr(0, dir.rfind('/'));
+  std::ifstream f(dir + "/figures/" + name, std::ios::binary);
+  ASSERT_TRUE(f.good()) << dir << "/figures/" << name;
+  unsigned char h[24] = {};
+  f.read(reinterpret_cast<char*>(h), sizeof h);
+  ASSERT_TRUE(f.good());
+  EXPECT_EQ(h[1], 'P');
+  EXPECT_EQ(h[2], 'N');
+  EXPECT_EQ(h[3], 'G');
+  const uint32_t w = (uint32_t{h[16]} << 24) | (uint32_t{h[17]} << 16) | (uint32_t{h[18]} << 8) | h[19];
+  const uint32_t ht = (uint32_t{h[20]} << 24) | (uint32_t{h[21]} << 16) | (uint32_t{h[22]} << 8) | h[23];
+  EXPECT_EQ(w, 960u);
+  EXPECT_EQ(ht, 28u + 3u * 170u + 40u);
+}
+
 TEST(QualityChain, TruthAndFitAreSound) {
   ASSERT_TRUE(report().contains("fit"));
   const json& fit = report()["fit"];

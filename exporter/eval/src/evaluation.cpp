@@ -143,6 +143,64 @@ nlohmann::json json_num(double v) {
   return std::round(v * 10000.0) / 10000.0;
 }
 
+// One utterance's first `modes` shape coefficients over time, in standard deviations (`scale`),
+// one panel each: the named tracks as curves (BGR colours), the phonemes along the bottom.
+struct Curve {
+  const ParameterTrack* track;
+  cv::Scalar colour;
+  std::string name;
+};
+cv::Mat trajectory_figure(const std::vector<Curve>& curves, const std::vector<TimedPhoneme>& phones, double rate,
+                          const std::vector<double>& scale, uint32_t modes) {
+  const int W = 960, panel = 170, top = 28, left = 54, right = 12, bottom = 40;
+  const uint32_t F = curves.front().track->frames;
+  cv::Mat img(top + static_cast<int>(modes) * panel + bottom, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double x_per_frame = (W - left - right) / std::max(1.0, static_cast<double>(F - 1));
+  const auto px = [&](double frame) { return left + static_cast<int>(std::lround(frame * x_per_frame)); };
+  // Legend.
+  int lx = left;
+  for (const Curve& c : curves) {
+    cv::line(img, {lx, 14}, {lx + 24, 14}, c.colour, 2, cv::LINE_AA);
+    cv::putText(img, c.name, {lx + 30, 19}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+    lx += 40 + 9 * static_cast<int>(c.name.size());
+  }
+  for (uint32_t k = 0; k < modes; ++k) {
+    const int y0 = top + static_cast<int>(k) * panel;
+    double lo = 1e30, hi = -1e30;
+    for (const Curve& c : curves)
+      for (uint32_t f = 0; f < F && f < c.track->frames; ++f) {
+        const double v = c.track->row(f)[k] / scale[k];
+        lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+    if (!(hi > lo)) hi = lo + 1;
+    const double pad = 0.08 * (hi - lo);
+    lo -= pad, hi += pad;
+    const auto py = [&](double v) { return y0 + 8 + static_cast<int>(std::lround((hi - v) / (hi - lo) * (panel - 20))); };
+    cv::rectangle(img, {left, y0 + 8}, {W - right, y0 + panel - 12}, cv::Scalar(200, 200, 200), 1);
+    if (lo < 0 && hi > 0) cv::line(img, {left, py(0)}, {W - right, py(0)}, cv::Scalar(225, 225, 225), 1);
+    for (const TimedPhoneme& p : phones) {
+      const int x = px(p.start_s * rate);
+      if (x > left && x < W - right) cv::line(img, {x, y0 + 8}, {x, y0 + panel - 12}, cv::Scalar(238, 238, 238), 1);
+    }
+    cv::putText(img, "mode " + std::to_string(k) + " (sd)", {6, y0 + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.38,
+                cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+    for (const Curve& c : curves) {
+      std::vector<cv::Point> pts;
+      for (uint32_t f = 0; f < F && f < c.track->frames; ++f) pts.push_back({px(f), py(c.track->row(f)[k] / scale[k])});
+      cv::polylines(img, pts, false, c.colour, c.name == "fitted" ? 2 : 1, cv::LINE_AA);
+    }
+  }
+  // Phoneme symbols, alternating rows so that short ones do not overlap.
+  const int yb = top + static_cast<int>(modes) * panel;
+  for (size_t i = 0; i < phones.size(); ++i) {
+    const int x = px(0.5 * (phones[i].start_s + phones[i].end_s) * rate);
+    if (x < left || x > W - right) continue;
+    cv::putText(img, phones[i].symbol, {x - 6, yb + 12 + 14 * static_cast<int>(i % 2)}, cv::FONT_HERSHEY_SIMPLEX, 0.38,
+                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  }
+  return img;
+}
+
 }  // namespace
 
 const char* variant_name(Variant v) {
@@ -727,6 +785,30 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       rep->strips.push_back(name);
     }
   }
+  // The first held-out utterance's trajectories (the first shape modes): fitted, planned, the
+  // Gaussians' plan beside a dominance plan, and the linear baseline.
+  if (!opt.figures_dir.empty() && !held.empty() && K > 0) {
+    std::error_code ec;
+    std::filesystem::create_directories(opt.figures_dir, ec);
+    std::vector<TimedPhoneme> phones;
+    fe = corpus.load_alignment(utts[held[0]], &phones);
+    if (!fe.ok()) return fail(opt.corpus_dir + ": " + fe.to_string());
+    ParameterTrack gaussian;
+    std::vector<Curve> curves = {{&tracks[0][static_cast<int>(Variant::kReconstruction)], cv::Scalar(0, 0, 0), "fitted"},
+                                 {&tracks[0][static_cast<int>(Variant::kPlanned)], cv::Scalar(40, 40, 220),
+                                  "planned (" + rep->planner + ")"}};
+    if (rep->planner == "dominance") {
+      if (!plan_track(avatar, phones, tracks[0][0].frames, &gaussian, &err, Planner::kGaussian))
+        return fail("utterance " + utts[held[0]].id + ": " + err);
+      curves.push_back({&gaussian, cv::Scalar(200, 120, 30), "planned (gaussian)"});
+    }
+    curves.push_back({&tracks[0][static_cast<int>(Variant::kLinearBaseline)], cv::Scalar(150, 150, 150), "linear baseline"});
+    const cv::Mat fig = trajectory_figure(curves, phones, avatar.frame_rate_hz(), model_scale(avatar), std::min<uint32_t>(K, 3));
+    const std::string name = "quality-trajectory.png";
+    const std::string path = (std::filesystem::path(opt.figures_dir) / name).string();
+    if (!cv::imwrite(path, fig, {cv::IMWRITE_PNG_COMPRESSION, 9})) return fail(path + ": cannot write the figure");
+    rep->trajectory_figure = name;
+  }
   check_targets(rep);
   rep->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!opt.json_path.empty()) {
@@ -795,6 +877,7 @@ std::string report_json(const EvalReport& rep) {
   j["frames"] = rep.frames;
   j["mirror_far_side"] = rep.mirror_far_side;
   j["planner"] = rep.planner;
+  j["trajectory_figure"] = rep.trajectory_figure;
   j["scored_frames"] = rep.scored_frames;
   j["fit"] = {{"landmark_rms_median_px", json_num(rep.fit_landmark_rms_median_px)},
               {"texture_rms_median", json_num(rep.fit_texture_rms_median)},

@@ -157,6 +157,14 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
        << num(t.variants[4].outside_mesh_psnr_db, 2) << " | " << num(t.variants[R].outside_mesh_error_share, 3) << " | "
        << num(t.variants[R].outside_mesh_psnr_db, 2) << " |\n";
   }
+  if (!rep.trajectory_figure.empty()) {
+    md << "\n## Trajectories\n\nThe first shape modes of utterance "
+       << (rep.held_out_ids.empty() ? std::string("?") : rep.held_out_ids.front())
+       << " over time, in standard deviations: the fitted trajectory (black), the planned one (red)"
+       << (rep.planner == "dominance" ? ", the class Gaussians' plan of the same subject (blue)" : "")
+       << " and the linear baseline (grey); the phonemes along the bottom.\n\n![trajectories](" << image_dir << "/"
+       << rep.trajectory_figure << ")\n";
+  }
   if (!rep.strips.empty()) {
     md << "\n## Strips\n\nRows: the true frame, the reconstruction (fitted parameters), its absolute difference × 4, "
           "the planned frame, its difference × 4; columns: frames of utterance "

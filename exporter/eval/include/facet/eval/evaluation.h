@@ -141,6 +141,7 @@ struct EvalReport {
   std::vector<UtteranceScores> utterances;
   std::vector<TargetCheck> checks;
   std::vector<std::string> strips;     // written figure files (relative to figures_dir)
+  std::string trajectory_figure;       // the first held-out utterance's shape modes over time, or ""
   std::vector<std::string> warnings;
   double seconds = 0;
   bool all_met() const;

@@ -46,6 +46,22 @@ inline std::vector<float> reference_parameters(const facet::Avatar& a) {
   return p;
 }
 
+// The per-frame inputs EvaluateJob and SynthesizeJob share: parameters p = [S, T], pose, camera,
+// workspace and the far-side mirroring.
+template <class Job>
+void set_frame_inputs(Job* job, const facet::Avatar& a, const std::vector<float>& p, facet::Pose pose,
+                      const facet::Camera& cam, facet::Span<std::byte> workspace, bool mirror = false,
+                      float beyond = facet::kMirrorBeyondRad) {
+  job->avatar = &a;
+  job->shape = facet::Span<const float>(p.data(), a.shape_mode_count());
+  job->texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
+  job->pose = pose;
+  job->camera = cam;
+  job->workspace = workspace;
+  job->mirror_far_side = mirror;
+  job->mirror_beyond_rad = beyond;
+}
+
 // One frame of `a` with parameters p (shape then texture) at `pose`, as SynthesizeJob draws it
 // into a buffer filled with `fill` (row stride `stride`, 0: packed), mirroring the far side past
 // `beyond` if `mirror`; the view blend into *blend when given.
@@ -58,19 +74,12 @@ inline std::vector<uint8_t> synthesize(const facet::Avatar& a, const std::vector
   const size_t st = stride ? stride : row;
   std::vector<uint8_t> px((cam.height_px - 1) * st + row, fill);
   facet::SynthesizeJob job;
-  job.avatar = &a;
-  job.shape = facet::Span<const float>(p.data(), a.shape_mode_count());
-  job.texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
-  job.pose = pose;
-  job.camera = cam;
-  job.workspace = ws.bytes();
+  set_frame_inputs(&job, a, p, pose, cam, ws.bytes(), mirror, beyond);
   job.pixels = px;
   job.channels = channels;
   job.row_stride_bytes = stride;
   job.draw_background = background;
   job.draw_rigid = rigid;
-  job.mirror_far_side = mirror;
-  job.mirror_beyond_rad = beyond;
   job.view_blend = blend;
   EXPECT_EQ(job.Run(), facet::Status::kOk) << job.error;
   return px;

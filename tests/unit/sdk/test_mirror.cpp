@@ -41,13 +41,7 @@ Geometry geometry(const facet::Avatar& a, facet::Pose pose, const facet::Camera&
   g.model.resize(3 * size_t{a.vertex_count()});
   g.visible.resize(a.triangle_count());
   facet::EvaluateJob job;
-  job.avatar = &a;
-  job.shape = facet::Span<const float>(p.data(), a.shape_mode_count());
-  job.texture = facet::Span<const float>(p.data() + a.shape_mode_count(), a.prototype_count());
-  job.pose = pose;
-  job.camera = cam;
-  job.workspace = ws.bytes();
-  job.mirror_far_side = mirror;
+  facet_test::set_frame_inputs(&job, a, p, pose, cam, ws.bytes(), mirror);
   job.screen_vertices = g.screen;
   job.camera_vertices = g.camera;
   job.model_vertices = g.model;

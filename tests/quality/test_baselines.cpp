@@ -205,6 +205,32 @@ TEST(Evaluation, TargetsFollowTheIssue) {
   EXPECT_FALSE(rep.all_met());
 }
 
+TEST(Evaluation, TheMarkdownPointsToTheLimitsOnlyWhenATargetIsMissed) {
+  EvalReport rep;
+  TargetScores v1, v2, y30;
+  v1.name = "view1";
+  v2.name = "view2";
+  y30.name = "yaw30";
+  for (TargetScores* t : {&v1, &v2, &y30}) {
+    t->variants[0].mouth_psnr_db = 33;
+    t->variants[0].mouth_ssim = 0.95;
+    t->variants[1].mouth_psnr_db = 28;
+    t->variants[2].mouth_psnr_db = 26;
+    t->variants[3].mouth_psnr_db = 27;
+  }
+  rep.targets = {v1, v2, y30};
+  rep.trajectory[1].rmse = 0.5;
+  rep.trajectory[2].rmse = 0.7;
+  rep.trajectory[3].rmse = 0.6;
+  check_targets(&rep);
+  ASSERT_TRUE(rep.all_met());
+  EXPECT_EQ(report_markdown(rep, "images", "facet-eval").find("quality-limits.md"), std::string::npos);
+  rep.targets[2].variants[0].mouth_psnr_db = 25.5;   // reconstruction at 30 degrees below 28 dB
+  check_targets(&rep);
+  ASSERT_FALSE(rep.all_met());
+  EXPECT_NE(report_markdown(rep, "images", "facet-eval").find("docs/quality-limits.md"), std::string::npos);
+}
+
 }  // namespace
 
 namespace {

@@ -5,6 +5,7 @@
 // - QualityTargets.*: the targets of issue 7, one test each.
 // The report path comes from the environment variable FACET_QUALITY_REPORT.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -145,26 +146,46 @@ TEST(QualityChain, TheDominanceModelPlansBetterThanTheGaussians) {
 
 // --figures also draws the first held-out utterance's trajectories: a PNG of the figure's size
 // (960 wide, three panels of the shape modes, with the legend and the phoneme rows).
+// The size of the PNG figure `name` that the chain's facet-eval wrote beside its report (in
+// figures/), read from its header; false when it is missing or no PNG.
+bool figure_size(const std::string& name, uint32_t* width, uint32_t* height) {
+  const char* path = std::getenv("FACET_QUALITY_REPORT");
+  if (!path) return false;
+  std::string dir = path;
+  dir = dir.substr(0, dir.rfind('/'));
+  std::ifstream f(dir + "/figures/" + name, std::ios::binary);
+  unsigned char h[24] = {};
+  f.read(reinterpret_cast<char*>(h), sizeof h);
+  if (!f.good() || h[1] != 'P' || h[2] != 'N' || h[3] != 'G') return false;
+  *width = (uint32_t{h[16]} << 24) | (uint32_t{h[17]} << 16) | (uint32_t{h[18]} << 8) | h[19];
+  *height = (uint32_t{h[20]} << 24) | (uint32_t{h[21]} << 16) | (uint32_t{h[22]} << 8) | h[23];
+  return true;
+}
+
 TEST(QualityChain, TheTrajectoryFigureIsDrawn) {
   ASSERT_TRUE(report().is_object());
   const std::string name = report().value("trajectory_figure", "");
   ASSERT_EQ(name, "quality-trajectory.png");
-  const char* path = std::getenv("FACET_QUALITY_REPORT");
-  ASSERT_NE(path, nullptr);
-  std::string dir = path;
-  dir = dir.substr(0, dir.rfind('/'));
-  std::ifstream f(dir + "/figures/" + name, std::ios::binary);
-  ASSERT_TRUE(f.good()) << dir << "/figures/" << name;
-  unsigned char h[24] = {};
-  f.read(reinterpret_cast<char*>(h), sizeof h);
-  ASSERT_TRUE(f.good());
-  EXPECT_EQ(h[1], 'P');
-  EXPECT_EQ(h[2], 'N');
-  EXPECT_EQ(h[3], 'G');
-  const uint32_t w = (uint32_t{h[16]} << 24) | (uint32_t{h[17]} << 16) | (uint32_t{h[18]} << 8) | h[19];
-  const uint32_t ht = (uint32_t{h[20]} << 24) | (uint32_t{h[21]} << 16) | (uint32_t{h[22]} << 8) | h[23];
+  uint32_t w = 0, h = 0;
+  ASSERT_TRUE(figure_size(name, &w, &h)) << name;
   EXPECT_EQ(w, 960u);
-  EXPECT_EQ(ht, 28u + 3u * 170u + 40u);
+  EXPECT_EQ(h, 28u + 3u * 170u + 40u);
+}
+
+// One row of close-ups (truth, reconstruction, difference; 256 x 128 each) for every view and
+// yaw, of the strips' first frame.
+TEST(QualityChain, TheCloseupsAreDrawn) {
+  ASSERT_TRUE(report().is_object());
+  const std::string name = report().value("closeup_figure", "");
+  ASSERT_EQ(name, "quality-closeups.png");
+  ASSERT_TRUE(report().contains("views"));
+  const uint32_t rows = static_cast<uint32_t>(report()["views"].size());
+  EXPECT_GE(rows, 5u);
+  uint32_t w = 0, h = 0;
+  ASSERT_TRUE(figure_size(name, &w, &h)) << name;
+  EXPECT_EQ(w, 96u + 3u * (256u + 2u));
+  EXPECT_EQ(h, 18u + rows * (128u + 2u));
+  EXPECT_GT(report().value("closeup_frame", 0u), 0u);
 }
 
 TEST(QualityChain, TruthAndFitAreSound) {

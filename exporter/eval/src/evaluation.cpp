@@ -67,6 +67,42 @@ struct StripCell {
   cv::Mat synth[2];                   // reconstruction, planned
 };
 
+// The close-up figure: the lips of one frame at one view, magnified without smoothing, with the
+// true inner-lip polygon (the cavity) drawn over the truth, the reconstruction and their
+// difference.
+constexpr int kCloseupWidth = 256, kCloseupHeight = 128;
+
+struct Closeup {
+  cv::Mat truth, synth;               // BGR crops (kCloseupWidth : kCloseupHeight)
+  std::vector<cv::Point2d> cavity;    // the true inner lips 60-67, in crop pixels
+};
+
+// A 2:1 crop centred on the outer lips, 1.3 times as wide as they are.
+cv::Rect closeup_crop(const std::array<cv::Point2d, 68>& lm, cv::Size image) {
+  double x0 = lm[48].x, x1 = x0, y0 = lm[48].y, y1 = y0;
+  for (int id = 48; id < 60; ++id) {
+    x0 = std::min(x0, lm[static_cast<size_t>(id)].x);
+    x1 = std::max(x1, lm[static_cast<size_t>(id)].x);
+    y0 = std::min(y0, lm[static_cast<size_t>(id)].y);
+    y1 = std::max(y1, lm[static_cast<size_t>(id)].y);
+  }
+  const int w = std::max(8, static_cast<int>(std::lround(1.3 * std::max(x1 - x0, 2 * (y1 - y0)))));
+  const int h = w / 2;
+  const cv::Rect r(static_cast<int>(std::lround(0.5 * (x0 + x1))) - w / 2, static_cast<int>(std::lround(0.5 * (y0 + y1))) - h / 2, w, h);
+  return r & cv::Rect(0, 0, image.width, image.height);
+}
+
+// A crop magnified to the close-up size by nearest neighbour, the cavity outlined in green.
+cv::Mat closeup_tile(const cv::Mat& crop, const std::vector<cv::Point2d>& cavity) {
+  cv::Mat big;
+  cv::resize(crop, big, cv::Size(kCloseupWidth, kCloseupHeight), 0, 0, cv::INTER_NEAREST);
+  const double sx = static_cast<double>(kCloseupWidth) / crop.cols, sy = static_cast<double>(kCloseupHeight) / crop.rows;
+  std::vector<cv::Point> poly;
+  for (const cv::Point2d& p : cavity) poly.emplace_back(static_cast<int>(std::lround(p.x * sx * 16)), static_cast<int>(std::lround(p.y * sy * 16)));
+  cv::polylines(big, std::vector<std::vector<cv::Point>>{poly}, true, cv::Scalar(0, 200, 0), 1, cv::LINE_AA, 4);
+  return big;
+}
+
 // X' = Ry(yaw) Rx(pitch) Rz(roll) X + translation (the truth's head motion, corpus.h).
 cv::Matx33d head_rotation(double yaw, double pitch, double roll) {
   const double cy = std::cos(yaw), sy = std::sin(yaw), cp = std::cos(pitch), sp = std::sin(pitch),
@@ -466,6 +502,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
   }
   const bool strips = !opt.figures_dir.empty() && !strip_items.empty();
   std::vector<std::vector<StripCell>> cells(targets.size(), std::vector<StripCell>(strip_items.size()));
+  std::vector<Closeup> closeups(targets.size());
   std::vector<FrameScore> scores(scored.size() * targets.size() * kVariantCount);
   std::vector<double> coverage(scored.size() * targets.size(), std::numeric_limits<double>::quiet_NaN());
   rep->mesh_triangles = avatar.triangle_count();
@@ -669,6 +706,14 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
           const cv::Rect crop = strip_crop(mouth, truth_rgb.size());
           if (v == 0) cell.truth = bgr_of(truth_rgb(crop));
           cell.synth[v] = bgr_of(synth(crop));
+          if (v == 0 && strip_col == strip_items.begin()) {
+            const cv::Rect near = closeup_crop(lm, truth_rgb.size());
+            Closeup& cu = closeups[ti];
+            cu.truth = bgr_of(truth_rgb(near));
+            cu.synth = bgr_of(synth(near));
+            cu.cavity.clear();
+            for (int id = 60; id < 68; ++id) cu.cavity.push_back(lm[static_cast<size_t>(id)] - cv::Point2d(near.x, near.y));
+          }
         }
       }
     }
@@ -785,6 +830,26 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       rep->strips.push_back(name);
     }
   }
+  // The close-ups of the first strip frame: truth, reconstruction, difference, at every view.
+  if (strips) {
+    std::vector<std::vector<cv::Mat>> rows;
+    std::vector<std::string> labels;
+    for (size_t ti = 0; ti < targets.size(); ++ti) {
+      const Closeup& cu = closeups[ti];
+      if (cu.truth.empty() || cu.synth.empty()) continue;
+      rows.push_back({closeup_tile(cu.truth, cu.cavity), closeup_tile(cu.synth, cu.cavity),
+                      closeup_tile(difference_image(cu.truth, cu.synth), cu.cavity)});
+      labels.push_back(targets[ti].name);
+    }
+    if (!rows.empty()) {
+      const cv::Mat fig = tile_strip(rows, labels, {"truth", "fitted", "|diff| x4"}, cv::Size(kCloseupWidth, kCloseupHeight));
+      const std::string name = "quality-closeups.png";
+      const std::string path = (std::filesystem::path(opt.figures_dir) / name).string();
+      if (!cv::imwrite(path, fig, {cv::IMWRITE_PNG_COMPRESSION, 9})) return fail(path + ": cannot write the close-ups");
+      rep->closeup_figure = name;
+      rep->closeup_frame = all_frames[scored[strip_items.front()]].frame;
+    }
+  }
   // The first held-out utterance's trajectories (the first shape modes): fitted, planned, the
   // Gaussians' plan beside a dominance plan, and the linear baseline.
   if (!opt.figures_dir.empty() && !held.empty() && K > 0) {
@@ -878,6 +943,8 @@ std::string report_json(const EvalReport& rep) {
   j["mirror_far_side"] = rep.mirror_far_side;
   j["planner"] = rep.planner;
   j["trajectory_figure"] = rep.trajectory_figure;
+  j["closeup_figure"] = rep.closeup_figure;
+  j["closeup_frame"] = rep.closeup_frame;
   j["scored_frames"] = rep.scored_frames;
   j["fit"] = {{"landmark_rms_median_px", json_num(rep.fit_landmark_rms_median_px)},
               {"texture_rms_median", json_num(rep.fit_texture_rms_median)},

@@ -148,6 +148,10 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
     md << "| " << t.name << " | " << num(t.cavity_pixel_share, 3) << " | " << num(t.variants[4].cavity_psnr_db, 2) << " | "
        << num(t.variants[5].cavity_psnr_db, 2) << " | " << num(t.variants[R].cavity_psnr_db, 2) << " | "
        << num(t.variants[P].cavity_psnr_db, 2) << " | " << num(t.variants[R].cavity_error_share, 3) << " |\n";
+  if (!rep.closeup_figure.empty())
+    md << "\nFrame " << rep.closeup_frame << " (the strips' first) at every view, magnified without smoothing: "
+          "the true frame, the reconstruction and their difference × 4; green: the true inner lips, the "
+          "cavity's outline.\n\n![close-ups](" << image_dir << "/" << rep.closeup_figure << ")\n";
   md << "\n### Outside the mesh\n\n"
      << "The mouth region's pixels that no layout triangle covers under the fitted geometry (1 - coverage of them; "
         "the SDK draws them from the rigid part or the background, which do not move with the mouth): their share "

@@ -142,6 +142,8 @@ struct EvalReport {
   std::vector<TargetCheck> checks;
   std::vector<std::string> strips;     // written figure files (relative to figures_dir)
   std::string trajectory_figure;       // the first held-out utterance's shape modes over time, or ""
+  std::string closeup_figure;          // the first strip frame's lips at every view, magnified, or ""
+  uint32_t closeup_frame = 0;          // its corpus frame
   std::vector<std::string> warnings;
   double seconds = 0;
   bool all_met() const;

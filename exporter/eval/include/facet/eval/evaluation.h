@@ -59,7 +59,7 @@ struct EvalOptions {
   std::string corpus_dir;
   uint32_t held_out = 0;          // the last N utterances (>= 1)
   std::string json_path;          // empty: not written
-  std::string figures_dir;        // empty: no strips
+  std::string figures_dir;        // empty: no figures (the strips, the close-ups, the trajectories)
   std::string markdown_path;      // empty: not written (docs/quality.md, see report_markdown)
   std::string markdown_image_dir = "images";   // the strips' folder as the markdown links it
   std::string command;            // the command line quoted in the markdown

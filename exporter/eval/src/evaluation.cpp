@@ -73,7 +73,7 @@ struct StripCell {
 constexpr int kCloseupWidth = 256, kCloseupHeight = 128;
 
 struct Closeup {
-  cv::Mat truth, synth;               // BGR crops (kCloseupWidth : kCloseupHeight)
+  cv::Mat truth, synth;               // BGR crops, 2:1 (but where the image's border cuts them)
   std::vector<cv::Point2d> cavity;    // the true inner lips 60-67, in crop pixels
 };
 
@@ -706,8 +706,8 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
           const cv::Rect crop = strip_crop(mouth, truth_rgb.size());
           if (v == 0) cell.truth = bgr_of(truth_rgb(crop));
           cell.synth[v] = bgr_of(synth(crop));
-          if (v == 0 && strip_col == strip_items.begin()) {
-            const cv::Rect near = closeup_crop(lm, truth_rgb.size());
+          const cv::Rect near = closeup_crop(lm, truth_rgb.size());
+          if (v == 0 && strip_col == strip_items.begin() && near.width > 1 && near.height > 1) {
             Closeup& cu = closeups[ti];
             cu.truth = bgr_of(truth_rgb(near));
             cu.synth = bgr_of(synth(near));

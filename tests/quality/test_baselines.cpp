@@ -173,7 +173,8 @@ TEST(Evaluation, ClearErrorsOnBadInput) {
   EXPECT_NE(err.find("--held-out"), std::string::npos) << err;
 }
 
-TEST(Evaluation, TargetsFollowTheIssue) {
+// Scores of view 1, view 2 and 30 degrees that meet every target of issue 7 (checks not run).
+EvalReport report_meeting_the_targets() {
   EvalReport rep;
   TargetScores v1, v2, y30;
   v1.name = "view1";
@@ -193,6 +194,11 @@ TEST(Evaluation, TargetsFollowTheIssue) {
   rep.trajectory[1].rmse = 0.5;
   rep.trajectory[2].rmse = 0.7;
   rep.trajectory[3].rmse = 0.6;
+  return rep;
+}
+
+TEST(Evaluation, TargetsFollowTheIssue) {
+  EvalReport rep = report_meeting_the_targets();
   check_targets(&rep);
   EXPECT_EQ(rep.checks.size(), 13u);
   EXPECT_TRUE(rep.all_met());
@@ -206,22 +212,7 @@ TEST(Evaluation, TargetsFollowTheIssue) {
 }
 
 TEST(Evaluation, TheMarkdownPointsToTheLimitsOnlyWhenATargetIsMissed) {
-  EvalReport rep;
-  TargetScores v1, v2, y30;
-  v1.name = "view1";
-  v2.name = "view2";
-  y30.name = "yaw30";
-  for (TargetScores* t : {&v1, &v2, &y30}) {
-    t->variants[0].mouth_psnr_db = 33;
-    t->variants[0].mouth_ssim = 0.95;
-    t->variants[1].mouth_psnr_db = 28;
-    t->variants[2].mouth_psnr_db = 26;
-    t->variants[3].mouth_psnr_db = 27;
-  }
-  rep.targets = {v1, v2, y30};
-  rep.trajectory[1].rmse = 0.5;
-  rep.trajectory[2].rmse = 0.7;
-  rep.trajectory[3].rmse = 0.6;
+  EvalReport rep = report_meeting_the_targets();
   check_targets(&rep);
   ASSERT_TRUE(rep.all_met());
   EXPECT_EQ(report_markdown(rep, "images", "facet-eval").find("quality-limits.md"), std::string::npos);

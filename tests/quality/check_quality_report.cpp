@@ -144,8 +144,6 @@ TEST(QualityChain, TheDominanceModelPlansBetterThanTheGaussians) {
   std::printf("planned parameter RMSE: dominance %.4f, Gaussians %.4f\n", rd, rg);
 }
 
-// --figures also draws the first held-out utterance's trajectories: a PNG of the figure's size
-// (960 wide, three panels of the shape modes, with the legend and the phoneme rows).
 // The size of the PNG figure `name` that the chain's facet-eval wrote beside its report (in
 // figures/), read from its header; false when it is missing or no PNG.
 bool figure_size(const std::string& name, uint32_t* width, uint32_t* height) {
@@ -162,6 +160,8 @@ bool figure_size(const std::string& name, uint32_t* width, uint32_t* height) {
   return true;
 }
 
+// --figures also draws the first held-out utterance's trajectories: a PNG of the figure's size
+// (960 wide, three panels of the shape modes, with the legend and the phoneme rows).
 TEST(QualityChain, TheTrajectoryFigureIsDrawn) {
   ASSERT_TRUE(report().is_object());
   const std::string name = report().value("trajectory_figure", "");

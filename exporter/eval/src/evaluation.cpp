@@ -706,8 +706,8 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
           const cv::Rect crop = strip_crop(mouth, truth_rgb.size());
           if (v == 0) cell.truth = bgr_of(truth_rgb(crop));
           cell.synth[v] = bgr_of(synth(crop));
-          const cv::Rect near = closeup_crop(lm, truth_rgb.size());
-          if (v == 0 && strip_col == strip_items.begin() && near.width > 1 && near.height > 1) {
+          const cv::Rect near = v == 0 && strip_col == strip_items.begin() ? closeup_crop(lm, truth_rgb.size()) : cv::Rect();
+          if (near.width > 1 && near.height > 1) {
             Closeup& cu = closeups[ti];
             cu.truth = bgr_of(truth_rgb(near));
             cu.synth = bgr_of(synth(near));

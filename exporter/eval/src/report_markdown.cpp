@@ -77,8 +77,8 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
   md << "## Targets (issue 7)\n\n| target | value | met |\n|---|---:|:---:|\n";
   for (const TargetCheck& c : rep.checks) md << "| " << c.name << " | " << num(c.value, 3) << " | " << (c.met ? "yes" : "**no**") << " |\n";
   if (std::any_of(rep.checks.begin(), rep.checks.end(), [](const TargetCheck& c) { return !c.met; }))
-    md << "\nWhat limits the targets that are missed on the default subject, and what has been tried for them: "
-          "`docs/quality-limits.md`.\n";
+    md << "\nFor the default subject, `docs/quality-limits.md` says what limits the targets it misses and what has "
+          "been tried for them.\n";
   md << "\n## Mouth region, per view and yaw\n\n"
      << "| view | yaw | reconstruction PSNR dB | SSIM | planned PSNR dB | SSIM | step baseline dB | linear baseline dB | frames |\n"
      << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";

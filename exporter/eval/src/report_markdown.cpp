@@ -1,5 +1,4 @@
 // docs/quality.md, generated from an evaluation report (scripts/quality).
-#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -76,7 +75,7 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
      << num(rep.fit_texture_rms_median, 2) << " (0–255, median).\n\n";
   md << "## Targets (issue 7)\n\n| target | value | met |\n|---|---:|:---:|\n";
   for (const TargetCheck& c : rep.checks) md << "| " << c.name << " | " << num(c.value, 3) << " | " << (c.met ? "yes" : "**no**") << " |\n";
-  if (std::any_of(rep.checks.begin(), rep.checks.end(), [](const TargetCheck& c) { return !c.met; }))
+  if (!rep.checks.empty() && !rep.all_met())
     md << "\nFor the default subject, `docs/quality-limits.md` says what limits the targets it misses and what has "
           "been tried for them.\n";
   md << "\n## Mouth region, per view and yaw\n\n"

@@ -150,6 +150,17 @@ Status pack_asset(const TrainedSubject& s, format::Asset* out) {
       for (int k = 0; k < 3; ++k) pm.dominance_timing.push_back(static_cast<float>(dm.timing(c, k)));
     }
   }
+  const ShapeTextureModel& st = s.shape_texture;
+  if (!st.empty()) {
+    if (st.rows.cols() != static_cast<Eigen::Index>(K + N) || st.scale.size() != static_cast<Eigen::Index>(K) ||
+        st.neighbours > st.rows.rows())
+      return Status::error(kStep, "the texture by shape does not match the parameters");
+    for (Eigen::Index r = 0; r < st.rows.rows(); ++r)
+      for (Eigen::Index d = 0; d < st.rows.cols(); ++d) pm.shape_texture_table.push_back(static_cast<float>(st.rows(r, d)));
+    for (Eigen::Index k = 0; k < st.scale.size(); ++k) pm.shape_texture_scale.push_back(static_cast<float>(st.scale(k)));
+    pm.shape_texture_neighbours = static_cast<uint32_t>(st.neighbours);
+    pm.shape_texture_blend = static_cast<float>(st.blend);
+  }
   *out = std::move(a);
   return Status::success();
 }

@@ -48,6 +48,10 @@ constexpr uint32_t kMinSymbolFrames = 25;
 // The dominance model's prior strengths tried on the validation split (multiples of
 // DominanceOptions' priors), and the iterations of the final fit that starts from the best.
 constexpr double kDominancePriorStrengths[] = {0.5, 1.0, 2.0};
+// The texture by shape's grid (docs/exporter-decisions.md): neighbours averaged, and the weight of
+// the planned texture (0: the neighbours' alone).
+constexpr int kShapeTextureNeighbours[] = {4, 8, 16, 32};
+constexpr double kShapeTextureBlends[] = {0.0, 0.15, 0.3, 0.5, 0.7};
 constexpr int kDominanceFinalIterations = 8;
 
 ViewLandmarks to_view_landmarks(const FrameLandmarks& f) {
@@ -1250,7 +1254,7 @@ Status Exporter::step_trajectory() {
   // validation split is compared with the tuned Gaussians there (both in the split's spread
   // units) and, if it is at least 1 % better, fitted again on every training utterance starting
   // from it. A fit that fails leaves the asset with the Gaussians alone (a warning says so).
-  DominanceModel dominance;
+  DominanceModel dominance, split_dominance;   // the split's: what the texture by shape is chosen with
   const bool force_dominance = opt_.dominance == ExportOptions::Dominance::kOn;
   if (opt_.dominance != ExportOptions::Dominance::kOff && (!val.empty() || force_dominance)) {
     rep_->dominance_tried = true;
@@ -1291,6 +1295,7 @@ Status Exporter::step_trajectory() {
     if (!std::isfinite(best_rmse)) best_strength = 1.0;   // nothing to choose on: the default priors
     rep_->dominance_prior_strength = best_strength;
     if (failure.empty() && (validated || force_dominance)) {
+      split_dominance = best;
       DominanceOptions dopt;
       dopt.threads = opt_.threads;
       dopt.weight_prior *= best_strength;
@@ -1316,14 +1321,88 @@ Status Exporter::step_trajectory() {
                    : validated           ? "kept, the SDK plans with it"
                                          : "kept as --dominance on asks, the SDK plans with it"));
   }
+  // The texture by shape (FACET 1.4; docs/exporter-decisions.md): rows from the training split,
+  // the (neighbours, blend) of a grid that plans the validation utterances' texture best with the
+  // planner the asset will plan with (trained on the split), kept when that is at least 1 % below
+  // the plan alone; then the rows are built again from every training utterance.
+  ShapeTextureModel shape_texture;
+  if (opt_.shape_texture != ExportOptions::ShapeTexture::kOff && !val.empty() && K > 0 && N > 0) {
+    const auto t0 = std::chrono::steady_clock::now();
+    rep_->shape_texture_tried = true;
+    const Eigen::VectorXd tscale = trajectory_spread(train, K + N);
+    std::vector<Eigen::MatrixXd> plans(val.size());
+    for (size_t v = 0; v < val.size(); ++v) {
+      const TrajectoryUtterance& tu = val[v];
+      st = split_dominance.targets.size() > 0
+               ? plan_with_dominance(split_dominance, model.table, tu.phonemes, rate, tu.parameters.rows(), &plans[v])
+               : plan_with_model(tuned, tu.phonemes, rate, tu.parameters.rows(), tuned.smoothness, &plans[v]);
+      if (!st.ok()) return st;
+    }
+    // The texture dimensions' RMSE over the validation frames, in the split's spread units.
+    auto texture_rmse = [&](const ShapeTextureModel* m, double* out) -> Status {
+      double se = 0;
+      long n = 0;
+      for (size_t v = 0; v < val.size(); ++v) {
+        Eigen::MatrixXd y = plans[v];
+        if (m) {
+          const Status s = apply_shape_texture_model(*m, K, &y);
+          if (!s.ok()) return s;
+        }
+        const Eigen::MatrixXd e = (y.rightCols(N) - val[v].parameters.rightCols(N)) * tscale.tail(N).cwiseInverse().asDiagonal();
+        se += e.squaredNorm();
+        n += e.size();
+      }
+      *out = n ? std::sqrt(se / static_cast<double>(n)) : 0.0;
+      return Status::success();
+    };
+    ShapeTextureModel trial;
+    st = build_shape_texture_rows(train, K, {}, &trial);
+    if (!st.ok()) return st;
+    double plain = 0, best_rmse = std::numeric_limits<double>::infinity();
+    st = texture_rmse(nullptr, &plain);
+    if (!st.ok()) return st;
+    int best_k = 0;
+    double best_blend = 1.0;
+    for (int k : kShapeTextureNeighbours)
+      for (double b : kShapeTextureBlends) {
+        if (k > trial.rows.rows()) continue;
+        trial.neighbours = k;
+        trial.blend = b;
+        double r = 0;
+        st = texture_rmse(&trial, &r);
+        if (!st.ok()) return st;
+        if (r < best_rmse - 1e-12) best_rmse = r, best_k = k, best_blend = b;
+      }
+    rep_->shape_texture_validation_rmse_plan = plain;
+    rep_->shape_texture_validation_rmse = std::isfinite(best_rmse) ? best_rmse : plain;
+    if (std::isfinite(best_rmse) && best_rmse < 0.99 * plain) {
+      st = build_shape_texture_rows(all_train, K, {}, &shape_texture);
+      if (!st.ok()) return st;
+      shape_texture.neighbours = static_cast<int>(std::min<Eigen::Index>(best_k, shape_texture.rows.rows()));
+      shape_texture.blend = best_blend;
+      rep_->shape_texture_kept = true;
+      rep_->shape_texture_rows = static_cast<int>(shape_texture.rows.rows());
+      rep_->shape_texture_neighbours = shape_texture.neighbours;
+      rep_->shape_texture_blend = best_blend;
+    }
+    rep_->shape_texture_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    say(cv::format("  texture by shape: validation texture RMSE %.4f planned, %.4f with %d neighbours, blend %.2f "
+                   "(%.1f s): %s",
+                   plain, rep_->shape_texture_validation_rmse, best_k, best_blend, rep_->shape_texture_seconds,
+                   rep_->shape_texture_kept ? cv::format("kept, %d rows", rep_->shape_texture_rows).c_str() : "not kept"));
+  }
   for (size_t u : held_utts_) {
     const TrajectoryUtterance& tu = traj_utts_[u];
     Eigen::MatrixXd y, step_y;
     st = plan_with_model(model, tu.phonemes, rate, tu.parameters.rows(), model.smoothness, &y);
     if (!st.ok()) return st;
+    st = apply_shape_texture_model(shape_texture, K, &y);   // as the SDK plans (nothing without one)
+    if (!st.ok()) return st;
     const double gaussian_rmse = trajectory_rmse(y, tu.parameters, scale);
     if (rep_->dominance_kept) {
       st = plan_with_dominance(dominance, model.table, tu.phonemes, rate, tu.parameters.rows(), &y);
+      if (!st.ok()) return st;
+      st = apply_shape_texture_model(shape_texture, K, &y);
       if (!st.ok()) return st;
     }
     std::vector<int> cls, runs;
@@ -1340,6 +1419,7 @@ Status Exporter::step_trajectory() {
   }
   subject_.trajectory = std::move(model);
   subject_.dominance = std::move(dominance);
+  subject_.shape_texture = std::move(shape_texture);
   say(cv::format("  %d phoneme classes (%zu symbols with a class of their own), lambda %.4g shape / %.4g texture "
                  "(variance units, order %u), %s shape covariances, validation RMSE %.3f (diagonal %.3f, full %.3f)",
                  rep_->phoneme_classes, rep_->split_symbols.size(), rep_->shape_lambda, rep_->texture_lambda,

@@ -105,6 +105,13 @@ std::string report_json(const ExportReport& r) {
                      {"dominance_prior_strength", r.dominance_prior_strength},
                      {"dominance_curve", dominance_curve},
                      {"dominance_iterations", r.dominance_iterations}, {"dominance_seconds", r.dominance_seconds},
+                     {"shape_texture_tried", r.shape_texture_tried}, {"shape_texture_kept", r.shape_texture_kept},
+                     {"shape_texture_rows", r.shape_texture_rows},
+                     {"shape_texture_neighbours", r.shape_texture_neighbours},
+                     {"shape_texture_blend", r.shape_texture_blend},
+                     {"shape_texture_validation_texture_rmse_plan", r.shape_texture_validation_rmse_plan},
+                     {"shape_texture_validation_texture_rmse", r.shape_texture_validation_rmse},
+                     {"shape_texture_seconds", r.shape_texture_seconds},
                      {"held_out", held},
                      {"rmse_units", "per-dimension RMSE divided by the dimension's standard deviation over the training frames"}};
   json times = json::array();

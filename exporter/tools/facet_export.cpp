@@ -2,8 +2,8 @@
 //
 //   facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--modes N|auto]
 //                [--hull-prototypes N] [--prototype-rounds N] [--texel-cache-mb N] [--hold-out N]
-//                [--sample-means] [--dominance auto|on|off] [--draco] [--head-shell] [--threads N]
-//                [--quiet]
+//                [--sample-means] [--dominance auto|on|off] [--shape-texture auto|off] [--draco]
+//                [--head-shell] [--threads N] [--quiet]
 //   facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB
 //                -o calibration.yml
 //
@@ -45,7 +45,8 @@ constexpr int kExitUsage = 64;
 const char* const kUsage =
     "usage: facet-export CORPUS -o SUBJECT.glb [--report DIR] [--prototypes N] [--hull-prototypes N]\n"
     "                    [--prototype-rounds N] [--texel-cache-mb N] [--modes N|auto]\n"
-    "                    [--hold-out N] [--sample-means] [--dominance auto|on|off] [--draco] [--head-shell]\n"
+    "                    [--hold-out N] [--sample-means] [--dominance auto|on|off] [--shape-texture auto|off]\n"
+    "                    [--draco] [--head-shell]\n"
     "                    [--threads N] [--quiet]\n"
     "       facet-export calibrate --pattern COLSxROWS --square-mm S --view1 GLOB --view2 GLOB\n"
     "                    -o calibration.yml\n"
@@ -70,6 +71,8 @@ const char* const kUsage =
     "  --dominance MODE     the dominance trajectory model: auto fits it and keeps it when it plans\n"
     "                       the validation utterances better than the Gaussians (default), on keeps\n"
     "                       it whatever the validation says, off leaves it out\n"
+    "  --shape-texture MODE the texture by shape: auto builds it and keeps it when it plans the\n"
+    "                       validation utterances' texture better (default), off leaves it out\n"
     "  --draco              Draco-compress the rigid head primitive\n"
     "  --head-shell         with clean plates of both views: the rigid part reaches out to the\n"
     "                       subject's outline (hair, ears, neck) and the background leaves out what\n"
@@ -300,6 +303,12 @@ int run_export_command(int argc, char** argv) {
       else if (m == "on") opt.dominance = facet::exporter::ExportOptions::Dominance::kOn;
       else if (m == "off") opt.dominance = facet::exporter::ExportOptions::Dominance::kOff;
       else return usage_error("--dominance needs auto, on or off");
+      ++i;
+    } else if (a == "--shape-texture") {
+      const std::string m = v ? v : "";
+      if (m == "auto") opt.shape_texture = facet::exporter::ExportOptions::ShapeTexture::kAuto;
+      else if (m == "off") opt.shape_texture = facet::exporter::ExportOptions::ShapeTexture::kOff;
+      else return usage_error("--shape-texture needs auto or off");
       ++i;
     } else if (a == "--draco") {
       opt.draco = true;

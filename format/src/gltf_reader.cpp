@@ -674,6 +674,28 @@ Error read_extension(const Json& doc, const Json& ext, const tinygltf::Model& m,
       FACET_TRY(read_ext_accessor(m, *ph, "dominanceTiming", php, kFloat1, C * 3, &pm.dominance_timing));
     }
   }
+  if (member(*ph, "shapeTexture") != nullptr) {
+    const Json* st = nullptr;
+    const std::string sp = php + "/shapeTexture";
+    FACET_TRY(get_object(*ph, "shapeTexture", php, &st));
+    const uint64_t K = a->shape.mode_count, D = pm.parameter_count;
+    if (K == 0 || D <= K)
+      return Error::make(ErrorCode::kCountMismatch, "the texture by shape needs shape modes and prototypes", sp);
+    uint32_t rows = 0;
+    FACET_TRY(get_u32(*st, "rows", sp, kMaxShapeTextureRows, &rows, true, 0, ErrorCode::kLimitExceeded));
+    if (rows == 0) return Error::make(ErrorCode::kInvalidValue, "rows must be >= 1", sp + "/rows");
+    FACET_TRY(read_ext_accessor(m, *st, "table", sp, kFloat1, uint64_t{rows} * D, &pm.shape_texture_table));
+    FACET_TRY(read_ext_accessor(m, *st, "scale", sp, kFloat1, K, &pm.shape_texture_scale));
+    for (float v : pm.shape_texture_scale)
+      if (!(v > 0)) return Error::make(ErrorCode::kInvalidValue, "the scale must be > 0", sp + "/scale");
+    FACET_TRY(get_u32(*st, "neighbours", sp, rows, &pm.shape_texture_neighbours, true, 0, ErrorCode::kInvalidValue));
+    if (pm.shape_texture_neighbours == 0)
+      return Error::make(ErrorCode::kInvalidValue, "neighbours must be >= 1", sp + "/neighbours");
+    double blend = 0;
+    FACET_TRY(get_number(*st, "blend", sp, &blend));
+    if (!(blend >= 0 && blend <= 1)) return Error::make(ErrorCode::kInvalidValue, "blend must lie in [0, 1]", sp + "/blend");
+    pm.shape_texture_blend = static_cast<float>(blend);
+  }
 
   // Other root extensions are kept verbatim.
   Json others = doc["extensions"];

@@ -21,5 +21,6 @@ constexpr uint32_t kMaxVertices = 1u << 20;
 constexpr uint32_t kMaxModes = 4096;
 constexpr uint32_t kMaxPrototypes = 4096;
 constexpr uint32_t kMaxPhonemeClasses = 4096;
+constexpr uint32_t kMaxShapeTextureRows = 1u << 20;   // rows of phonemes.shapeTexture
 
 }  // namespace facet::format::detail

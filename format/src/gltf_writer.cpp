@@ -160,6 +160,22 @@ Error check_writable(const Asset& a) {
     for (const auto* v : {&p.dominance_targets, &p.dominance_weights, &p.dominance_timing})
       if (!all_finite(*v)) return Error::make(ErrorCode::kNonFinite, "the dominance model holds NaN or infinity");
   }
+  if (!p.shape_texture_table.empty() || !p.shape_texture_scale.empty() || p.shape_texture_neighbours != 0) {
+    const size_t K = s.mode_count;
+    if (D == 0 || K == 0 || K >= D || p.shape_texture_table.empty() || p.shape_texture_table.size() % D != 0)
+      return count_error("phonemes.shape_texture_table", p.shape_texture_table.size(), D);
+    const size_t R = p.shape_texture_table.size() / D;
+    if (R > kMaxShapeTextureRows) return Error::make(ErrorCode::kLimitExceeded, "too many texture-by-shape rows");
+    if (p.shape_texture_scale.size() != K) return count_error("phonemes.shape_texture_scale", p.shape_texture_scale.size(), K);
+    if (!all_finite(p.shape_texture_table) || !all_finite(p.shape_texture_scale) || !std::isfinite(p.shape_texture_blend))
+      return Error::make(ErrorCode::kNonFinite, "the texture by shape holds NaN or infinity");
+    for (float v : p.shape_texture_scale)
+      if (!(v > 0)) return Error::make(ErrorCode::kInvalidArgument, "the texture by shape's scale must be > 0");
+    if (p.shape_texture_neighbours < 1 || p.shape_texture_neighbours > R)
+      return Error::make(ErrorCode::kInvalidArgument, "the texture by shape needs 1 <= neighbours <= rows");
+    if (!(p.shape_texture_blend >= 0 && p.shape_texture_blend <= 1))
+      return Error::make(ErrorCode::kInvalidArgument, "the texture by shape's blend must lie in [0, 1]");
+  }
   for (const Camera& c : a.cameras) {
     bool ok = std::isfinite(c.fx_px) && std::isfinite(c.fy_px) && std::isfinite(c.cx_px) && std::isfinite(c.cy_px);
     for (double d : c.distortion) ok = ok && std::isfinite(d);
@@ -396,6 +412,14 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
     phon_ext["dominanceTiming"] =
         b.add_floats(ph.dominance_timing.data(), ph.dominance_timing.size(), 1, "SCALAR", 0, false);
   }
+  if (!ph.shape_texture_table.empty()) {
+    phon_ext["shapeTexture"] = {
+        {"rows", ph.shape_texture_table.size() / ph.parameter_count},
+        {"table", b.add_floats(ph.shape_texture_table.data(), ph.shape_texture_table.size(), 1, "SCALAR", 0, false)},
+        {"scale", b.add_floats(ph.shape_texture_scale.data(), ph.shape_texture_scale.size(), 1, "SCALAR", 0, false)},
+        {"neighbours", ph.shape_texture_neighbours},
+        {"blend", static_cast<double>(ph.shape_texture_blend)}};
+  }
 
   // --- Nodes, cameras, materials. ---
   json nodes = json::array({{{"name", "face"}, {"mesh", 0}}});
@@ -432,7 +456,9 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
   const bool uses_1_1 = !a.phonemes.smoothness_weights.empty() || !a.phonemes.shape_covariances.empty();
   const bool uses_1_2 = !a.views[0].background_frame.encoded.empty() || !a.views[1].background_frame.encoded.empty();
   const bool uses_1_3 = !a.phonemes.dominance_targets.empty();
-  const uint32_t minor = std::max(a.version_minor, uses_1_3 ? 3u : uses_1_2 ? 2u : uses_1_1 ? 1u : 0u);
+  const bool uses_1_4 = !a.phonemes.shape_texture_table.empty();
+  const uint32_t minor =
+      std::max(a.version_minor, uses_1_4 ? 4u : uses_1_3 ? 3u : uses_1_2 ? 2u : uses_1_1 ? 1u : 0u);
   json ext = {{"version", std::to_string(a.version_major) + "." + std::to_string(minor)},
               {"subject", {{"name", a.subject.name}, {"language", a.subject.language},
                            {"landmarkMarkup", a.subject.landmark_markup}, {"generator", a.subject.generator}}},

@@ -504,6 +504,15 @@ Asset make_synthetic_asset(const SyntheticAssetOptions& options) {
       for (uint32_t k = 0; k < K; ++k) ph.dominance_weights[size_t{4} * ph.parameter_count + k] = 4.0f;
     for (uint32_t c = 0; c < C; ++c) ph.dominance_timing.insert(ph.dominance_timing.end(), {0.3f, 4.0f, 4.0f});
   }
+  if (o.shape_texture && K > 0 && N > 1) {
+    for (uint32_t p = 0; p < N; ++p) {
+      for (uint32_t k = 0; k < K; ++k) ph.shape_texture_table.push_back(a.prototype_shape_coefficients[size_t{p} * K + k]);
+      for (uint32_t q = 0; q < N; ++q) ph.shape_texture_table.push_back(q == p ? 1.0f : 0.0f);
+    }
+    for (uint32_t k = 0; k < K; ++k) ph.shape_texture_scale.push_back(std::sqrt(a.shape.eigenvalues[k]));
+    ph.shape_texture_neighbours = 2;
+    ph.shape_texture_blend = 0.5f;
+  }
   return a;
 }
 

@@ -439,6 +439,48 @@ ValidationReport validate(const Asset& a) {
         }
       }
   }
+  if (!ph.shape_texture_table.empty() || !ph.shape_texture_scale.empty() || ph.shape_texture_neighbours != 0) {
+    const std::string sp = php + "/shapeTexture";
+    const size_t K = a.shape.mode_count;
+    if (K == 0 || D <= K || ph.shape_texture_table.empty() || ph.shape_texture_table.size() % D != 0) {
+      r.add("FACET_COUNT_MISMATCH", Severity::kError, sp + "/table",
+            "the texture by shape holds " + std::to_string(ph.shape_texture_table.size()) +
+                " values; it needs shape modes, prototypes and whole rows of " + std::to_string(D));
+    } else {
+      const size_t R = ph.shape_texture_table.size() / D;
+      check_count(&r, ph.shape_texture_scale.size(), K, sp + "/scale", "texture-by-shape scales");
+      for (size_t i = 0; i < ph.shape_texture_table.size(); ++i)
+        if (!std::isfinite(ph.shape_texture_table[i])) {
+          r.add("FACET_VALUE_INVALID", Severity::kError, sp + "/table",
+                "row " + std::to_string(i / D) + ", dimension " + std::to_string(i % D) + " is not finite");
+          break;
+        }
+      for (size_t k = 0; k < ph.shape_texture_scale.size(); ++k)
+        if (!(ph.shape_texture_scale[k] > 0) || !std::isfinite(ph.shape_texture_scale[k])) {
+          r.add("FACET_VALUE_INVALID", Severity::kError, sp + "/scale",
+                "the scale of shape mode " + std::to_string(k) + " is " + num(ph.shape_texture_scale[k]) +
+                    "; it must be finite and > 0");
+          break;
+        }
+      if (ph.shape_texture_neighbours < 1 || ph.shape_texture_neighbours > R)
+        r.add("FACET_VALUE_INVALID", Severity::kError, sp + "/neighbours",
+              "neighbours is " + std::to_string(ph.shape_texture_neighbours) + "; it must lie in [1, " + std::to_string(R) + "]");
+      if (!(ph.shape_texture_blend >= 0 && ph.shape_texture_blend <= 1))
+        r.add("FACET_VALUE_INVALID", Severity::kError, sp + "/blend",
+              "blend is " + num(ph.shape_texture_blend) + "; it must lie in [0, 1]");
+      // The rows' texture weights are training frames' blends: on the simplex up to the fit's tolerance.
+      for (size_t i = 0; i < R; ++i) {
+        double sum = 0;
+        for (size_t j = K; j < D; ++j) sum += ph.shape_texture_table[i * D + j];
+        if (std::isfinite(sum) && std::fabs(sum - 1.0) > 1e-3) {
+          r.add("FACET_TEXTURE_WEIGHTS_NOT_NORMALIZED", Severity::kWarning, sp + "/table",
+                "the texture weights of row " + std::to_string(i) + " sum to " + num(static_cast<float>(sum)) +
+                    ", not 1; the planned texture will not be a blend");
+          break;
+        }
+      }
+    }
+  }
   return r;
 }
 

@@ -291,6 +291,20 @@ Error check_structure(const format::Asset& a) {
         return invalid("phoneme dominance timing: plateau fraction in [0, 0.5], rates finite and positive");
     }
   }
+  if (!p.shape_texture_table.empty() || !p.shape_texture_scale.empty() || p.shape_texture_neighbours != 0) {
+    if (K == 0 || D <= K || p.shape_texture_table.empty() || p.shape_texture_table.size() % D != 0 ||
+        p.shape_texture_scale.size() != K)
+      return invalid("phoneme texture by shape: the table must be whole rows of K + N values and the scale K values");
+    const size_t R = p.shape_texture_table.size() / D;
+    if (p.shape_texture_neighbours < 1 || p.shape_texture_neighbours > R)
+      return invalid("phoneme texture by shape: neighbours must lie in [1, rows]");
+    if (!(p.shape_texture_blend >= 0 && p.shape_texture_blend <= 1))
+      return invalid("phoneme texture by shape: blend must lie in [0, 1]");
+    for (float v : p.shape_texture_table)
+      if (!std::isfinite(v)) return invalid("phoneme texture by shape: the table must be finite");
+    for (float v : p.shape_texture_scale)
+      if (!(v > 0) || !std::isfinite(v)) return invalid("phoneme texture by shape: the scale must be finite and positive");
+  }
   if (!(a.frame_rate_hz > 0) || !std::isfinite(a.frame_rate_hz)) return invalid("frame_rate_hz must be positive");
   return {};
 }
@@ -805,6 +819,9 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     const float* dom_t = dominance ? p.copy(ph.dominance_targets.data(), ph.dominance_targets.size()) : nullptr;
     const float* dom_w = dominance ? p.copy(ph.dominance_weights.data(), ph.dominance_weights.size()) : nullptr;
     const float* dom_g = dominance ? p.copy(ph.dominance_timing.data(), ph.dominance_timing.size()) : nullptr;
+    const bool by_shape = !ph.shape_texture_table.empty();
+    const float* st_table = by_shape ? p.copy(ph.shape_texture_table.data(), ph.shape_texture_table.size()) : nullptr;
+    const float* st_scale = by_shape ? p.copy(ph.shape_texture_scale.data(), ph.shape_texture_scale.size()) : nullptr;
     const char* str = p.copy(strings.data(), strings.size());
     const uint32_t* cn = p.copy(class_names.data(), C);
     uint32_t* inv_sym = p.place<uint32_t>(inv.size());
@@ -888,6 +905,11 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       d->dominance_targets = dom_t;
       d->dominance_weights = dom_w;
       d->dominance_timing = dom_g;
+      d->shape_texture_table = st_table;
+      d->shape_texture_scale = st_scale;
+      d->shape_texture_rows = by_shape ? static_cast<uint32_t>(ph.shape_texture_table.size() / (size_t{K} + N)) : 0;
+      d->shape_texture_neighbours = by_shape ? ph.shape_texture_neighbours : 0;
+      d->shape_texture_blend = by_shape ? ph.shape_texture_blend : 1.0f;
       d->strings = str;
       d->class_name_offsets = cn;
       d->inventory_symbol = inv_sym;
@@ -1084,6 +1106,7 @@ Span<const float> Avatar::class_variance(uint32_t cls) const {
   return Span<const float>(data_->class_variances + cls * D, D);
 }
 bool Avatar::has_dominance_model() const { return data_ && data_->dominance_targets; }
+bool Avatar::has_shape_texture() const { return data_ && data_->shape_texture_table; }
 Span<const float> Avatar::dominance_target(uint32_t cls) const {
   if (!has_dominance_model() || cls >= data_->class_count) return {};
   const size_t D = data_->mode_count + data_->prototype_count;

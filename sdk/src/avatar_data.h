@@ -92,6 +92,12 @@ struct Avatar::Data {
   const float* dominance_targets = nullptr;
   const float* dominance_weights = nullptr;
   const float* dominance_timing = nullptr;
+  // The texture by shape (all null / 0 without one): R x D table rows, K scales, k, blend.
+  const float* shape_texture_table = nullptr;
+  const float* shape_texture_scale = nullptr;
+  uint32_t shape_texture_rows = 0;
+  uint32_t shape_texture_neighbours = 0;
+  float shape_texture_blend = 1.0f;
   const char* strings = nullptr;             // NUL-terminated strings
   const uint32_t* class_name_offsets = nullptr;      // C
   // Inventory sorted by symbol (strcmp) and, separately, by normalized symbol.

@@ -174,6 +174,7 @@ FacetStatus facet_plan_phonemes_strict(const FacetAvatar* a, const FacetPhoneme*
 }
 
 int facet_avatar_has_dominance_model(const FacetAvatar* a) { return a && a->avatar.has_dominance_model() ? 1 : 0; }
+int facet_avatar_has_shape_texture(const FacetAvatar* a) { return a && a->avatar.has_shape_texture() ? 1 : 0; }
 
 FacetStatus facet_plan_phonemes_with_planner(const FacetAvatar* a, const FacetPhoneme* p, size_t n, FacetPlanner planner,
                                              int strict, FacetTrajectory** out) {

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "avatar_data.h"
@@ -236,6 +237,14 @@ Status evaluate_dominance(Span<const DominanceSegment> segments, uint32_t class_
 }
 
 struct TrajectoryBuilder {
+  static Status shape_texture(const Avatar::Data& d, Trajectory* tr) {
+    const size_t D = size_t{d.mode_count} + d.prototype_count;
+    return apply_shape_texture(d.mode_count, static_cast<uint32_t>(D),
+                               Span<const float>(d.shape_texture_table, size_t{d.shape_texture_rows} * D),
+                               Span<const float>(d.shape_texture_scale, d.mode_count), d.shape_texture_neighbours,
+                               d.shape_texture_blend, Span<float>(tr->frames_.data(), tr->frames_.size()));
+  }
+
   static Error plan(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, const PlanOptions& options,
                     Trajectory* out) {
     if (!out) return Error::make(Status::kInvalidArgument, "out is null");
@@ -392,6 +401,10 @@ struct TrajectoryBuilder {
         if (s != Status::kOk) return Error::make(s, "dominance trajectory evaluation failed");
         for (size_t j = 0; j < D; ++j) tr.frames_[f * D + j] = static_cast<float>(row[j]);
       }
+      if (options.shape_texture && d.shape_texture_table) {
+        const Status st = shape_texture(d, &tr);
+        if (st != Status::kOk) return Error::make(st, "texture by shape failed");
+      }
       tr.warnings_ = std::move(warnings);
       *out = std::move(tr);
       return {};
@@ -428,11 +441,53 @@ struct TrajectoryBuilder {
       if (s != Status::kOk) return Error::make(s, "trajectory solve failed");
       for (size_t f = 0; f < F; ++f) tr.frames_[f * D + j] = static_cast<float>(y[f]);
     }
+    if (options.shape_texture && d.shape_texture_table) {
+      const Status st = shape_texture(d, &tr);
+      if (st != Status::kOk) return Error::make(st, "texture by shape failed");
+    }
     tr.warnings_ = std::move(warnings);
     *out = std::move(tr);
     return {};
   }
 };
+
+Status apply_shape_texture(uint32_t shape_mode_count, uint32_t parameter_count, Span<const float> table,
+                           Span<const float> scale, uint32_t neighbours, float blend, Span<float> frames) {
+  const size_t K = shape_mode_count, D = parameter_count;
+  if (K == 0 || D <= K || table.size == 0 || table.size % D != 0 || scale.size != K || frames.size % D != 0)
+    return Status::kBufferSize;
+  const size_t R = table.size / D, F = frames.size / D;
+  if (neighbours < 1 || neighbours > R || !(blend >= 0 && blend <= 1)) return Status::kInvalidArgument;
+  for (size_t j = 0; j < K; ++j)
+    if (!(scale[j] > 0) || !std::isfinite(scale[j])) return Status::kInvalidArgument;
+  std::vector<std::pair<double, uint32_t>> dist(R);
+  std::vector<double> mean(D - K);
+  const double b = blend;
+  for (size_t f = 0; f < F; ++f) {
+    float* y = frames.data + f * D;
+    for (size_t r = 0; r < R; ++r) {
+      const float* row = table.data + r * D;
+      double s2 = 0;
+      for (size_t j = 0; j < K; ++j) {
+        const double e = (static_cast<double>(y[j]) - row[j]) / scale[j];
+        s2 += e * e;
+      }
+      dist[r] = {s2, static_cast<uint32_t>(r)};
+    }
+    // The nearest rows; the pairs order by distance, then by row, so ties go to the lower row.
+    std::partial_sort(dist.begin(), dist.begin() + neighbours, dist.end());
+    std::fill(mean.begin(), mean.end(), 0.0);
+    double wsum = 0;
+    for (size_t i = 0; i < neighbours; ++i) {
+      const double w = 1.0 / (kShapeTextureDistanceOffset + std::sqrt(dist[i].first));
+      const float* row = table.data + size_t{dist[i].second} * D;
+      for (size_t j = K; j < D; ++j) mean[j - K] += w * row[j];
+      wsum += w;
+    }
+    for (size_t j = K; j < D; ++j) y[j] = static_cast<float>(b * y[j] + (1.0 - b) * mean[j - K] / wsum);
+  }
+  return Status::kOk;
+}
 
 Error plan_trajectory(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, const PlanOptions& options,
                       Trajectory* out) {

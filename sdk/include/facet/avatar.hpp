@@ -188,6 +188,9 @@ class Avatar {
   Span<const float> dominance_target(uint32_t cls) const;   // D
   Span<const float> dominance_weight(uint32_t cls) const;   // D
   Span<const float> dominance_timing(uint32_t cls) const;   // 3
+  // Whether the asset has a texture by shape (FACET_talking_head 1.4; facet/plan.hpp,
+  // PlanOptions::shape_texture), which the planners apply to the texture weights.
+  bool has_shape_texture() const;
 
   // Implementation detail: the single immutable block.
   struct Data;

@@ -136,6 +136,9 @@ typedef enum FacetPlanner {
   FACET_PLANNER_DOMINANCE = 2
 } FacetPlanner;
 int facet_avatar_has_dominance_model(const FacetAvatar* avatar); /* 1 or 0 */
+/* Whether the asset has a texture by shape (FACET_talking_head 1.4), which every planning call
+ * applies to the planned texture weights (facet::PlanOptions::shape_texture). 1 or 0. */
+int facet_avatar_has_shape_texture(const FacetAvatar* avatar);
 /* facet_plan_phonemes (strict == 0) or facet_plan_phonemes_strict (strict != 0) with the planner. */
 FacetStatus facet_plan_phonemes_with_planner(const FacetAvatar* avatar, const FacetPhoneme* phonemes,
                                              size_t count, FacetPlanner planner, int strict,

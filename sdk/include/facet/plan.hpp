@@ -68,6 +68,12 @@ struct PlanOptions {
   double tail_s = 0.0;        // silence appended after the last phoneme, seconds, >= 0
   float smoothness_scale = 1.0f;  // multiplies the asset's lambda (> 0); 1 = as trained (Gaussians only)
   Planner planner = Planner::kAuto;
+  // Where the asset has a texture by shape (FACET_talking_head 1.4, Avatar::has_shape_texture):
+  // after planning, each frame's texture weights become blend * planned + (1 - blend) * the
+  // inverse-distance mean of the texture weights of the asset's training frames nearest to the
+  // planned shape (docs/extensions/FACET_talking_head/README.md, "Texture by shape"). The shape is
+  // left as planned. false plans the texture with the trajectory model alone.
+  bool shape_texture = true;
 };
 
 // A planned utterance: F frames of D = K + N parameters at the asset's frame rate. Immutable after
@@ -190,5 +196,24 @@ std::vector<DominanceSegment> dominance_segments(const std::vector<TimedPhoneme>
 Status evaluate_dominance(Span<const DominanceSegment> segments, uint32_t class_count,
                           uint32_t parameter_count, Span<const float> targets, Span<const float> weights,
                           Span<const float> timing, double time_s, Span<double> scratch, Span<double> out);
+
+// --- Texture by shape (FACET_talking_head 1.4, phonemes.shapeTexture) ------------------------------
+//
+// After planning, frame f's texture weights T_f become
+//
+//     b T_f + (1 - b) sum_j w_j T^(j) / sum_j w_j,   w_j = 1 / (kShapeTextureDistanceOffset + dist_j),
+//
+// the T^(j) the texture parts of the `neighbours` table rows nearest to the frame's planned shape
+// S_f, dist_j = sqrt(sum_k ((S_f,k - S^(j)_k) / scale_k)^2) over the shape part of row j, ties
+// going to the lower row; b is `blend`. The shape is left as planned. The exporter's table holds
+// the fitted training frames.
+constexpr double kShapeTextureDistanceOffset = 1e-3;
+
+// Applies the texture by shape to `frames` (F x D floats, row-major, D = K + N): `table` holds
+// R x D rows, `scale` K values > 0, 1 <= neighbours <= R, blend in [0, 1]. kBufferSize for sizes
+// that do not fit, kInvalidArgument for bad neighbours, blend or scale. Allocates R pairs.
+// Thread safety: reentrant. Costs about F R K multiply-adds.
+Status apply_shape_texture(uint32_t shape_mode_count, uint32_t parameter_count, Span<const float> table,
+                           Span<const float> scale, uint32_t neighbours, float blend, Span<float> frames);
 
 }  // namespace facet

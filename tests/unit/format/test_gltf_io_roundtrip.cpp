@@ -136,6 +136,63 @@ TEST(GltfIoRoundTrip, DominanceModelAndTheVersionItNeeds) {
   EXPECT_EQ(write_glb(c, &none).code, ErrorCode::kCountMismatch);
 }
 
+// phonemes.shapeTexture (1.4): round-trips bit-exactly, declares 1.4; a reader refuses a missing
+// member, neighbours beyond the rows and a blend outside [0, 1]; the writer refuses partial rows.
+TEST(GltfIoRoundTrip, ShapeTextureAndTheVersionItNeeds) {
+  SyntheticAssetOptions o;
+  o.shape_texture = true;
+  o.dominance_model = true;
+  const Asset a = make_synthetic_asset(o);
+  ASSERT_FALSE(a.phonemes.shape_texture_table.empty());
+  std::vector<uint8_t> glb;
+  const Asset b = round_trip(a, &glb);
+  const GlbParts parts = GlbParts::split(glb);
+  const auto& st = parts.json["extensions"]["FACET_talking_head"]["phonemes"]["shapeTexture"];
+  EXPECT_EQ(parts.json["extensions"]["FACET_talking_head"]["version"], "1.4");
+  EXPECT_EQ(st["rows"], a.prototype_frame_ids.size());
+  EXPECT_EQ(st["neighbours"], 2);
+  EXPECT_TRUE(testing::same_floats(a.phonemes.shape_texture_table, b.phonemes.shape_texture_table));
+  EXPECT_TRUE(testing::same_floats(a.phonemes.shape_texture_scale, b.phonemes.shape_texture_scale));
+  EXPECT_EQ(b.phonemes.shape_texture_neighbours, 2u);
+  EXPECT_EQ(b.phonemes.shape_texture_blend, 0.5f);
+  EXPECT_EQ(b.version_minor, 4u);
+  const ValidationReport r = validate(b);
+  EXPECT_EQ(r.num_errors(), 0) << r.to_text();
+  const std::string sp = "/extensions/FACET_talking_head/phonemes/shapeTexture";
+  for (const char* k : {"rows", "table", "scale", "neighbours", "blend"}) {
+    GlbParts p = parts;
+    p.json["extensions"]["FACET_talking_head"]["phonemes"]["shapeTexture"].erase(k);
+    const std::vector<uint8_t> bad = p.join();
+    Asset out;
+    const Error e = read_glb(bad.data(), bad.size(), &out);
+    EXPECT_EQ(e.code, ErrorCode::kMissingProperty) << k << ": " << e.to_string();
+    EXPECT_EQ(e.pointer, sp) << k << ": " << e.to_string();
+  }
+  {
+    GlbParts p = parts;
+    p.json["extensions"]["FACET_talking_head"]["phonemes"]["shapeTexture"]["neighbours"] = st["rows"].get<int>() + 1;
+    const std::vector<uint8_t> bad = p.join();
+    Asset out;
+    EXPECT_EQ(read_glb(bad.data(), bad.size(), &out).code, ErrorCode::kInvalidValue);
+  }
+  {
+    GlbParts p = parts;
+    p.json["extensions"]["FACET_talking_head"]["phonemes"]["shapeTexture"]["blend"] = -0.25;
+    const std::vector<uint8_t> bad = p.join();
+    Asset out;
+    const Error e = read_glb(bad.data(), bad.size(), &out);
+    EXPECT_EQ(e.code, ErrorCode::kInvalidValue);
+    EXPECT_EQ(e.pointer, sp + "/blend");
+  }
+  Asset c = a;
+  c.phonemes.shape_texture_table.pop_back();
+  std::vector<uint8_t> none;
+  EXPECT_EQ(write_glb(c, &none).code, ErrorCode::kCountMismatch);
+  c = a;
+  c.phonemes.shape_texture_blend = 2.0f;
+  EXPECT_EQ(write_glb(c, &none).code, ErrorCode::kInvalidArgument);
+}
+
 TEST(GltfIoRoundTrip, DracoRigidPartIsLossless) {
   SyntheticAssetOptions o;
   o.draco_rigid = true;

@@ -217,6 +217,37 @@ TEST(Validate, DominanceModel) {
   expect_issue(a, "FACET_VALUE_INVALID", kExt + "/phonemes/dominanceTiming");
 }
 
+TEST(Validate, ShapeTexture) {
+  SyntheticAssetOptions o;
+  o.shape_texture = true;
+  const Asset g = make_synthetic_asset(o);
+  ASSERT_FALSE(g.phonemes.shape_texture_table.empty());
+  EXPECT_EQ(validate(g).num_errors(), 0) << validate(g).to_text();
+  EXPECT_EQ(validate(g).num_warnings(), 0) << validate(g).to_text();
+  const std::string sp = kExt + "/phonemes/shapeTexture";
+  Asset a = g;
+  a.phonemes.shape_texture_table.pop_back();   // not whole rows
+  expect_issue(a, "FACET_COUNT_MISMATCH", sp + "/table");
+  a = g;
+  a.phonemes.shape_texture_scale.push_back(1.0f);
+  expect_issue(a, "FACET_COUNT_MISMATCH", sp + "/scale");
+  a = g;
+  a.phonemes.shape_texture_scale[0] = 0.0f;
+  expect_issue(a, "FACET_VALUE_INVALID", sp + "/scale");
+  a = g;
+  a.phonemes.shape_texture_table[1] = NAN;
+  expect_issue(a, "FACET_VALUE_INVALID", sp + "/table");
+  a = g;
+  a.phonemes.shape_texture_neighbours = static_cast<uint32_t>(a.phonemes.shape_texture_table.size() / a.phonemes.parameter_count) + 1;
+  expect_issue(a, "FACET_VALUE_INVALID", sp + "/neighbours");
+  a = g;
+  a.phonemes.shape_texture_blend = 1.5f;
+  expect_issue(a, "FACET_VALUE_INVALID", sp + "/blend");
+  a = g;
+  a.phonemes.shape_texture_table[a.shape.mode_count] = 0.5f;   // row 0's texture weights sum to 0.5
+  expect_issue(a, "FACET_TEXTURE_WEIGHTS_NOT_NORMALIZED", sp + "/table", Severity::kWarning);
+}
+
 TEST(Validate, OtherValues) {
   Asset a = good();
   a.phonemes.smoothness_order = 3;

@@ -6,6 +6,7 @@ add_executable(facet_sdk_tests
   test_avatar.cpp
   test_trajectory.cpp
   test_dominance.cpp
+  test_shape_texture.cpp
   test_evaluate.cpp
   test_synthesize.cpp
   test_c_api.cpp

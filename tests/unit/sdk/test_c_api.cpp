@@ -205,6 +205,18 @@ TEST(CApi, PlannerChoice) {
   EXPECT_EQ(facet_avatar_has_dominance_model(with), 1);
   EXPECT_EQ(facet_avatar_has_dominance_model(without), 0);
   EXPECT_EQ(facet_avatar_has_dominance_model(nullptr), 0);
+  EXPECT_EQ(facet_avatar_has_shape_texture(with), 0);
+  EXPECT_EQ(facet_avatar_has_shape_texture(nullptr), 0);
+  {
+    facet::format::SyntheticAssetOptions so = facet_test::small_options();
+    so.shape_texture = true;
+    std::vector<uint8_t> sg;
+    ASSERT_TRUE(facet::format::write_glb(facet::format::make_synthetic_asset(so), &sg).ok());
+    FacetAvatar* st = nullptr;
+    ASSERT_EQ(facet_avatar_load_bytes(sg.data(), sg.size(), &st), FACET_OK) << facet_last_error_message();
+    EXPECT_EQ(facet_avatar_has_shape_texture(st), 1);
+    facet_avatar_release(st);
+  }
   const FacetPhoneme phones[] = {{"sil", 0.0, 0.2}, {"a", 0.2, 0.32}, {"m", 0.32, 0.4}, {"i:", 0.4, 0.7}};
   facet::Avatar cpp;
   ASSERT_TRUE(facet::Avatar::create(facet::format::make_synthetic_asset(o), &cpp).ok());

@@ -37,12 +37,13 @@ namespace facet::format {
 // Version of the FACET_talking_head extension that this library reads (newer minor versions are
 // read with a warning). 1.1 added phonemes.smoothnessWeights and phonemes.shapeCovariances, 1.2
 // the views' backgroundFrame, 1.3 the phonemes' dominance model (dominanceTargets,
-// dominanceWeights, dominanceTiming).
+// dominanceWeights, dominanceTiming), 1.4 the phonemes' texture by shape (shapeTextureTable,
+// shapeTextureScale, shapeTextureNeighbours, shapeTextureBlend).
 constexpr uint32_t kExtensionVersionMajor = 1;
-constexpr uint32_t kExtensionVersionMinor = 3;
+constexpr uint32_t kExtensionVersionMinor = 4;
 // The oldest minor version that can hold an asset; the writer declares 1.1 only for an asset that
-// uses smoothnessWeights or shapeCovariances, 1.2 only for one with a background frame and 1.3
-// only for one with a dominance model, so assets without them stay readable as 1.0 by older
+// uses smoothnessWeights or shapeCovariances, 1.2 only for one with a background frame, 1.3
+// only for one with a dominance model and 1.4 only for one with a texture by shape, so assets without them stay readable as 1.0 by older
 // readers.
 constexpr uint32_t kExtensionVersionMinorBase = 0;
 constexpr const char* kExtensionName = "FACET_talking_head";
@@ -142,6 +143,16 @@ struct PhonemeModel {
   std::vector<float> dominance_targets;
   std::vector<float> dominance_weights;
   std::vector<float> dominance_timing;
+  // Optional (1.4), all four or none: the texture by shape (docs/format-spec.md, "Texture by
+  // shape"). After planning, each frame's texture weights become blend * planned + (1 - blend) *
+  // the inverse-distance mean of the texture weights of the `neighbours` rows of the table
+  // nearest to the planned shape (distance over the shape coefficients divided by `scale`).
+  // R x D rows [shape K | texture N] (training frames); K values > 0; 1 <= neighbours <= R;
+  // blend in [0, 1].
+  std::vector<float> shape_texture_table;
+  std::vector<float> shape_texture_scale;
+  uint32_t shape_texture_neighbours = 0;
+  float shape_texture_blend = 0.0f;
 };
 
 // Who and what the asset was made from.

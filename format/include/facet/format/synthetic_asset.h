@@ -40,6 +40,9 @@ struct SyntheticAssetOptions {
   // The phonemes get a dominance model (1.3): the class means as targets, weight 1 (the bilabial
   // class "m" 4 on the shape dimensions), plateau 0.3, both rates 4.
   bool dominance_model = false;
+  // The phonemes get a texture by shape (1.4): one row per prototype, its shape coefficients and
+  // its own texture weight 1; the scale the modes' standard deviations; 2 neighbours, blend 0.5.
+  bool shape_texture = false;
 };
 
 // Builds the asset. Out-of-range options are clamped to the nearest valid value.

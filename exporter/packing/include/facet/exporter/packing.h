@@ -20,6 +20,7 @@
 
 #include "facet/exporter/camera_model.h"
 #include "facet/exporter/dominance_training.h"
+#include "facet/exporter/shape_texture_training.h"
 #include "facet/exporter/layout.h"
 #include "facet/exporter/mesh_topology.h"
 #include "facet/exporter/pdm.h"
@@ -43,6 +44,7 @@ struct TrainedSubject {
   uint32_t reference_prototype = 0;
   TrajectoryModel trajectory;
   DominanceModel dominance;                        // empty targets: the asset has none
+  ShapeTextureModel shape_texture;                 // empty: the asset has no texture by shape
   format::RigidPart rigid;
   bool draco_rigid = false;
 };

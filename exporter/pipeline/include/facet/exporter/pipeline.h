@@ -44,6 +44,11 @@ struct ExportOptions {
   // (--dominance auto|on|off).
   enum class Dominance { kAuto, kOn, kOff };
   Dominance dominance = Dominance::kAuto;
+  // The texture by shape (FACET 1.4): kAuto builds it and keeps it where it lowers the planned
+  // texture's RMSE on the validation utterances by at least 1 %; kOff leaves it out
+  // (--shape-texture auto|off).
+  enum class ShapeTexture { kAuto, kOff };
+  ShapeTexture shape_texture = ShapeTexture::kAuto;
   // At most this many rounds of refining the prototype images for the blends (the reference
   // frame's kept as recorded; it stops earlier once a round gains less than 1 % texture RMS); 0
   // keeps every prototype as recorded, the paper's texture space (--prototype-rounds).

@@ -114,6 +114,13 @@ struct ExportReport {
   std::vector<std::pair<double, double>> dominance_curve;       // (prior strength, validation RMSE)
   int dominance_iterations = 0;
   double dominance_seconds = 0;
+  // The texture by shape (FACET 1.4): the planned texture's validation RMSE without it and with the
+  // best (neighbours, blend) of the grid; kept when at least 1 % lower.
+  bool shape_texture_tried = false, shape_texture_kept = false;
+  int shape_texture_rows = 0, shape_texture_neighbours = 0;
+  double shape_texture_blend = 1.0;
+  double shape_texture_validation_rmse_plan = 0, shape_texture_validation_rmse = 0;
+  double shape_texture_seconds = 0;
   std::vector<UtteranceError> held_out;
   int phoneme_classes = 0;
   // Run.

@@ -1,0 +1,140 @@
+// Texture by shape (FACET_talking_head 1.4, facet/plan.hpp): the planners' texture weights drawn
+// towards those of the table rows nearest in shape, against the spec's formula written out here;
+// the shape left as planned; PlanOptions::shape_texture; bad input to apply_shape_texture.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "sdk_test_support.h"
+
+namespace {
+
+facet::format::Asset shape_texture_asset(bool dominance) {
+  facet::format::SyntheticAssetOptions o = facet_test::small_options();
+  o.shape_texture = true;
+  o.dominance_model = dominance;
+  return facet::format::make_synthetic_asset(o);
+}
+
+// The spec's formula for one frame: y (D values) planned, the table's rows [S | T].
+std::vector<double> reference_texture(const facet::format::PhonemeModel& pm, uint32_t K, const float* y) {
+  const size_t D = pm.parameter_count, R = pm.shape_texture_table.size() / D;
+  std::vector<std::pair<double, size_t>> d;
+  for (size_t r = 0; r < R; ++r) {
+    double s2 = 0;
+    for (size_t k = 0; k < K; ++k) {
+      const double e = (double{y[k]} - pm.shape_texture_table[r * D + k]) / pm.shape_texture_scale[k];
+      s2 += e * e;
+    }
+    d.emplace_back(std::sqrt(s2), r);
+  }
+  std::stable_sort(d.begin(), d.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<double> t(D - K, 0.0);
+  double wsum = 0;
+  for (size_t i = 0; i < pm.shape_texture_neighbours; ++i) {
+    const double w = 1.0 / (0.001 + d[i].first);
+    for (size_t j = K; j < D; ++j) t[j - K] += w * pm.shape_texture_table[d[i].second * D + j];
+    wsum += w;
+  }
+  const double b = pm.shape_texture_blend;
+  for (size_t j = K; j < D; ++j) t[j - K] = b * y[j] + (1 - b) * t[j - K] / wsum;
+  return t;
+}
+
+const std::vector<facet::TimedPhoneme> kPhones = {{"a", 0.1, 0.3}, {"m", 0.3, 0.4}, {"i:", 0.4, 0.7}, {"u:", 0.75, 1.0}};
+
+// Both planners: each frame's texture is the formula applied to the plan without it, and its shape
+// is that plan's.
+TEST(ShapeTexture, PlansFollowTheSpecFormula) {
+  for (bool dominance : {false, true}) {
+    facet::format::Asset asset = shape_texture_asset(dominance);
+    auto& pm = asset.phonemes;
+    // Rows of random texture weights (non-negative, summing to 1), so that the neighbours' mean
+    // differs from every single row.
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    const uint32_t K = asset.shape.mode_count, D = pm.parameter_count;
+    const size_t R = pm.shape_texture_table.size() / D;
+    for (size_t r = 0; r < R; ++r) {
+      float sum = 0;
+      for (uint32_t j = K; j < D; ++j) sum += (pm.shape_texture_table[r * D + j] = u(rng));
+      for (uint32_t j = K; j < D; ++j) pm.shape_texture_table[r * D + j] /= sum;
+    }
+    pm.shape_texture_blend = 0.3f;
+    facet::Avatar avatar;
+    ASSERT_TRUE(facet::Avatar::create(asset, &avatar).ok());
+    ASSERT_TRUE(avatar.has_shape_texture());
+    facet::PlanOptions with, without;
+    without.shape_texture = false;
+    facet::Trajectory a, b;
+    ASSERT_TRUE(facet::plan_trajectory(avatar, kPhones, with, &a).ok());
+    ASSERT_TRUE(facet::plan_trajectory(avatar, kPhones, without, &b).ok());
+    ASSERT_EQ(a.frame_count(), b.frame_count());
+    double moved = 0;
+    for (uint32_t f = 0; f < a.frame_count(); ++f) {
+      const std::vector<double> want = reference_texture(pm, K, b.frame(f).data);
+      for (uint32_t k = 0; k < K; ++k) EXPECT_EQ(a.frame(f)[k], b.frame(f)[k]) << "frame " << f << " shape " << k;
+      for (uint32_t j = K; j < D; ++j) {
+        EXPECT_NEAR(a.frame(f)[j], want[j - K], 1e-6) << "dominance " << dominance << " frame " << f << " dim " << j;
+        moved += std::fabs(double{a.frame(f)[j]} - b.frame(f)[j]);
+      }
+    }
+    EXPECT_GT(moved, 0.1) << "the texture by shape changed nothing";
+  }
+}
+
+// Blend 1 keeps the plan; blend 0 with one neighbour gives the nearest row's texture weights.
+TEST(ShapeTexture, BlendEnds) {
+  const uint32_t K = 2, D = 5;
+  const std::vector<float> table = {0.0f, 0.0f, 1.0f, 0.0f, 0.0f,    // row 0 at the origin
+                                    1.0f, 0.0f, 0.0f, 1.0f, 0.0f,    // row 1 at (1, 0)
+                                    0.0f, 2.0f, 0.0f, 0.0f, 1.0f};   // row 2 at (0, 2): (0, 1) in scale units
+  const std::vector<float> scale = {1.0f, 2.0f};
+  std::vector<float> frames = {0.9f, 0.1f, 0.2f, 0.3f, 0.5f,     // nearest row 1
+                               0.1f, 1.9f, 0.6f, 0.2f, 0.2f};    // nearest row 2 (0.05, 0.95)
+  std::vector<float> keep = frames;
+  ASSERT_EQ(facet::apply_shape_texture(K, D, table, scale, 1, 1.0f, keep), facet::Status::kOk);
+  EXPECT_EQ(keep, frames);
+  ASSERT_EQ(facet::apply_shape_texture(K, D, table, scale, 1, 0.0f, frames), facet::Status::kOk);
+  EXPECT_EQ(std::vector<float>(frames.begin(), frames.begin() + 5), (std::vector<float>{0.9f, 0.1f, 0.0f, 1.0f, 0.0f}));
+  EXPECT_EQ(std::vector<float>(frames.begin() + 5, frames.end()), (std::vector<float>{0.1f, 1.9f, 0.0f, 0.0f, 1.0f}));
+  // The point (0.5, 0) is 0.5 from rows 0 and 1 and farther from row 2: two neighbours get equal
+  // weights, and one neighbour is the lower row of the tie.
+  std::vector<float> mid = {0.5f, 0.0f, 0.0f, 0.0f, 0.0f}, one = mid;
+  ASSERT_EQ(facet::apply_shape_texture(K, D, table, scale, 2, 0.0f, mid), facet::Status::kOk);
+  EXPECT_FLOAT_EQ(mid[2], 0.5f);
+  EXPECT_FLOAT_EQ(mid[3], 0.5f);
+  EXPECT_FLOAT_EQ(mid[4], 0.0f);
+  ASSERT_EQ(facet::apply_shape_texture(K, D, table, scale, 1, 0.0f, one), facet::Status::kOk);
+  EXPECT_EQ(std::vector<float>(one.begin() + 2, one.end()), (std::vector<float>{1.0f, 0.0f, 0.0f}));
+}
+
+TEST(ShapeTexture, BadInput) {
+  const std::vector<float> table = {0.0f, 1.0f, 0.0f, 1.0f, 0.0f, 1.0f};   // 2 rows of D = 3
+  const std::vector<float> scale = {1.0f};
+  std::vector<float> frames = {0.5f, 0.5f, 0.5f};
+  using facet::Status;
+  EXPECT_EQ(facet::apply_shape_texture(1, 3, table, scale, 0, 0.5f, frames), Status::kInvalidArgument);
+  EXPECT_EQ(facet::apply_shape_texture(1, 3, table, scale, 3, 0.5f, frames), Status::kInvalidArgument);
+  EXPECT_EQ(facet::apply_shape_texture(1, 3, table, scale, 1, 1.5f, frames), Status::kInvalidArgument);
+  EXPECT_EQ(facet::apply_shape_texture(1, 3, table, scale, 1, NAN, frames), Status::kInvalidArgument);
+  const std::vector<float> zero = {0.0f};
+  EXPECT_EQ(facet::apply_shape_texture(1, 3, table, zero, 1, 0.5f, frames), Status::kInvalidArgument);
+  const std::vector<float> partial(table.begin(), table.end() - 1);
+  EXPECT_EQ(facet::apply_shape_texture(1, 3, partial, scale, 1, 0.5f, frames), Status::kBufferSize);
+  std::vector<float> short_frames = {0.5f, 0.5f};
+  EXPECT_EQ(facet::apply_shape_texture(1, 3, table, scale, 1, 0.5f, short_frames), Status::kBufferSize);
+  EXPECT_EQ(facet::apply_shape_texture(0, 3, table, scale, 1, 0.5f, frames), Status::kBufferSize);
+  EXPECT_EQ(frames, (std::vector<float>{0.5f, 0.5f, 0.5f}));   // untouched by every refusal
+  // An avatar refuses an asset whose table is not whole rows.
+  facet::format::Asset asset = shape_texture_asset(false);
+  asset.phonemes.shape_texture_table.pop_back();
+  facet::Avatar avatar;
+  EXPECT_FALSE(facet::Avatar::create(asset, &avatar).ok());
+}
+
+}  // namespace

@@ -781,6 +781,15 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     }
   }
 
+  // The texture by shape's k-d tree, built once here.
+  std::vector<uint32_t> st_order;
+  std::vector<RowTreeNode> st_nodes;
+  if (!a.phonemes.shape_texture_table.empty()) {
+    const size_t D = size_t{K} + N;
+    build_row_tree(a.phonemes.shape_texture_table.data(), a.phonemes.shape_texture_table.size() / D, K, D,
+                   a.phonemes.shape_texture_scale.data(), &st_order, &st_nodes);
+  }
+
   // Two passes: measure, allocate once, place.
   auto pack = [&](std::byte* base, Data* d) -> size_t {
     BlockPacker p(base);
@@ -822,6 +831,8 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     const bool by_shape = !ph.shape_texture_table.empty();
     const float* st_table = by_shape ? p.copy(ph.shape_texture_table.data(), ph.shape_texture_table.size()) : nullptr;
     const float* st_scale = by_shape ? p.copy(ph.shape_texture_scale.data(), ph.shape_texture_scale.size()) : nullptr;
+    const uint32_t* st_ord = by_shape ? p.copy(st_order.data(), st_order.size()) : nullptr;
+    const RowTreeNode* st_tree = by_shape ? p.copy(st_nodes.data(), st_nodes.size()) : nullptr;
     const char* str = p.copy(strings.data(), strings.size());
     const uint32_t* cn = p.copy(class_names.data(), C);
     uint32_t* inv_sym = p.place<uint32_t>(inv.size());
@@ -907,6 +918,8 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       d->dominance_timing = dom_g;
       d->shape_texture_table = st_table;
       d->shape_texture_scale = st_scale;
+      d->shape_texture_order = st_ord;
+      d->shape_texture_nodes = st_tree;
       d->shape_texture_rows = by_shape ? static_cast<uint32_t>(ph.shape_texture_table.size() / (size_t{K} + N)) : 0;
       d->shape_texture_neighbours = by_shape ? ph.shape_texture_neighbours : 0;
       d->shape_texture_blend = by_shape ? ph.shape_texture_blend : 1.0f;

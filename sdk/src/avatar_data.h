@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "facet/avatar.hpp"
+#include "row_tree.h"
 
 namespace facet {
 
@@ -92,9 +93,12 @@ struct Avatar::Data {
   const float* dominance_targets = nullptr;
   const float* dominance_weights = nullptr;
   const float* dominance_timing = nullptr;
-  // The texture by shape (all null / 0 without one): R x D table rows, K scales, k, blend.
+  // The texture by shape (all null / 0 without one): R x D table rows, K scales, k, blend, and
+  // the k-d tree over the rows built at load (row_tree.h).
   const float* shape_texture_table = nullptr;
   const float* shape_texture_scale = nullptr;
+  const uint32_t* shape_texture_order = nullptr;
+  const RowTreeNode* shape_texture_nodes = nullptr;
   uint32_t shape_texture_rows = 0;
   uint32_t shape_texture_neighbours = 0;
   float shape_texture_blend = 1.0f;

@@ -14,6 +14,7 @@
 #include "facet/avatar.hpp"
 #include "facet/plan.hpp"
 #include "frame_geometry.h"
+#include "row_tree.h"
 
 namespace facet {
 
@@ -236,13 +237,36 @@ Status evaluate_dominance(Span<const DominanceSegment> segments, uint32_t class_
   return Status::kOk;
 }
 
+// Each frame's texture weights drawn towards its nearest rows' (plan.hpp, "Texture by shape").
+static void blend_shape_texture(const RowTree& tree, size_t neighbours, double blend, size_t F, float* frames) {
+  const size_t K = tree.K, D = tree.D;
+  RowSearch search;
+  std::vector<double> mean(D - K);
+  for (size_t f = 0; f < F; ++f) {
+    float* y = frames + f * D;
+    const std::vector<std::pair<double, uint32_t>>& best = search.nearest(tree, y, neighbours);
+    std::fill(mean.begin(), mean.end(), 0.0);
+    double wsum = 0;
+    for (const auto& [s2, r] : best) {
+      const double w = 1.0 / (kShapeTextureDistanceOffset + std::sqrt(s2));
+      const float* row = tree.table + size_t{r} * D;
+      for (size_t j = K; j < D; ++j) mean[j - K] += w * row[j];
+      wsum += w;
+    }
+    for (size_t j = K; j < D; ++j) y[j] = static_cast<float>(blend * y[j] + (1.0 - blend) * mean[j - K] / wsum);
+  }
+}
+
 struct TrajectoryBuilder {
+  // The texture by shape with the tree built at load (as apply_shape_texture, which builds one).
   static Status shape_texture(const Avatar::Data& d, Trajectory* tr) {
-    const size_t D = size_t{d.mode_count} + d.prototype_count;
-    return apply_shape_texture(d.mode_count, static_cast<uint32_t>(D),
-                               Span<const float>(d.shape_texture_table, size_t{d.shape_texture_rows} * D),
-                               Span<const float>(d.shape_texture_scale, d.mode_count), d.shape_texture_neighbours,
-                               d.shape_texture_blend, Span<float>(tr->frames_.data(), tr->frames_.size()));
+    const size_t K = d.mode_count, D = size_t{d.mode_count} + d.prototype_count, F = tr->frame_count_;
+    for (size_t i = 0; i < F * D; i += D)
+      for (size_t j = 0; j < K; ++j)
+        if (!std::isfinite(tr->frames_[i + j])) return Status::kNonFinite;
+    const RowTree tree{d.shape_texture_table, d.shape_texture_scale, K, D, d.shape_texture_order, d.shape_texture_nodes};
+    blend_shape_texture(tree, d.shape_texture_neighbours, d.shape_texture_blend, F, tr->frames_.data());
+    return Status::kOk;
   }
 
   static Error plan(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, const PlanOptions& options,
@@ -460,32 +484,13 @@ Status apply_shape_texture(uint32_t shape_mode_count, uint32_t parameter_count, 
   if (neighbours < 1 || neighbours > R || !(blend >= 0 && blend <= 1)) return Status::kInvalidArgument;
   for (size_t j = 0; j < K; ++j)
     if (!(scale[j] > 0) || !std::isfinite(scale[j])) return Status::kInvalidArgument;
-  std::vector<std::pair<double, uint32_t>> dist(R);
-  std::vector<double> mean(D - K);
-  const double b = blend;
-  for (size_t f = 0; f < F; ++f) {
-    float* y = frames.data + f * D;
-    for (size_t r = 0; r < R; ++r) {
-      const float* row = table.data + r * D;
-      double s2 = 0;
-      for (size_t j = 0; j < K; ++j) {
-        const double e = (static_cast<double>(y[j]) - row[j]) / scale[j];
-        s2 += e * e;
-      }
-      dist[r] = {s2, static_cast<uint32_t>(r)};
-    }
-    // The nearest rows; the pairs order by distance, then by row, so ties go to the lower row.
-    std::partial_sort(dist.begin(), dist.begin() + neighbours, dist.end());
-    std::fill(mean.begin(), mean.end(), 0.0);
-    double wsum = 0;
-    for (size_t i = 0; i < neighbours; ++i) {
-      const double w = 1.0 / (kShapeTextureDistanceOffset + std::sqrt(dist[i].first));
-      const float* row = table.data + size_t{dist[i].second} * D;
-      for (size_t j = K; j < D; ++j) mean[j - K] += w * row[j];
-      wsum += w;
-    }
-    for (size_t j = K; j < D; ++j) y[j] = static_cast<float>(b * y[j] + (1.0 - b) * mean[j - K] / wsum);
-  }
+  for (size_t f = 0; f < F; ++f)
+    for (size_t j = 0; j < K; ++j)
+      if (!std::isfinite(frames[f * D + j])) return Status::kNonFinite;
+  std::vector<uint32_t> order;
+  std::vector<RowTreeNode> nodes;
+  build_row_tree(table.data, R, K, D, scale.data, &order, &nodes);
+  blend_shape_texture(RowTree{table.data, scale.data, K, D, order.data(), nodes.data()}, neighbours, blend, F, frames.data);
   return Status::kOk;
 }
 

@@ -283,6 +283,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
   if (opt.planner == Planner::kDominance && !avatar.has_dominance_model())
     return fail(opt.subject_path + ": --planner dominance, but the subject has no dominance model");
   rep->planner = opt.planner == Planner::kGaussian || !avatar.has_dominance_model() ? "gaussian" : "dominance";
+  rep->shape_texture = opt.shape_texture && avatar.has_shape_texture();
   Corpus corpus;
   fe = Corpus::open(opt.corpus_dir, &corpus);
   if (!fe.ok()) return fail(opt.corpus_dir + ": " + fe.to_string());
@@ -443,7 +444,8 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       fitted.resize(F, D);
       for (uint32_t k = 0; k < F; ++k, ++i)
         std::copy(fits[i].parameters.begin(), fits[i].parameters.end(), fitted.row(k));
-      if (!plan_track(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kPlanned)], &err, opt.planner))
+      if (!plan_track(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kPlanned)], &err, opt.planner,
+                      opt.shape_texture))
         return fail("utterance " + u.id + ": " + err);
       step_baseline(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kStepBaseline)]);
       linear_baseline(avatar, phones, F, &tracks[h][static_cast<int>(Variant::kLinearBaseline)]);
@@ -863,7 +865,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
                                  {&tracks[0][static_cast<int>(Variant::kPlanned)], cv::Scalar(40, 40, 220),
                                   "planned (" + rep->planner + ")"}};
     if (rep->planner == "dominance") {
-      if (!plan_track(avatar, phones, tracks[0][0].frames, &gaussian, &err, Planner::kGaussian))
+      if (!plan_track(avatar, phones, tracks[0][0].frames, &gaussian, &err, Planner::kGaussian, opt.shape_texture))
         return fail("utterance " + utts[held[0]].id + ": " + err);
       curves.push_back({&gaussian, cv::Scalar(200, 120, 30), "planned (gaussian)"});
     }
@@ -942,6 +944,7 @@ std::string report_json(const EvalReport& rep) {
   j["frames"] = rep.frames;
   j["mirror_far_side"] = rep.mirror_far_side;
   j["planner"] = rep.planner;
+  j["shape_texture"] = rep.shape_texture;
   j["trajectory_figure"] = rep.trajectory_figure;
   j["closeup_figure"] = rep.closeup_figure;
   j["closeup_frame"] = rep.closeup_frame;

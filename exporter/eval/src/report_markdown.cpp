@@ -52,6 +52,11 @@ std::string report_markdown(const EvalReport& rep, const std::string& image_dir,
                "plans with it; `facet-eval --planner gaussian` scores the class Gaussians after Ezzat et al. "
                "instead (docs/exporter-decisions.md has both).\n"
              : "The subject is planned with its class Gaussians and smoothness (Ezzat et al. 2002).\n")
+     << (rep.shape_texture
+             ? "  The subject also carries a texture by shape (FACET_talking_head 1.4): the SDK draws each planned "
+               "frame's texture weights towards those of the training frames nearest in shape; "
+               "`facet-eval --shape-texture off` scores the plan without it.\n"
+             : "")
      << "- **step baseline** — each phoneme's class mean held for the phoneme's duration.\n"
      << "- **linear baseline** — the class means placed at the phoneme centres, linearly interpolated.\n\n"
      << "All four use the head pose fitted to the frame's landmarks, so they differ only in the shape and texture "

@@ -54,10 +54,11 @@ std::vector<uint32_t> frame_classes(const Avatar& avatar, const std::vector<Time
 }
 
 bool plan_track(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, uint32_t frame_count,
-                ParameterTrack* out, std::string* error, Planner planner) {
+                ParameterTrack* out, std::string* error, Planner planner, bool shape_texture) {
   Trajectory traj;
   PlanOptions po;
   po.planner = planner;
+  po.shape_texture = shape_texture;
   const Error e = plan_trajectory(avatar, phonemes, po, &traj);
   if (!e.ok()) {
     if (error) *error = std::string(status_name(e.status)) + ": " + e.message;

@@ -15,13 +15,15 @@ void usage(FILE* f) {
                "usage: facet-eval SUBJECT.glb CORPUS --held-out N [--json report.json] [--figures DIR]\n"
                "                  [--markdown FILE [--markdown-images DIR] [--command TEXT]]\n"
                "                  [--threads N] [--frame-step K] [--strip-frames N] [--mirror]\n"
-               "                  [--planner auto|gaussian|dominance] [--require-targets] [--quiet]\n"
+               "                  [--planner auto|gaussian|dominance] [--shape-texture on|off]\n"
+               "                  [--require-targets] [--quiet]\n"
                "Fits, plans and synthesizes the last N utterances of CORPUS (those facet-export --hold-out N\n"
                "left out) at view 1, view 2 and every novel yaw of truth/, and scores them against the truth.\n"
                "--mirror: a yaw far on the side the capture views never saw is drawn as the mirror image of the\n"
                "captured side (default: as captured).\n"
                "--planner: the trajectory model that plans the planned frames (default auto: the dominance\n"
                "model where the subject has one, as the SDK plans; gaussian: the class Gaussians).\n"
+               "--shape-texture: off plans without the subject's texture by shape (default on, as the SDK).\n"
                "Exit 0 when scored (1 with --require-targets if a target of issue 7 is missed), 2 on error.\n");
 }
 
@@ -90,6 +92,14 @@ int main(int argc, char** argv) {
       else if (v == "dominance") opt.planner = facet::Planner::kDominance;
       else {
         std::fprintf(stderr, "facet-eval: --planner needs auto, gaussian or dominance\n");
+        return 2;
+      }
+    } else if (a == "--shape-texture") {
+      const std::string v = value("--shape-texture");
+      if (v == "on") opt.shape_texture = true;
+      else if (v == "off") opt.shape_texture = false;
+      else {
+        std::fprintf(stderr, "facet-eval: --shape-texture needs on or off\n");
         return 2;
       }
     } else if (a == "--require-targets") {

@@ -211,8 +211,10 @@ constexpr double kShapeTextureDistanceOffset = 1e-3;
 
 // Applies the texture by shape to `frames` (F x D floats, row-major, D = K + N): `table` holds
 // R x D rows, `scale` K values > 0, 1 <= neighbours <= R, blend in [0, 1]. kBufferSize for sizes
-// that do not fit, kInvalidArgument for bad neighbours, blend or scale. Allocates R pairs.
-// Thread safety: reentrant. Costs about F R K multiply-adds.
+// that do not fit, kInvalidArgument for bad neighbours, blend or scale, kNonFinite for a frame
+// whose shape is not finite; the frames are untouched on every error. Finds each frame's rows in
+// a k-d tree built over the table (exactly the rows a full sort would give); allocates the tree,
+// about R (K + 3) doubles. Thread safety: reentrant.
 Status apply_shape_texture(uint32_t shape_mode_count, uint32_t parameter_count, Span<const float> table,
                            Span<const float> scale, uint32_t neighbours, float blend, Span<float> frames);
 

@@ -138,3 +138,59 @@ TEST(ShapeTexture, BadInput) {
 }
 
 }  // namespace
+
+namespace {
+
+// A table as large as a subject's (thousands of rows, five shape modes, rows clustered and some
+// repeated so that ties occur): the tree search gives the spec formula's result for every frame.
+TEST(ShapeTexture, LargeTablesMatchTheFullSort) {
+  facet::format::PhonemeModel pm;
+  const uint32_t K = 5, N = 6, D = K + N;
+  pm.parameter_count = D;
+  std::mt19937 rng(17);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int r = 0; r < 3000; ++r) {
+    std::vector<float> row(D);
+    if (r % 50 == 49) {
+      row.assign(pm.shape_texture_table.end() - D, pm.shape_texture_table.end());   // a repeated row
+      row[K] = 1.0f - row[K];
+    } else {
+      const float c = static_cast<float>(r % 7);   // seven clusters along the first mode
+      for (uint32_t k = 0; k < K; ++k) row[k] = (k == 0 ? c : 0.0f) + (k == 3 ? 0.01f : 0.3f) * g(rng);
+      for (uint32_t j = K; j < D; ++j) row[j] = u(rng);
+    }
+    pm.shape_texture_table.insert(pm.shape_texture_table.end(), row.begin(), row.end());
+  }
+  pm.shape_texture_scale = {2.0f, 0.5f, 1.0f, 0.02f, 1.0f};
+  pm.shape_texture_blend = 0.2f;
+  for (uint32_t k : {1u, 16u, 32u}) {
+    pm.shape_texture_neighbours = k;
+    std::vector<float> frames;
+    for (int f = 0; f < 200; ++f) {
+      for (uint32_t j = 0; j < K; ++j) frames.push_back(j == 0 ? 7 * u(rng) - 0.5f : 0.4f * g(rng));
+      for (uint32_t j = K; j < D; ++j) frames.push_back(u(rng));
+    }
+    // Some frames exactly on a row, and on a repeated pair of rows (equal distances).
+    std::copy(pm.shape_texture_table.begin(), pm.shape_texture_table.begin() + D, frames.begin());
+    std::copy(pm.shape_texture_table.begin() + 49 * D, pm.shape_texture_table.begin() + 50 * D, frames.begin() + D);
+    std::vector<float> got = frames;
+    ASSERT_EQ(facet::apply_shape_texture(K, D, pm.shape_texture_table, pm.shape_texture_scale, k, pm.shape_texture_blend, got),
+              facet::Status::kOk);
+    for (size_t f = 0; f * D < frames.size(); ++f) {
+      const std::vector<double> want = reference_texture(pm, K, frames.data() + f * D);
+      for (uint32_t j = K; j < D; ++j)
+        ASSERT_NEAR(got[f * D + j], want[j - K], 1e-6) << "k " << k << " frame " << f << " dim " << j;
+    }
+  }
+}
+
+TEST(ShapeTexture, NonFiniteShapesAreRefused) {
+  const std::vector<float> table = {0.0f, 1.0f, 0.0f, 1.0f, 0.0f, 1.0f};
+  const std::vector<float> scale = {1.0f};
+  std::vector<float> frames = {0.5f, 0.5f, 0.5f, NAN, 0.5f, 0.5f};
+  EXPECT_EQ(facet::apply_shape_texture(1, 3, table, scale, 1, 0.5f, frames), facet::Status::kNonFinite);
+  EXPECT_EQ(frames[1], 0.5f);   // the first frame untouched too
+}
+
+}  // namespace

@@ -73,6 +73,9 @@ struct EvalOptions {
   // --planner: which of the asset's trajectory models plans the "planned" variant (PlanOptions::
   // planner; default: as the SDK plans, the dominance model where the asset has one).
   Planner planner = Planner::kAuto;
+  // --shape-texture off: the planned variant without the asset's texture by shape
+  // (PlanOptions::shape_texture; default: as the SDK plans, with it where the asset has one).
+  bool shape_texture = true;
   std::function<void(const std::string&)> progress;   // one line per event; may be empty
 };
 
@@ -136,6 +139,7 @@ struct EvalReport {
   uint32_t layout_triangles[2] = {0, 0};   // of them, in each view's layout
   bool mirror_far_side = false;   // EvalOptions::mirror_far_side of the run
   std::string planner;            // the model that planned: "dominance" or "gaussian"
+  bool shape_texture = false;     // the planned texture drawn towards the rows nearest in shape (1.4)
   std::vector<TargetScores> targets;
   TrajectoryScores trajectory[kVariantCount];
   std::vector<UtteranceScores> utterances;

@@ -46,9 +46,10 @@ std::vector<uint32_t> frame_classes(const Avatar& avatar, const std::vector<Time
 // The utterance planned by facet::plan_trajectory and sampled with Trajectory::sample at
 // t = i / rate for i < frame_count (times past the plan's end are clamped by sample(); texture
 // weights are thereby clamped >= 0 and renormalized, exactly what an application synthesizes).
-// Returns false with *error set if planning fails.
+// `planner` and `shape_texture` as PlanOptions'. Returns false with *error set if planning fails.
 bool plan_track(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, uint32_t frame_count,
-                ParameterTrack* out, std::string* error, Planner planner = Planner::kAuto);
+                ParameterTrack* out, std::string* error, Planner planner = Planner::kAuto,
+                bool shape_texture = true);
 
 // Baseline 1: every frame takes the class mean of its phoneme (a step function).
 void step_baseline(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, uint32_t frame_count,

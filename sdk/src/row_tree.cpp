@@ -1,0 +1,117 @@
+// The texture by shape's k-d tree (row_tree.h).
+#include "row_tree.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace facet {
+namespace {
+
+constexpr size_t kLeafRows = 8;
+
+struct Builder {
+  const std::vector<double>& z;
+  size_t K;
+  std::vector<uint32_t>& order;
+  std::vector<RowTreeNode>& nodes;
+
+  uint32_t build(size_t begin, size_t end) {
+    const uint32_t id = static_cast<uint32_t>(nodes.size());
+    RowTreeNode leaf;
+    leaf.begin = static_cast<uint32_t>(begin);
+    leaf.end = static_cast<uint32_t>(end);
+    nodes.push_back(leaf);
+    if (end - begin <= kLeafRows) return id;
+    size_t dim = 0;
+    double widest = -1;
+    for (size_t j = 0; j < K; ++j) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (size_t i = begin; i < end; ++i) {
+        const double v = z[size_t{order[i]} * K + j];
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+      if (hi - lo > widest) widest = hi - lo, dim = j;
+    }
+    if (!(widest > 0)) return id;   // every row alike: one leaf
+    const size_t mid = begin + (end - begin) / 2;
+    std::nth_element(order.begin() + static_cast<std::ptrdiff_t>(begin), order.begin() + static_cast<std::ptrdiff_t>(mid),
+                     order.begin() + static_cast<std::ptrdiff_t>(end),
+                     [&](uint32_t a, uint32_t b) { return z[size_t{a} * K + dim] < z[size_t{b} * K + dim]; });
+    const double split = z[size_t{order[mid]} * K + dim];
+    const uint32_t left = build(begin, mid), right = build(mid, end);
+    nodes[id].dim = static_cast<int32_t>(dim);
+    nodes[id].split = split;
+    nodes[id].left = left;
+    nodes[id].right = right;
+    return id;
+  }
+};
+
+}  // namespace
+
+void build_row_tree(const float* table, size_t rows, size_t K, size_t D, const float* scale,
+                    std::vector<uint32_t>* order, std::vector<RowTreeNode>* nodes) {
+  std::vector<double> z(rows * K);
+  for (size_t r = 0; r < rows; ++r)
+    for (size_t j = 0; j < K; ++j) z[r * K + j] = static_cast<double>(table[r * D + j]) / scale[j];
+  order->resize(rows);
+  for (size_t r = 0; r < rows; ++r) (*order)[r] = static_cast<uint32_t>(r);
+  nodes->clear();
+  nodes->reserve(4 * rows / kLeafRows + 1);
+  Builder b{z, K, *order, *nodes};
+  b.build(0, rows);
+}
+
+const std::vector<std::pair<double, uint32_t>>& RowSearch::nearest(const RowTree& t, const float* y, size_t k) {
+  best_.clear();
+  k_ = k;
+  q_.resize(t.K);
+  off_.assign(t.K, 0.0);
+  for (size_t j = 0; j < t.K; ++j) q_[j] = static_cast<double>(y[j]) / t.scale[j];
+  visit(t, 0, y, 0.0);
+  std::sort_heap(best_.begin(), best_.end());
+  return best_;
+}
+
+// `bound`: a lower bound of the squared distance (in scale units) from the query to any row of the
+// node, the sum over coordinates of how far the query lies outside the node's cell (off_).
+void RowSearch::visit(const RowTree& t, uint32_t id, const float* y, double bound) {
+  const RowTreeNode& n = t.nodes[id];
+  if (n.dim < 0) {
+    for (uint32_t i = n.begin; i < n.end; ++i) {
+      const uint32_t r = t.order[i];
+      // The squared distance exactly as the specification writes it.
+      const float* row = t.table + size_t{r} * t.D;
+      double s2 = 0;
+      for (size_t j = 0; j < t.K; ++j) {
+        const double e = (static_cast<double>(y[j]) - row[j]) / t.scale[j];
+        s2 += e * e;
+      }
+      const std::pair<double, uint32_t> c(s2, r);
+      if (best_.size() < k_) {
+        best_.push_back(c);
+        std::push_heap(best_.begin(), best_.end());
+      } else if (c < best_.front()) {
+        std::pop_heap(best_.begin(), best_.end());
+        best_.back() = c;
+        std::push_heap(best_.begin(), best_.end());
+      }
+    }
+    return;
+  }
+  const size_t dim = static_cast<size_t>(n.dim);
+  const double d = q_[dim] - n.split;
+  visit(t, d <= 0 ? n.left : n.right, y, bound);
+  // The far cell lies at least |d| away along dim: the bound with this coordinate's term
+  // replaced. A margin covers the rounding between z and the distances computed from the table.
+  const double old = off_[dim];
+  const double far_bound = bound - old * old + d * d;
+  if (best_.size() < k_ || far_bound * (1.0 - 1e-9) <= best_.front().first) {
+    off_[dim] = d;
+    visit(t, d <= 0 ? n.right : n.left, y, far_bound);
+    off_[dim] = old;
+  }
+}
+
+}  // namespace facet

@@ -1311,6 +1311,7 @@ Status Exporter::step_trajectory() {
       } else {
         failure = st.to_string();
         dominance = DominanceModel();
+        split_dominance = DominanceModel();   // the asset plans with the Gaussians
       }
     }
     if (!failure.empty()) rep_->warnings.push_back("dominance model not fitted (the asset plans with the Gaussians): " + failure);
@@ -1338,7 +1339,8 @@ Status Exporter::step_trajectory() {
                : plan_with_model(tuned, tu.phonemes, rate, tu.parameters.rows(), tuned.smoothness, &plans[v]);
       if (!st.ok()) return st;
     }
-    // The texture dimensions' RMSE over the validation frames, in the split's spread units.
+    // The texture dimensions' RMSE over the validation frames, in the split's spread units, with
+    // the weights clipped at 0 and renormalized as the SDK samples them (Trajectory::sample).
     auto texture_rmse = [&](const ShapeTextureModel* m, double* out) -> Status {
       double se = 0;
       long n = 0;
@@ -1347,6 +1349,12 @@ Status Exporter::step_trajectory() {
         if (m) {
           const Status s = apply_shape_texture_model(*m, K, &y);
           if (!s.ok()) return s;
+        }
+        for (Eigen::Index f = 0; f < y.rows(); ++f) {
+          auto t = y.row(f).tail(N);
+          t = t.cwiseMax(0.0);
+          const double sum = t.sum();
+          if (sum > 0) t /= sum;
         }
         const Eigen::MatrixXd e = (y.rightCols(N) - val[v].parameters.rightCols(N)) * tscale.tail(N).cwiseInverse().asDiagonal();
         se += e.squaredNorm();

@@ -10,8 +10,9 @@ namespace {
 constexpr size_t kLeafRows = 8;
 
 struct Builder {
+  const float* table;
   const std::vector<double>& z;
-  size_t K;
+  size_t K, D;
   std::vector<uint32_t>& order;
   std::vector<RowTreeNode>& nodes;
 
@@ -35,10 +36,11 @@ struct Builder {
     }
     if (!(widest > 0)) return id;   // every row alike: one leaf
     const size_t mid = begin + (end - begin) / 2;
+    // By the table's values (not z, whose rounding could tie rows that differ).
     std::nth_element(order.begin() + static_cast<std::ptrdiff_t>(begin), order.begin() + static_cast<std::ptrdiff_t>(mid),
                      order.begin() + static_cast<std::ptrdiff_t>(end),
-                     [&](uint32_t a, uint32_t b) { return z[size_t{a} * K + dim] < z[size_t{b} * K + dim]; });
-    const double split = z[size_t{order[mid]} * K + dim];
+                     [&](uint32_t a, uint32_t b) { return table[size_t{a} * D + dim] < table[size_t{b} * D + dim]; });
+    const float split = table[size_t{order[mid]} * D + dim];
     const uint32_t left = build(begin, mid), right = build(mid, end);
     nodes[id].dim = static_cast<int32_t>(dim);
     nodes[id].split = split;
@@ -59,16 +61,15 @@ void build_row_tree(const float* table, size_t rows, size_t K, size_t D, const f
   for (size_t r = 0; r < rows; ++r) (*order)[r] = static_cast<uint32_t>(r);
   nodes->clear();
   nodes->reserve(4 * rows / kLeafRows + 1);
-  Builder b{z, K, *order, *nodes};
+  Builder b{table, z, K, D, *order, *nodes};
   b.build(0, rows);
 }
 
 const std::vector<std::pair<double, uint32_t>>& RowSearch::nearest(const RowTree& t, const float* y, size_t k) {
   best_.clear();
   k_ = k;
-  q_.resize(t.K);
+  if (k == 0) return best_;
   off_.assign(t.K, 0.0);
-  for (size_t j = 0; j < t.K; ++j) q_[j] = static_cast<double>(y[j]) / t.scale[j];
   visit(t, 0, y, 0.0);
   std::sort_heap(best_.begin(), best_.end());
   return best_;
@@ -101,10 +102,12 @@ void RowSearch::visit(const RowTree& t, uint32_t id, const float* y, double boun
     return;
   }
   const size_t dim = static_cast<size_t>(n.dim);
-  const double d = q_[dim] - n.split;
+  // As the leaf computes a row's term: the far side's rows lie beyond the split, so their term in
+  // this coordinate is at least d * d (the rounding is monotone).
+  const double d = (static_cast<double>(y[dim]) - static_cast<double>(n.split)) / t.scale[dim];
   visit(t, d <= 0 ? n.left : n.right, y, bound);
   // The far cell lies at least |d| away along dim: the bound with this coordinate's term
-  // replaced. A margin covers the rounding between z and the distances computed from the table.
+  // replaced. The margin covers the bound's other order of summation.
   const double old = off_[dim];
   const double far_bound = bound - old * old + d * d;
   if (best_.size() < k_ || far_bound * (1.0 - 1e-9) <= best_.front().first) {

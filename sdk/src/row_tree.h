@@ -14,11 +14,13 @@ struct RowTreeNode {
   uint32_t begin = 0, end = 0;   // the rows order[begin, end)
   int32_t dim = -1;              // -1: a leaf
   uint32_t left = 0, right = 0;  // children (internal nodes)
-  double split = 0;              // left rows have z[dim] <= split, right rows z[dim] >= split
+  float split = 0;               // left rows have table[r * D + dim] <= split, right rows >= split
 };
 
-// Fills `order` (R row indices) and `nodes` (root first) for the rows' shape parts in scale units
-// (z = table[r * D + j] / scale[j], j < K). Allocates.
+// Fills `order` (R row indices) and `nodes` (root first) over the rows' shape parts: each node
+// splits its rows at the median of the coordinate with the widest spread in scale units, by the
+// table's own values, so that the search's bound is computed exactly as its distances are.
+// Allocates.
 void build_row_tree(const float* table, size_t rows, size_t K, size_t D, const float* scale,
                     std::vector<uint32_t>* order, std::vector<RowTreeNode>* nodes);
 
@@ -34,13 +36,13 @@ struct RowTree {
 // The search's state, reusable across frames.
 class RowSearch {
  public:
-  // The k nearest rows to shape y (K values), sorted by (squared distance, row).
+  // The k nearest rows to shape y (K values), sorted by (squared distance, row); none for k 0.
   const std::vector<std::pair<double, uint32_t>>& nearest(const RowTree& t, const float* y, size_t k);
 
  private:
   void visit(const RowTree& t, uint32_t node, const float* y, double bound);
   std::vector<std::pair<double, uint32_t>> best_;
-  std::vector<double> q_, off_;
+  std::vector<double> off_;
   size_t k_ = 0;
 };
 

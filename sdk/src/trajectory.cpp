@@ -487,6 +487,8 @@ Status apply_shape_texture(uint32_t shape_mode_count, uint32_t parameter_count, 
   for (size_t f = 0; f < F; ++f)
     for (size_t j = 0; j < K; ++j)
       if (!std::isfinite(frames[f * D + j])) return Status::kNonFinite;
+  for (size_t i = 0; i < table.size; ++i)
+    if (!std::isfinite(table[i])) return Status::kNonFinite;
   std::vector<uint32_t> order;
   std::vector<RowTreeNode> nodes;
   build_row_tree(table.data, R, K, D, scale.data, &order, &nodes);

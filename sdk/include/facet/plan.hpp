@@ -204,15 +204,15 @@ Status evaluate_dominance(Span<const DominanceSegment> segments, uint32_t class_
 //     b T_f + (1 - b) sum_j w_j T^(j) / sum_j w_j,   w_j = 1 / (kShapeTextureDistanceOffset + dist_j),
 //
 // the T^(j) the texture parts of the `neighbours` table rows nearest to the frame's planned shape
-// S_f, dist_j = sqrt(sum_k ((S_f,k - S^(j)_k) / scale_k)^2) over the shape part of row j, ties
-// going to the lower row; b is `blend`. The shape is left as planned. The exporter's table holds
+// S_f, dist_j = sqrt(sum_k ((S_f,k - S^(j)_k) / scale_k)^2) over the shape part of row j (rows
+// ordered by the squared distance, ties going to the lower row); b is `blend`. The shape is left as planned. The exporter's table holds
 // the fitted training frames.
 constexpr double kShapeTextureDistanceOffset = 1e-3;
 
 // Applies the texture by shape to `frames` (F x D floats, row-major, D = K + N): `table` holds
 // R x D rows, `scale` K values > 0, 1 <= neighbours <= R, blend in [0, 1]. kBufferSize for sizes
-// that do not fit, kInvalidArgument for bad neighbours, blend or scale, kNonFinite for a frame
-// whose shape is not finite; the frames are untouched on every error. Finds each frame's rows in
+// that do not fit, kInvalidArgument for bad neighbours, blend or scale, kNonFinite for a table
+// value or a frame's shape that is not finite; the frames are untouched on every error. Finds each frame's rows in
 // a k-d tree built over the table (exactly the rows a full sort would give); allocates the tree,
 // about R (K + 3) doubles. Thread safety: reentrant.
 Status apply_shape_texture(uint32_t shape_mode_count, uint32_t parameter_count, Span<const float> table,

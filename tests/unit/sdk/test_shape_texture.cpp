@@ -23,6 +23,7 @@ facet::format::Asset shape_texture_asset(bool dominance) {
 // The spec's formula for one frame: y (D values) planned, the table's rows [S | T].
 std::vector<double> reference_texture(const facet::format::PhonemeModel& pm, uint32_t K, const float* y) {
   const size_t D = pm.parameter_count, R = pm.shape_texture_table.size() / D;
+  // Every row's squared distance, then a full sort by (squared distance, row).
   std::vector<std::pair<double, size_t>> d;
   for (size_t r = 0; r < R; ++r) {
     double s2 = 0;
@@ -30,13 +31,13 @@ std::vector<double> reference_texture(const facet::format::PhonemeModel& pm, uin
       const double e = (double{y[k]} - pm.shape_texture_table[r * D + k]) / pm.shape_texture_scale[k];
       s2 += e * e;
     }
-    d.emplace_back(std::sqrt(s2), r);
+    d.emplace_back(s2, r);
   }
-  std::stable_sort(d.begin(), d.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(d.begin(), d.end());
   std::vector<double> t(D - K, 0.0);
   double wsum = 0;
   for (size_t i = 0; i < pm.shape_texture_neighbours; ++i) {
-    const double w = 1.0 / (0.001 + d[i].first);
+    const double w = 1.0 / (0.001 + std::sqrt(d[i].first));
     for (size_t j = K; j < D; ++j) t[j - K] += w * pm.shape_texture_table[d[i].second * D + j];
     wsum += w;
   }
@@ -141,46 +142,118 @@ TEST(ShapeTexture, BadInput) {
 
 namespace {
 
-// A table as large as a subject's (thousands of rows, five shape modes, rows clustered and some
-// repeated so that ties occur): the tree search gives the spec formula's result for every frame.
-TEST(ShapeTexture, LargeTablesMatchTheFullSort) {
+// A random table of R rows with K shape coefficients and N texture weights, some rows repeated
+// (with other texture weights) and some a float's step from another, and frames near and on rows.
+facet::format::PhonemeModel random_table(uint32_t K, uint32_t N, size_t R, uint32_t seed) {
   facet::format::PhonemeModel pm;
-  const uint32_t K = 5, N = 6, D = K + N;
+  const uint32_t D = K + N;
   pm.parameter_count = D;
-  std::mt19937 rng(17);
+  std::mt19937 rng(seed);
   std::normal_distribution<float> g(0.0f, 1.0f);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  for (int r = 0; r < 3000; ++r) {
+  for (size_t r = 0; r < R; ++r) {
     std::vector<float> row(D);
-    if (r % 50 == 49) {
-      row.assign(pm.shape_texture_table.end() - D, pm.shape_texture_table.end());   // a repeated row
+    if (r > 0 && r % 11 == 10) {
+      row.assign(pm.shape_texture_table.end() - D, pm.shape_texture_table.end());   // a repeat
       row[K] = 1.0f - row[K];
+    } else if (r > 0 && r % 13 == 12) {
+      row.assign(pm.shape_texture_table.end() - D, pm.shape_texture_table.end());   // a step away
+      row[0] = std::nextafter(row[0], 1e9f);
+      row[K] = 0.5f * row[K];
     } else {
-      const float c = static_cast<float>(r % 7);   // seven clusters along the first mode
+      const float c = static_cast<float>(r % 7);   // seven clusters along the first coefficient
       for (uint32_t k = 0; k < K; ++k) row[k] = (k == 0 ? c : 0.0f) + (k == 3 ? 0.01f : 0.3f) * g(rng);
       for (uint32_t j = K; j < D; ++j) row[j] = u(rng);
     }
     pm.shape_texture_table.insert(pm.shape_texture_table.end(), row.begin(), row.end());
   }
-  pm.shape_texture_scale = {2.0f, 0.5f, 1.0f, 0.02f, 1.0f};
+  const float scales[] = {3.7f, 0.3f, 1.1f, 0.013f, 2.9f, 0.7f};
+  for (uint32_t k = 0; k < K; ++k) pm.shape_texture_scale.push_back(scales[k % 6]);
   pm.shape_texture_blend = 0.2f;
-  for (uint32_t k : {1u, 16u, 32u}) {
-    pm.shape_texture_neighbours = k;
-    std::vector<float> frames;
-    for (int f = 0; f < 200; ++f) {
-      for (uint32_t j = 0; j < K; ++j) frames.push_back(j == 0 ? 7 * u(rng) - 0.5f : 0.4f * g(rng));
-      for (uint32_t j = K; j < D; ++j) frames.push_back(u(rng));
+  return pm;
+}
+
+std::vector<float> frames_near(const facet::format::PhonemeModel& pm, uint32_t K, size_t count, uint32_t seed) {
+  const size_t D = pm.parameter_count, R = pm.shape_texture_table.size() / D;
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<float> frames;
+  for (size_t f = 0; f < count; ++f) {
+    const size_t r = (f * 7919) % R;
+    for (uint32_t j = 0; j < K; ++j) {
+      const float on = pm.shape_texture_table[r * D + j];
+      // A third on a row exactly, a third a float's step from one, a third nearby.
+      frames.push_back(f % 3 == 0 ? on : f % 3 == 1 ? std::nextafter(on, -1e9f) : on + 0.2f * g(rng));
     }
-    // Some frames exactly on a row, and on a repeated pair of rows (equal distances).
-    std::copy(pm.shape_texture_table.begin(), pm.shape_texture_table.begin() + D, frames.begin());
-    std::copy(pm.shape_texture_table.begin() + 49 * D, pm.shape_texture_table.begin() + 50 * D, frames.begin() + D);
-    std::vector<float> got = frames;
-    ASSERT_EQ(facet::apply_shape_texture(K, D, pm.shape_texture_table, pm.shape_texture_scale, k, pm.shape_texture_blend, got),
-              facet::Status::kOk);
-    for (size_t f = 0; f * D < frames.size(); ++f) {
-      const std::vector<double> want = reference_texture(pm, K, frames.data() + f * D);
-      for (uint32_t j = K; j < D; ++j)
-        ASSERT_NEAR(got[f * D + j], want[j - K], 1e-6) << "k " << k << " frame " << f << " dim " << j;
+    for (size_t j = K; j < D; ++j) frames.push_back(u(rng));
+  }
+  return frames;
+}
+
+// Tables from a few rows to a subject's size: the tree search gives the spec formula's result for
+// every frame, with every neighbour count up to all the rows.
+TEST(ShapeTexture, TablesOfEverySizeMatchTheFullSort) {
+  struct Case {
+    uint32_t K, N;
+    size_t R;
+  };
+  for (const Case c : {Case{1, 3, 12}, Case{2, 4, 9}, Case{5, 6, 16}, Case{5, 6, 300}, Case{5, 32, 3000}, Case{11, 4, 500}}) {
+    facet::format::PhonemeModel pm = random_table(c.K, c.N, c.R, static_cast<uint32_t>(c.R + c.K));
+    const uint32_t D = c.K + c.N;
+    for (uint32_t k : {1u, 2u, 16u, static_cast<uint32_t>(c.R)}) {
+      if (k > c.R) continue;
+      pm.shape_texture_neighbours = k;
+      const std::vector<float> frames = frames_near(pm, c.K, 150, k);
+      std::vector<float> got = frames;
+      ASSERT_EQ(facet::apply_shape_texture(c.K, D, pm.shape_texture_table, pm.shape_texture_scale, k,
+                                           pm.shape_texture_blend, got),
+                facet::Status::kOk);
+      for (size_t f = 0; f * D < frames.size(); ++f) {
+        const std::vector<double> want = reference_texture(pm, c.K, frames.data() + f * D);
+        for (uint32_t j = c.K; j < D; ++j)
+          ASSERT_NEAR(got[f * D + j], want[j - c.K], 1e-6)
+              << "K " << c.K << " R " << c.R << " k " << k << " frame " << f << " dim " << j;
+      }
+    }
+  }
+  // More than a leaf's worth of identical rows (one leaf, whatever the split rule).
+  facet::format::PhonemeModel same = random_table(3, 2, 1, 1);
+  for (int r = 0; r < 20; ++r) same.shape_texture_table.insert(same.shape_texture_table.end(), same.shape_texture_table.begin(), same.shape_texture_table.begin() + 5);
+  same.shape_texture_neighbours = 3;
+  std::vector<float> f = frames_near(same, 3, 5, 2), got = f;
+  ASSERT_EQ(facet::apply_shape_texture(3, 5, same.shape_texture_table, same.shape_texture_scale, 3, 0.2f, got), facet::Status::kOk);
+  for (size_t i = 0; i < 5; ++i)
+    for (uint32_t j = 3; j < 5; ++j) EXPECT_NEAR(got[i * 5 + j], reference_texture(same, 3, f.data() + i * 5)[j - 3], 1e-6);
+}
+
+// The tree the avatar builds when it loads (internal nodes, packed into its block) plans what the
+// spec formula gives, with the dominance model and with the Gaussians.
+TEST(ShapeTexture, AnAvatarsOwnTreeMatchesTheFullSort) {
+  for (bool dominance : {false, true}) {
+    facet::format::Asset asset = shape_texture_asset(dominance);
+    auto& pm = asset.phonemes;
+    const uint32_t K = asset.shape.mode_count, D = pm.parameter_count, N = D - K;
+    const facet::format::PhonemeModel big = random_table(K, N, 400, 9);
+    pm.shape_texture_table = big.shape_texture_table;
+    for (size_t r = 0; r < 400; ++r) {   // texture parts on the simplex, shapes about the planned range
+      float sum = 0;
+      for (uint32_t j = K; j < D; ++j) sum += pm.shape_texture_table[r * D + j];
+      for (uint32_t j = K; j < D; ++j) pm.shape_texture_table[r * D + j] /= sum;
+      for (uint32_t k = 0; k < K; ++k) pm.shape_texture_table[r * D + k] = 0.4f * (pm.shape_texture_table[r * D + k] - 3.0f * (k == 0));
+    }
+    pm.shape_texture_neighbours = 16;
+    pm.shape_texture_blend = 0.3f;
+    facet::Avatar avatar;
+    ASSERT_TRUE(facet::Avatar::create(asset, &avatar).ok());
+    facet::PlanOptions without;
+    without.shape_texture = false;
+    facet::Trajectory a, b;
+    ASSERT_TRUE(facet::plan_trajectory(avatar, kPhones, {}, &a).ok());
+    ASSERT_TRUE(facet::plan_trajectory(avatar, kPhones, without, &b).ok());
+    for (uint32_t f = 0; f < a.frame_count(); ++f) {
+      const std::vector<double> want = reference_texture(pm, K, b.frame(f).data);
+      for (uint32_t j = K; j < D; ++j) ASSERT_NEAR(a.frame(f)[j], want[j - K], 1e-6) << "frame " << f << " dim " << j;
     }
   }
 }
@@ -191,6 +264,14 @@ TEST(ShapeTexture, NonFiniteShapesAreRefused) {
   std::vector<float> frames = {0.5f, 0.5f, 0.5f, NAN, 0.5f, 0.5f};
   EXPECT_EQ(facet::apply_shape_texture(1, 3, table, scale, 1, 0.5f, frames), facet::Status::kNonFinite);
   EXPECT_EQ(frames[1], 0.5f);   // the first frame untouched too
+  std::vector<float> fine = {0.5f, 0.5f, 0.5f};
+  std::vector<float> bad_table = table;
+  bad_table[3] = INFINITY;      // a row's shape
+  EXPECT_EQ(facet::apply_shape_texture(1, 3, bad_table, scale, 1, 0.5f, fine), facet::Status::kNonFinite);
+  bad_table = table;
+  bad_table[4] = NAN;           // a row's texture
+  EXPECT_EQ(facet::apply_shape_texture(1, 3, bad_table, scale, 1, 0.5f, fine), facet::Status::kNonFinite);
+  EXPECT_EQ(fine, (std::vector<float>{0.5f, 0.5f, 0.5f}));
 }
 
 }  // namespace

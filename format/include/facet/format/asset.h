@@ -136,17 +136,19 @@ struct PhonemeModel {
   // When present the shape dimensions are planned together with these (empty: diagonal).
   std::vector<float> shape_covariances;
   // Optional (1.3), all three or none: a dominance (coarticulation) trajectory model, planned
-  // instead of the Gaussians above when present (docs/format-spec.md, "Dominance planning").
+  // instead of the Gaussians above when present (docs/extensions/FACET_talking_head/README.md,
+  // "Dominance planning").
   // C x D class targets; C x D dominance weights (> 0); C x 3 timing per class: the plateau as a
   // fraction of the phoneme's duration (0 .. 0.5), the fall-off rate before and after the
   // phoneme's centre (> 0, per (duration + 80 ms)).
   std::vector<float> dominance_targets;
   std::vector<float> dominance_weights;
   std::vector<float> dominance_timing;
-  // Optional (1.4), all four or none: the texture by shape (docs/format-spec.md, "Texture by
-  // shape"). After planning, each frame's texture weights become blend * planned + (1 - blend) *
-  // the inverse-distance mean of the texture weights of the `neighbours` rows of the table
-  // nearest to the planned shape (distance over the shape coefficients divided by `scale`).
+  // Optional (1.4), all four or none: the texture by shape
+  // (docs/extensions/FACET_talking_head/README.md, "Texture by shape"). After planning, each
+  // frame's texture weights become blend * planned + (1 - blend) * the inverse-distance mean of
+  // the texture weights of the `neighbours` rows of the table nearest to the planned shape
+  // (distance over the shape coefficients divided by `scale`).
   // R x D rows [shape K | texture N] (training frames); K values > 0; 1 <= neighbours <= R;
   // blend in [0, 1].
   std::vector<float> shape_texture_table;

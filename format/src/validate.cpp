@@ -39,6 +39,16 @@ bool check_count(ValidationReport* r, size_t got, size_t want, const std::string
   return false;
 }
 
+// An error for the first of `values` that is not finite and > 0, named by label(index).
+template <class Label>
+void check_positive(ValidationReport* r, const std::vector<float>& values, const std::string& ptr, Label label) {
+  for (size_t i = 0; i < values.size(); ++i)
+    if (!(values[i] > 0) || !std::isfinite(values[i])) {
+      r->add("FACET_VALUE_INVALID", Severity::kError, ptr, label(i) + " is " + num(values[i]) + "; it must be finite and > 0");
+      return;
+    }
+}
+
 void check_triangles(ValidationReport* r, const std::vector<uint32_t>& t, size_t bound, const std::string& ptr) {
   if (t.size() % 3 != 0) r->add("FACET_COUNT_MISMATCH", Severity::kError, ptr, "triangle index count is not a multiple of 3");
   for (size_t i = 0; i < t.size(); ++i) {
@@ -363,13 +373,8 @@ ValidationReport validate(const Asset& a) {
     r.add("FACET_VALUE_INVALID", Severity::kError, php + "/smoothnessOrder", "smoothness order must be 1 or 2");
   if (!ph.smoothness_weights.empty()) {
     if (check_count(&r, ph.smoothness_weights.size(), D, php + "/smoothnessWeights", "smoothness weights"))
-      for (size_t d = 0; d < ph.smoothness_weights.size(); ++d)
-        if (!(ph.smoothness_weights[d] > 0) || !std::isfinite(ph.smoothness_weights[d])) {
-          r.add("FACET_VALUE_INVALID", Severity::kError, php + "/smoothnessWeights",
-                "smoothness weight of dimension " + std::to_string(d) + " is " + num(ph.smoothness_weights[d]) +
-                    "; it must be finite and > 0");
-          break;
-        }
+      check_positive(&r, ph.smoothness_weights, php + "/smoothnessWeights",
+                     [](size_t d) { return "smoothness weight of dimension " + std::to_string(d); });
   }
   if (!ph.shape_covariances.empty()) {
     const std::string cp = php + "/shapeCovariances";
@@ -421,13 +426,9 @@ ValidationReport validate(const Asset& a) {
           break;
         }
     if (ok_w)
-      for (size_t i = 0; i < ph.dominance_weights.size(); ++i)
-        if (!(ph.dominance_weights[i] > 0) || !std::isfinite(ph.dominance_weights[i])) {
-          r.add("FACET_VALUE_INVALID", Severity::kError, php + "/dominanceWeights",
-                "the dominance weight of class " + std::to_string(i / D) + ", dimension " + std::to_string(i % D) +
-                    " is " + num(ph.dominance_weights[i]) + "; it must be finite and > 0");
-          break;
-        }
+      check_positive(&r, ph.dominance_weights, php + "/dominanceWeights", [D](size_t i) {
+        return "the dominance weight of class " + std::to_string(i / D) + ", dimension " + std::to_string(i % D);
+      });
     if (ok_g)
       for (size_t c = 0; c < C; ++c) {
         const float* g = ph.dominance_timing.data() + 3 * c;
@@ -455,13 +456,8 @@ ValidationReport validate(const Asset& a) {
                 "row " + std::to_string(i / D) + ", dimension " + std::to_string(i % D) + " is not finite");
           break;
         }
-      for (size_t k = 0; k < ph.shape_texture_scale.size(); ++k)
-        if (!(ph.shape_texture_scale[k] > 0) || !std::isfinite(ph.shape_texture_scale[k])) {
-          r.add("FACET_VALUE_INVALID", Severity::kError, sp + "/scale",
-                "the scale of shape mode " + std::to_string(k) + " is " + num(ph.shape_texture_scale[k]) +
-                    "; it must be finite and > 0");
-          break;
-        }
+      check_positive(&r, ph.shape_texture_scale, sp + "/scale",
+                     [](size_t k) { return "the scale of shape mode " + std::to_string(k); });
       if (ph.shape_texture_neighbours < 1 || ph.shape_texture_neighbours > R)
         r.add("FACET_VALUE_INVALID", Severity::kError, sp + "/neighbours",
               "neighbours is " + std::to_string(ph.shape_texture_neighbours) + "; it must lie in [1, " + std::to_string(R) + "]");

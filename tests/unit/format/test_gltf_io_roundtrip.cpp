@@ -25,6 +25,20 @@ Asset round_trip(const Asset& a, std::vector<uint8_t>* glb_out = nullptr) {
   return b;
 }
 
+// The synthetic asset made with `o`, written and read back: both assets and the glb's parts.
+struct SyntheticRoundTrip {
+  Asset a, b;
+  GlbParts parts;
+};
+SyntheticRoundTrip round_trip_synthetic(const SyntheticAssetOptions& o) {
+  SyntheticRoundTrip t;
+  t.a = make_synthetic_asset(o);
+  std::vector<uint8_t> glb;
+  t.b = round_trip(t.a, &glb);
+  t.parts = GlbParts::split(glb);
+  return t;
+}
+
 TEST(GltfIoRoundTrip, DefaultSyntheticAssetIsExact) {
   const Asset a = make_synthetic_asset({});
   const Asset b = round_trip(a);
@@ -104,11 +118,8 @@ TEST(GltfIoRoundTrip, BackgroundFramesAndTheVersionTheyNeed) {
 TEST(GltfIoRoundTrip, DominanceModelAndTheVersionItNeeds) {
   SyntheticAssetOptions o;
   o.dominance_model = true;
-  const Asset a = make_synthetic_asset(o);
+  const auto [a, b, parts] = round_trip_synthetic(o);
   ASSERT_FALSE(a.phonemes.dominance_targets.empty());
-  std::vector<uint8_t> glb;
-  const Asset b = round_trip(a, &glb);
-  const GlbParts parts = GlbParts::split(glb);
   const auto& ph = parts.json["extensions"]["FACET_talking_head"]["phonemes"];
   EXPECT_EQ(parts.json["extensions"]["FACET_talking_head"]["version"], "1.3");
   for (const char* k : {"dominanceTargets", "dominanceWeights", "dominanceTiming"}) EXPECT_TRUE(ph.contains(k)) << k;
@@ -142,11 +153,8 @@ TEST(GltfIoRoundTrip, ShapeTextureAndTheVersionItNeeds) {
   SyntheticAssetOptions o;
   o.shape_texture = true;
   o.dominance_model = true;
-  const Asset a = make_synthetic_asset(o);
+  const auto [a, b, parts] = round_trip_synthetic(o);
   ASSERT_FALSE(a.phonemes.shape_texture_table.empty());
-  std::vector<uint8_t> glb;
-  const Asset b = round_trip(a, &glb);
-  const GlbParts parts = GlbParts::split(glb);
   const auto& st = parts.json["extensions"]["FACET_talking_head"]["phonemes"]["shapeTexture"];
   EXPECT_EQ(parts.json["extensions"]["FACET_talking_head"]["version"], "1.4");
   EXPECT_EQ(st["rows"], a.prototype_frame_ids.size());

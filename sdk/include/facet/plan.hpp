@@ -117,8 +117,9 @@ class Trajectory {
 
 // Plans the trajectory of an utterance. Phonemes must be sorted with start_s <= end_s, finite,
 // non-negative and non-overlapping (beyond kAlignmentTolerance_s): kInvalidArgument naming the
-// index otherwise; an empty list gives kInvalidArgument. Allocates (the result). Takes well under
-// 1 ms for 10 s of speech. Thread safety: reentrant, the avatar is only read.
+// index otherwise; an empty list gives kInvalidArgument. Allocates (the result). Takes under 1 ms
+// for 10 s of speech (about 0.2 ms; 0.5-0.7 ms with the quality subject's texture by shape of 2925
+// rows, docs/sdk.md). Thread safety: reentrant, the avatar is only read.
 Error plan_trajectory(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes,
                       const PlanOptions& options, Trajectory* out);
 

@@ -25,20 +25,15 @@ Status build_shape_texture_rows(const std::vector<TrajectoryUtterance>& train, i
   if (K < 1 || D <= K) return Status::error(kStep, "texture by shape: needs shape and texture dimensions");
   if (M == 0) return Status::error(kStep, "texture by shape: no training frames");
   if (options.max_rows < 1) return Status::error(kStep, "texture by shape: max_rows must be >= 1");
-  Eigen::MatrixXd X(M, D);
-  {
-    long r = 0;
-    for (const TrajectoryUtterance& u : train)
-      for (Eigen::Index i = 0; i < u.parameters.rows(); ++i) X.row(r++) = u.parameters.row(i);
-  }
-  const Eigen::VectorXd scale = trajectory_spread(train, D).head(K).cwiseMax(1e-12);
   // Every step-th frame in the utterances' order, so that the table has at most max_rows rows.
   const long step = (M + options.max_rows - 1) / options.max_rows;
-  const long kept = (M + step - 1) / step;
-  Eigen::MatrixXd rows(kept, D);
-  for (long r = 0; r < kept; ++r) rows.row(r) = X.row(r * step);
+  Eigen::MatrixXd rows((M + step - 1) / step, D);
+  long frame = 0;
+  for (const TrajectoryUtterance& u : train)
+    for (Eigen::Index i = 0; i < u.parameters.rows(); ++i, ++frame)
+      if (frame % step == 0) rows.row(frame / step) = u.parameters.row(i);
   out->rows = std::move(rows);
-  out->scale = scale;
+  out->scale = trajectory_spread(train, D).head(K).cwiseMax(1e-12);
   return Status::success();
 }
 

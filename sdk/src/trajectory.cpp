@@ -237,6 +237,14 @@ Status evaluate_dominance(Span<const DominanceSegment> segments, uint32_t class_
   return Status::kOk;
 }
 
+// Whether the shape part (the first K of D values) of each of F frames is finite.
+static bool shapes_finite(const float* frames, size_t F, size_t K, size_t D) {
+  for (size_t f = 0; f < F; ++f)
+    for (size_t j = 0; j < K; ++j)
+      if (!std::isfinite(frames[f * D + j])) return false;
+  return true;
+}
+
 // Each frame's texture weights drawn towards its nearest rows' (plan.hpp, "Texture by shape").
 static void blend_shape_texture(const RowTree& tree, size_t neighbours, double blend, size_t F, float* frames) {
   const size_t K = tree.K, D = tree.D;
@@ -258,15 +266,21 @@ static void blend_shape_texture(const RowTree& tree, size_t neighbours, double b
 }
 
 struct TrajectoryBuilder {
-  // The texture by shape with the tree built at load (as apply_shape_texture, which builds one).
-  static Status shape_texture(const Avatar::Data& d, Trajectory* tr) {
-    const size_t K = d.mode_count, D = size_t{d.mode_count} + d.prototype_count, F = tr->frame_count_;
-    for (size_t i = 0; i < F * D; i += D)
-      for (size_t j = 0; j < K; ++j)
-        if (!std::isfinite(tr->frames_[i + j])) return Status::kNonFinite;
-    const RowTree tree{d.shape_texture_table, d.shape_texture_scale, K, D, d.shape_texture_order, d.shape_texture_nodes};
-    blend_shape_texture(tree, d.shape_texture_neighbours, d.shape_texture_blend, F, tr->frames_.data());
-    return Status::kOk;
+  // The planned frames' last step, after either planner: the texture by shape where the asset
+  // has one and the options ask for it (with the tree built at load; apply_shape_texture builds
+  // its own), then the result handed out.
+  static Error finish(const Avatar::Data& d, const PlanOptions& options, std::vector<std::string> warnings,
+                      Trajectory* tr, Trajectory* out) {
+    if (options.shape_texture && d.shape_texture_table) {
+      const size_t K = d.mode_count, D = size_t{d.mode_count} + d.prototype_count, F = tr->frame_count_;
+      if (!shapes_finite(tr->frames_.data(), F, K, D))
+        return Error::make(Status::kNonFinite, "texture by shape: a planned shape is not finite");
+      const RowTree tree{d.shape_texture_table, d.shape_texture_scale, K, D, d.shape_texture_order, d.shape_texture_nodes};
+      blend_shape_texture(tree, d.shape_texture_neighbours, d.shape_texture_blend, F, tr->frames_.data());
+    }
+    tr->warnings_ = std::move(warnings);
+    *out = std::move(*tr);
+    return {};
   }
 
   static Error plan(const Avatar& avatar, const std::vector<TimedPhoneme>& phonemes, const PlanOptions& options,
@@ -425,13 +439,7 @@ struct TrajectoryBuilder {
         if (s != Status::kOk) return Error::make(s, "dominance trajectory evaluation failed");
         for (size_t j = 0; j < D; ++j) tr.frames_[f * D + j] = static_cast<float>(row[j]);
       }
-      if (options.shape_texture && d.shape_texture_table) {
-        const Status st = shape_texture(d, &tr);
-        if (st != Status::kOk) return Error::make(st, "texture by shape failed");
-      }
-      tr.warnings_ = std::move(warnings);
-      *out = std::move(tr);
-      return {};
+      return finish(d, options, std::move(warnings), &tr, out);
     }
     const double lambda = static_cast<double>(d.smoothness) * options.smoothness_scale;
     std::vector<double> target(F), weight(F), y(F), scratch(trajectory_scratch_doubles(F));
@@ -465,13 +473,7 @@ struct TrajectoryBuilder {
       if (s != Status::kOk) return Error::make(s, "trajectory solve failed");
       for (size_t f = 0; f < F; ++f) tr.frames_[f * D + j] = static_cast<float>(y[f]);
     }
-    if (options.shape_texture && d.shape_texture_table) {
-      const Status st = shape_texture(d, &tr);
-      if (st != Status::kOk) return Error::make(st, "texture by shape failed");
-    }
-    tr.warnings_ = std::move(warnings);
-    *out = std::move(tr);
-    return {};
+    return finish(d, options, std::move(warnings), &tr, out);
   }
 };
 
@@ -484,9 +486,7 @@ Status apply_shape_texture(uint32_t shape_mode_count, uint32_t parameter_count, 
   if (neighbours < 1 || neighbours > R || !(blend >= 0 && blend <= 1)) return Status::kInvalidArgument;
   for (size_t j = 0; j < K; ++j)
     if (!(scale[j] > 0) || !std::isfinite(scale[j])) return Status::kInvalidArgument;
-  for (size_t f = 0; f < F; ++f)
-    for (size_t j = 0; j < K; ++j)
-      if (!std::isfinite(frames[f * D + j])) return Status::kNonFinite;
+  if (!shapes_finite(frames.data, F, K, D)) return Status::kNonFinite;
   for (size_t i = 0; i < table.size; ++i)
     if (!std::isfinite(table[i])) return Status::kNonFinite;
   std::vector<uint32_t> order;

@@ -713,7 +713,10 @@ Error check_morph_targets(const tinygltf::Model& m, const tinygltf::Primitive& f
     if (it == face.targets[k].end() || it->second < 0)
       return Error::make(ErrorCode::kMissingProperty, "morph target needs a POSITION accessor", fp + "/targets/" + std::to_string(k));
     FACET_TRY(read_accessor(m, static_cast<uint64_t>(it->second), kFloat3, L, tp, &target));
-    const double sd = std::sqrt(std::max(0.0, static_cast<double>(s.eigenvalues[k])));
+    // A mode whose eigenvalue is not > 0 has no sqrt(eigenvalue) to compare with: the validator
+    // names that cause (FACET_EIGENVALUE_NOT_POSITIVE) instead of a mismatch it would imply here.
+    if (!(s.eigenvalues[k] > 0.0f) || !std::isfinite(s.eigenvalues[k])) continue;
+    const double sd = std::sqrt(static_cast<double>(s.eigenvalues[k]));
     const double tol = 1e-4 * sd + 1e-7;
     for (size_t j = 0; j < 3 * L; ++j) {
       const double want = static_cast<double>(s.modes[k * 3 * L + j]) * sd;
@@ -732,7 +735,11 @@ Error read_impl(const uint8_t* data, size_t size, Asset* out) {
   if (json_nesting_depth(text, chunks.json_size) > kMaxJsonDepth)
     return Error::make(ErrorCode::kLimitExceeded, "JSON nesting deeper than " + std::to_string(kMaxJsonDepth), "glb:json");
   Json doc = Json::parse(text, text + chunks.json_size, nullptr, false);
-  if (doc.is_discarded()) return Error::make(ErrorCode::kJsonParse, "the JSON chunk is not valid JSON", "glb:json");
+  if (doc.is_discarded())
+    return Error::make(ErrorCode::kJsonParse,
+                       "the JSON chunk is not valid JSON: " + json_syntax_error(text, chunks.json_size) +
+                           " (the chunk starts at byte 20 of the file)",
+                       "glb:json");
   if (!doc.is_object()) return Error::make(ErrorCode::kNotGltf, "the JSON is not an object", "");
   const Json* asset = member(doc, "asset");
   const Json* ver = asset ? member(*asset, "version") : nullptr;

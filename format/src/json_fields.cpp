@@ -140,6 +140,52 @@ Error get_sizes(const Json& obj, const char* key, const std::string& ptr, size_t
   return {};
 }
 
+namespace {
+
+// A SAX consumer that accepts every value and keeps the first syntax error.
+struct SyntaxErrorFinder {
+  std::size_t byte = 0;
+  std::string what;
+  bool failed = false;
+  bool null() { return true; }
+  bool boolean(bool) { return true; }
+  bool number_integer(Json::number_integer_t) { return true; }
+  bool number_unsigned(Json::number_unsigned_t) { return true; }
+  bool number_float(Json::number_float_t, const Json::string_t&) { return true; }
+  bool string(Json::string_t&) { return true; }
+  bool binary(Json::binary_t&) { return true; }
+  bool start_object(std::size_t) { return true; }
+  bool key(Json::string_t&) { return true; }
+  bool end_object() { return true; }
+  bool start_array(std::size_t) { return true; }
+  bool end_array() { return true; }
+  bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception& ex) {
+    failed = true;
+    byte = position;
+    what = ex.what();
+    return false;
+  }
+};
+
+}  // namespace
+
+std::string json_syntax_error(const char* text, size_t size) {
+  SyntaxErrorFinder finder;
+  Json::sax_parse(text, text + size, &finder, nlohmann::detail::input_format_t::json, false);
+  if (!finder.failed) return {};
+  // The library's text is "[json.exception.parse_error.101] parse error at line 1, column 9:
+  // syntax error while parsing ...": keep what follows its tag, and add the byte offset.
+  std::string w = finder.what;
+  const size_t tag = w.find("] ");
+  if (tag != std::string::npos) w = w.substr(tag + 2);
+  const std::string prefix = "parse error at ";
+  if (w.compare(0, prefix.size(), prefix) == 0) w = w.substr(prefix.size());
+  const size_t colon = w.find(": ");
+  const std::string at = " (byte " + std::to_string(finder.byte > 0 ? finder.byte - 1 : 0) + ")";
+  if (colon != std::string::npos) return w.substr(0, colon) + at + w.substr(colon);
+  return w + at;
+}
+
 size_t json_nesting_depth(const char* text, size_t size) {
   size_t depth = 0, max_depth = 0;
   bool in_string = false, escape = false;

@@ -47,6 +47,24 @@ static int fail(const char* what, FacetStatus status) {
   return 1;
 }
 
+/* Parses a whole argument as a finite number; 0 when it is not one. */
+static int parse_number(const char* text, double* out) {
+  char* end = NULL;
+  double v;
+  if (text == NULL || *text == '\0') return 0;
+  v = strtod(text, &end);
+  if (end == text || *end != '\0' || !isfinite(v)) return 0;
+  *out = v;
+  return 1;
+}
+
+/* Says what is wrong with the command line, then how it goes; exit status 64. */
+static int usage(const char* problem, const char* arg) {
+  if (problem != NULL) fprintf(stderr, "facet-engine-loop: %s%s%s%s\n", problem, arg ? " '" : "", arg ? arg : "", arg ? "'" : "");
+  fprintf(stderr, "usage: facet-engine-loop SUBJECT.glb UTTERANCE.lab [--rate HZ] [--yaw DEG] [--mirror]\n");
+  return 64;
+}
+
 int main(int argc, char** argv) {
   const char* asset_path = NULL;
   const char* lab_path = NULL;
@@ -55,25 +73,27 @@ int main(int argc, char** argv) {
   int mirror = 0;
   int i;
   for (i = 1; i < argc; ++i) {
-    if (strcmp(argv[i], "--rate") == 0 && i + 1 < argc) {
-      rate_hz = atof(argv[++i]);
-    } else if (strcmp(argv[i], "--yaw") == 0 && i + 1 < argc) {
-      yaw_deg = atof(argv[++i]);
+    if (strcmp(argv[i], "--rate") == 0) {
+      if (i + 1 >= argc) return usage("--rate needs a value", NULL);
+      if (!parse_number(argv[++i], &rate_hz) || !(rate_hz > 0.0 && rate_hz <= 1000.0))
+        return usage("--rate needs ticks per second, a number in (0, 1000], got", argv[i]);
+    } else if (strcmp(argv[i], "--yaw") == 0) {
+      if (i + 1 >= argc) return usage("--yaw needs a value", NULL);
+      if (!parse_number(argv[++i], &yaw_deg) || fabs(yaw_deg) > 180.0)
+        return usage("--yaw needs degrees, a number in [-180, 180], got", argv[i]);
     } else if (strcmp(argv[i], "--mirror") == 0) {
       mirror = 1;
+    } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
+      return usage("unknown option", argv[i]);
     } else if (asset_path == NULL) {
       asset_path = argv[i];
     } else if (lab_path == NULL) {
       lab_path = argv[i];
     } else {
-      asset_path = NULL;
-      break;
+      return usage("unexpected argument", argv[i]);
     }
   }
-  if (asset_path == NULL || lab_path == NULL || !(rate_hz > 0.0 && rate_hz <= 1000.0)) {
-    fprintf(stderr, "usage: facet-engine-loop SUBJECT.glb UTTERANCE.lab [--rate HZ] [--yaw DEG] [--mirror]\n");
-    return 64;
-  }
+  if (asset_path == NULL || lab_path == NULL) return usage("needs SUBJECT.glb and UTTERANCE.lab", NULL);
 
   /* ---- load time: everything that allocates happens here ---- */
   FacetAvatar* avatar = NULL;

@@ -101,6 +101,12 @@ bool make_dirs(const std::string& path, std::string* problem) {
 
 }  // namespace
 
+bool make_parent_folders(const std::string& path, std::string* problem) {
+  const size_t slash = path.find_last_of('/');
+  if (slash == std::string::npos || slash == 0) return true;
+  return make_dirs(path.substr(0, slash), problem);
+}
+
 std::string find_program(const std::string& program) {
   const char* path = std::getenv("PATH");
   if (path == nullptr) return {};

@@ -40,6 +40,11 @@ std::unique_ptr<FrameSink> open_mp4_sink(const std::string& mp4_path, uint32_t w
 std::unique_ptr<FrameSink> open_png_folder_sink(const std::string& folder, uint32_t width_px,
                                                 uint32_t height_px, std::string* problem);
 
+// Creates the missing folders above the file `path` (as open_png_folder_sink does for its folder),
+// so that an mp4 and a folder of frames may both be written into folders that do not exist yet.
+// False with *problem ("cannot create folder ...") on failure.
+bool make_parent_folders(const std::string& path, std::string* problem);
+
 // Writes bytes to a file (binary). False with *problem on failure.
 bool write_file(const std::string& path, const uint8_t* data, size_t size, std::string* problem);
 

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -37,7 +38,7 @@ int fail(const std::string& message) {
 std::string load_problem(const std::string& path, const facet::Error& err) {
   switch (err.status) {
     case facet::Status::kIoError:
-      return "cannot read " + path + ": " + err.message;
+      return "cannot read " + err.message;   // the message starts with the path
     case facet::Status::kParseError:
       return path + " is not a Facet asset (a .glb with the FACET_talking_head extension): " + err.message;
     case facet::Status::kInvalidAsset:
@@ -93,8 +94,16 @@ std::string render_batch(const facet::Avatar& avatar, const facet::Trajectory& t
     }
   };
   std::vector<std::thread> pool;
-  for (size_t w = 1; w < threads; ++w) pool.emplace_back(worker, w);
+  size_t started = 1;   // workers [1, started) run on threads of their own
+  for (; started < threads; ++started) {
+    try {
+      pool.emplace_back(worker, started);
+    } catch (const std::system_error&) {
+      break;   // the system has no thread to spare: this thread renders the rest's frames
+    }
+  }
   worker(0);
+  for (size_t w = started; w < threads; ++w) worker(w);
   for (std::thread& t : pool) t.join();
   for (const std::string& p : problems)
     if (!p.empty()) return p;
@@ -163,6 +172,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<facet::samples::FrameSink> sink;
   std::string wav_path;
   if (mp4) {
+    if (!facet::samples::make_parent_folders(opt.output, &problem)) return fail(problem);
     wav_path = opt.output + ".speech.wav";
     if (!facet::samples::write_file(wav_path, wav.data(), wav.size(), &problem)) return fail(problem);
     sink = facet::samples::open_mp4_sink(opt.output, W, H, fps, wav_path, &problem);
@@ -176,7 +186,8 @@ int main(int argc, char** argv) {
     return fail(problem);
   }
 
-  const size_t threads = opt.threads ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
+  const size_t threads = opt.threads ? opt.threads
+                                     : std::clamp(std::thread::hardware_concurrency(), 1u, facet::samples::kMaxThreads);
   std::vector<facet::Workspace> workspaces;
   for (size_t i = 0; i < threads; ++i) workspaces.emplace_back(avatar);
   const size_t batch = 4 * threads;

@@ -19,19 +19,23 @@ bool parse_float(const std::string& s, float* out) {
   return true;
 }
 
+// A whole number in [lo, hi], decimal digits only (no sign, no blanks, no fraction).
+bool parse_count(const std::string& s, uint32_t lo, uint32_t hi, uint32_t* out) {
+  if (s.empty() || s.size() > 9) return false;
+  uint32_t v = 0;
+  for (char c : s) {
+    if (c < '0' || c > '9') return false;
+    v = 10 * v + static_cast<uint32_t>(c - '0');
+  }
+  if (v < lo || v > hi) return false;
+  *out = v;
+  return true;
+}
+
 bool parse_size(const std::string& s, uint32_t* w, uint32_t* h) {
   const size_t x = s.find_first_of("xX");
   if (x == std::string::npos) return false;
-  char* end = nullptr;
-  const std::string a = s.substr(0, x), b = s.substr(x + 1);
-  const unsigned long wv = std::strtoul(a.c_str(), &end, 10);
-  if (a.empty() || *end != '\0') return false;
-  const unsigned long hv = std::strtoul(b.c_str(), &end, 10);
-  if (b.empty() || *end != '\0') return false;
-  if (wv < 16 || hv < 16 || wv > 8192 || hv > 8192) return false;
-  *w = static_cast<uint32_t>(wv);
-  *h = static_cast<uint32_t>(hv);
-  return true;
+  return parse_count(s.substr(0, x), 16, 8192, w) && parse_count(s.substr(x + 1), 16, 8192, h);
 }
 
 bool all_space(const std::string& s) {
@@ -117,7 +121,10 @@ bool parse_talk_options(int argc, char** argv, TalkOptions* out, std::string* pr
       }
     } else if (a == "--threads") {
       if (!value(&v)) return false;
-      o.threads = static_cast<uint32_t>(std::strtoul(v.c_str(), nullptr, 10));
+      if (!parse_count(v, 1, kMaxThreads, &o.threads)) {
+        *problem = "--threads needs a whole number from 1 to " + std::to_string(kMaxThreads) + ", got '" + v + "'";
+        return false;
+      }
     } else if (a == "--gltf") {
       if (!value(&o.gltf_output)) return false;
     } else if (a == "-o" || a == "--out") {

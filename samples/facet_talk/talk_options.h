@@ -12,6 +12,9 @@
 
 namespace facet::samples {
 
+// The most render threads --threads accepts (each holds a workspace of its own).
+constexpr uint32_t kMaxThreads = 256;
+
 struct TalkOptions {
   std::string asset_path;        // SUBJECT.glb
   std::string text;              // UTF-8; Mandarin as Han characters or tone-numbered pinyin
@@ -22,7 +25,7 @@ struct TalkOptions {
   uint32_t height_px = 0;
   std::string output;            // OUT.mp4 (video + audio) or OUT (a folder of PNG frames)
   std::string gltf_output;       // optional: avatar + utterance as a glTF animation
-  uint32_t threads = 0;          // render threads; 0 = one per hardware thread
+  uint32_t threads = 0;          // render threads, 1..kMaxThreads; 0 = one per hardware thread
   bool quiet = false;            // no progress line
   // --mirror: a head turned far to the side the capture views never saw is drawn as the mirror
   // image of the captured side (SynthesizeJob::mirror_far_side); default: the head as captured.

@@ -1,12 +1,15 @@
 // Parsers and writers of phoneme alignments (facet/alignment.h): HTK .lab and Praat TextGrid.
 #include "facet/alignment.h"
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
-#include <sstream>
 
 namespace facet {
 namespace {
@@ -79,12 +82,34 @@ struct Token {
   size_t line = 0;
 };
 
+// The length of a UTF-8 byte order mark at the start of `text` (3), else 0.
+size_t bom_length(std::string_view text) {
+  return text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
+                 static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF
+             ? 3
+             : 0;
+}
+
+// An HTK time token (100 ns units) as seconds. The value must be whole: decimal notation is
+// accepted ("1234567.0"), a fraction is not, since a fraction of 100 ns is no HTK time and is
+// nearly always a file written in seconds, which would otherwise play as a few microseconds.
+Error parse_htk_time(std::string_view token, const char* which, std::string_view source, size_t line,
+                     double* seconds) {
+  double v = 0;
+  if (!parse_double(token, &v))
+    return fail(ErrorCode::kInvalidValue, source, line, std::string("malformed ") + which + " time '" + std::string(token) + "'");
+  if (v != std::floor(v))
+    return fail(ErrorCode::kInvalidValue, source, line,
+                std::string(which) + " time '" + std::string(token) +
+                    "' is not a whole number of 100 ns units (HTK times; a file in seconds must be "
+                    "multiplied by 10000000, or written as a TextGrid)");
+  *seconds = v * 1e-7;
+  return Error{};
+}
+
 Error tokenize_textgrid(std::string_view text, std::string_view source, std::vector<Token>* out) {
   size_t line = 1;
-  size_t i = 0;
-  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
-      static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF)
-    i = 3;
+  size_t i = bom_length(text);
   const size_t n = text.size();
   while (i < n) {
     const char c = text[i];
@@ -221,7 +246,7 @@ format::Error parse_htk_lab(std::string_view text, std::string_view source_name,
   std::vector<uint32_t> result_lines;
   std::vector<TimedPhoneme> result;
   size_t line_no = 0;
-  size_t pos = 0;
+  size_t pos = bom_length(text);
   while (pos <= text.size()) {
     size_t eol = text.find('\n', pos);
     if (eol == std::string_view::npos) eol = text.size();
@@ -247,17 +272,11 @@ format::Error parse_htk_lab(std::string_view text, std::string_view source_name,
       return fail(ErrorCode::kInvalidValue, source_name, line_no,
                   "expected 'start end label' (times in 100 ns units), found " +
                       std::to_string(fields.size()) + " field(s)");
-    double start = 0, end = 0;
-    if (!parse_double(fields[0], &start))
-      return fail(ErrorCode::kInvalidValue, source_name, line_no,
-                  "malformed start time '" + std::string(fields[0]) + "'");
-    if (!parse_double(fields[1], &end))
-      return fail(ErrorCode::kInvalidValue, source_name, line_no,
-                  "malformed end time '" + std::string(fields[1]) + "'");
     TimedPhoneme p;
+    Error te = parse_htk_time(fields[0], "start", source_name, line_no, &p.start_s);
+    if (te.ok()) te = parse_htk_time(fields[1], "end", source_name, line_no, &p.end_s);
+    if (!te.ok()) return te;
     p.symbol = normalize_phoneme_label(fields[2]);
-    p.start_s = start * 1e-7;
-    p.end_s = end * 1e-7;
     Error e = check_interval(result, p, source_name, line_no);
     if (!e.ok()) return e;
     result.push_back(std::move(p));
@@ -365,11 +384,19 @@ format::Error parse_alignment_file(const std::string& path, std::vector<TimedPho
   const bool textgrid = ends_with(path, ".TextGrid") || ends_with(path, ".textgrid");
   if (!lab && !textgrid)
     return Error::make(ErrorCode::kInvalidArgument, "not a .lab or .TextGrid file", path);
+  // A regular file only: a directory reads as nothing and a device such as /dev/zero never ends.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    return Error::make(ErrorCode::kIoError, "cannot open file: " + std::string(std::strerror(errno)), path);
+  if (!S_ISREG(st.st_mode)) return Error::make(ErrorCode::kIoError, "not a regular file", path);
+  if (static_cast<uint64_t>(st.st_size) > kMaxAlignmentFileBytes)
+    return Error::make(ErrorCode::kLimitExceeded, "file is larger than the 64 MiB limit of an alignment", path);
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error::make(ErrorCode::kIoError, "cannot open file", path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  std::string text(static_cast<size_t>(st.st_size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.gcount() != static_cast<std::streamsize>(text.size()))
+    return Error::make(ErrorCode::kIoError, "read failed (the file changed while it was read?)", path);
   return lab ? parse_htk_lab(text, path, out, lines) : parse_textgrid(text, path, out, "phones", lines);
 }
 

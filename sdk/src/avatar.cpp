@@ -7,7 +7,6 @@
 #include <cmath>
 #include <climits>
 #include <cstring>
-#include <fstream>
 #include <iterator>
 #include <atomic>
 #include <new>
@@ -975,11 +974,19 @@ Error Avatar::load_bytes(const uint8_t* data, size_t size, Avatar* out) {
 Error Avatar::load_file(const std::string& path, Avatar* out) {
   if (!out) return Error::make(Status::kInvalidArgument, "out is null");
   *out = Avatar();
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return Error::make(Status::kIoError, "cannot open " + path);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  if (f.bad()) return Error::make(Status::kIoError, "cannot read " + path);
-  Error e = load_bytes(bytes.data(), bytes.size(), out);
+  // The format's file reader refuses what is not a regular file (a directory, a device such as
+  // /dev/zero that never ends) and files over the container's 1 GiB limit before it reads a byte.
+  format::Asset asset;
+  const format::Error fe = format::read_glb_file(path, &asset);
+  if (!fe.ok()) {
+    const Status s = fe.code == format::ErrorCode::kIoError ? Status::kIoError : Status::kParseError;
+    if (s == Status::kIoError) return Error::make(s, path + ": " + fe.message);
+    // The reader names the path as the error's place for the file's own problems; say it once.
+    format::Error shown = fe;
+    if (shown.pointer == path) shown.pointer.clear();
+    return Error::make(s, path + ": " + shown.to_string());
+  }
+  Error e = create(asset, out);
   if (!e.ok()) e.message = path + ": " + e.message;
   return e;
 }

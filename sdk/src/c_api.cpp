@@ -212,11 +212,20 @@ const char* facet_trajectory_warning(const FacetTrajectory* t, size_t i) {
 
 FacetStatus facet_trajectory_sample(const FacetTrajectory* t, double time_s, float* parameters, size_t count) {
   if (!t) return fail(facet::Status::kInvalidArgument, "trajectory is null");
-  const facet::Status s = t->trajectory.sample(time_s, facet::Span<float>(parameters, parameters ? count : 0));
+  if (!parameters) return fail(facet::Status::kInvalidArgument, "parameters is null");
+  const facet::Status s = t->trajectory.sample(time_s, facet::Span<float>(parameters, count));
   if (s == facet::Status::kOk) return FACET_OK;
   return fail(s, s == facet::Status::kBufferSize ? "parameters: count != parameter_count"
                  : s == facet::Status::kNonFinite ? "time_s is not finite"
                                                   : "trajectory is empty");
+}
+
+// A frame's parameters are never optional: which of the two pointers is null while its count is
+// not 0, else null (a wrong count is kBufferSize, from the job).
+static const char* null_parameters(const float* shape, size_t shape_count, const float* texture, size_t texture_count) {
+  if (!shape && shape_count) return "shape is null";
+  if (!texture && texture_count) return "texture is null";
+  return nullptr;
 }
 
 constexpr const char* kOptionsMessage = "options: struct_size != sizeof(FacetFrameOptions); start from facet_frame_options_default()";
@@ -245,6 +254,7 @@ FacetStatus facet_evaluate_with_options(const FacetAvatar* a, FacetWorkspace* w,
   if (!a || !w || !pose || !camera || !options || !out)
     return fail(facet::Status::kInvalidArgument, "a required pointer is null");
   if (options->struct_size != sizeof(FacetFrameOptions)) return fail(facet::Status::kInvalidArgument, kOptionsMessage);
+  if (const char* why = null_parameters(shape, shape_count, texture, texture_count)) return fail(facet::Status::kInvalidArgument, why);
   facet::EvaluateJob job;
   job.mirror_far_side = options->mirror_far_side != 0;
   job.mirror_beyond_rad = options->mirror_beyond_rad;
@@ -317,6 +327,8 @@ FacetStatus facet_synthesize_with_options(const FacetAvatar* a, FacetWorkspace* 
                                           uint32_t channels, size_t row_stride_bytes) {
   if (!a || !w || !pose || !camera || !options) return fail(facet::Status::kInvalidArgument, "a required pointer is null");
   if (options->struct_size != sizeof(FacetFrameOptions)) return fail(facet::Status::kInvalidArgument, kOptionsMessage);
+  if (const char* why = null_parameters(shape, shape_count, texture, texture_count)) return fail(facet::Status::kInvalidArgument, why);
+  if (!pixels) return fail(facet::Status::kInvalidArgument, "pixels is null");
   facet::SynthesizeJob job;
   job.draw_background = options->draw_background != 0;
   job.draw_rigid = options->draw_rigid != 0;

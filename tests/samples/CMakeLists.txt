@@ -21,6 +21,15 @@ if(TARGET facet-engine-loop)
   set_tests_properties(samples.engine_loop PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject)
   set_tests_properties(samples.engine_loop_bad_lab PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
                        WILL_FAIL TRUE)
+  # Bad usage names its reason; a directory in place of the asset is an I/O error, not a crash.
+  add_test(NAME samples.engine_loop_bad_rate
+           COMMAND facet-engine-loop ${samples_subject} ${CMAKE_CURRENT_SOURCE_DIR}/mama_papa.lab --rate abc)
+  set_tests_properties(samples.engine_loop_bad_rate PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                       PASS_REGULAR_EXPRESSION "--rate needs ticks per second, a number in \\(0, 1000\\], got 'abc'")
+  add_test(NAME samples.engine_loop_directory_asset
+           COMMAND facet-engine-loop ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/mama_papa.lab)
+  set_tests_properties(samples.engine_loop_directory_asset PROPERTIES LABELS samples
+                       PASS_REGULAR_EXPRESSION "loading the avatar failed \\(IO_ERROR\\): .*: not a regular file")
 endif()
 
 if(TARGET facet-talk)
@@ -33,6 +42,10 @@ if(TARGET facet-talk)
            COMMAND facet-talk ${samples_subject} --text " " -o ${samples_bin}/empty.mp4)
   set_tests_properties(samples.talk_empty_text PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
                        PASS_REGULAR_EXPRESSION "the text is empty")
+  add_test(NAME samples.talk_bad_threads
+           COMMAND facet-talk ${samples_subject} --text "Hi" --threads -1 -o ${samples_bin}/threads.mp4)
+  set_tests_properties(samples.talk_bad_threads PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                       PASS_REGULAR_EXPRESSION "--threads needs a whole number from 1 to 256, got '-1'")
   add_test(NAME samples.talk_not_facet_asset
            COMMAND facet-talk ${CMAKE_CURRENT_SOURCE_DIR}/mama_papa.lab --text "Hi" -o ${samples_bin}/x)
   set_tests_properties(samples.talk_not_facet_asset PROPERTIES LABELS samples

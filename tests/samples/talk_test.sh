@@ -15,13 +15,14 @@ speech="$(sed -n 's/.* \([0-9.]*\) s of speech.*/\1/p' <<<"$log")"
 "$check" "$out/hello.mp4" "$speech"
 [ -s "$out/hello_contact.png" ] || { echo "talk_test: no contact sheet" >&2; exit 1; }
 
-# Mandarin as an mp4 too (tone-numbered pinyin), durations checked the same way.
+# Mandarin as an mp4 too (tone-numbered pinyin), durations checked the same way; the mp4 goes
+# into folders that do not exist yet (created, as for a PNG folder).
 log="$("$talk" "$subject" --language cmn --text "ni3 hao3, wo3 hui4 shuo1 hua4." --pose "0:-25" --size 160x120 -q \
-  -o "$out/nihao.mp4")"
+  -o "$out/new/folder/nihao.mp4")"
 echo "$log"
 speech="$(sed -n 's/.* \([0-9.]*\) s of speech.*/\1/p' <<<"$log")"
 [ -n "$speech" ] || { echo "talk_test: facet-talk did not report the Mandarin speech duration" >&2; exit 1; }
-"$check" "$out/nihao.mp4" "$speech"
+"$check" "$out/new/folder/nihao.mp4" "$speech"
 
 i=0
 for text in "你好，我会说话。" "ni3 hao3, wo3 hui4 shuo1 hua4."; do

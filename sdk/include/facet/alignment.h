@@ -42,8 +42,9 @@ struct TimedPhoneme {
 // kAlignmentTolerance_s. Gaps are allowed (the caller may treat them as silence).
 constexpr double kAlignmentTolerance_s = 1e-4;
 
-// Parses an HTK label file: one interval per line, "start end label [score...]", start and end in
-// HTK units of 100 ns (integers; decimal numbers are accepted too). Blank lines are skipped; a line
+// Parses an HTK label file (UTF-8, optional BOM): one interval per line, "start end label
+// [score...]", start and end in HTK units of 100 ns: whole numbers ("1234567.0" is accepted, a
+// fraction such as "0.25" is an error, since it is nearly always a file in seconds). Blank lines are skipped; a line
 // "." or "///" (HTK multi-level separators) ends the first level, the rest is ignored.
 // `source_name` is used in error pointers ("name:line"). On error *out is left empty.
 // Thread safety: reentrant.
@@ -61,8 +62,12 @@ format::Error parse_textgrid(std::string_view text, std::string_view source_name
                              std::vector<TimedPhoneme>* out, std::string_view tier_name = "phones",
                              std::vector<uint32_t>* lines = nullptr);
 
+// The largest alignment file parse_alignment_file reads (64 MiB: hours of phonemes).
+constexpr uint64_t kMaxAlignmentFileBytes = uint64_t{64} << 20;
+
 // Reads a file and dispatches on its extension: ".lab" -> parse_htk_lab, ".TextGrid"/".textgrid"
-// -> parse_textgrid (tier "phones"). Error kIoError if the file cannot be read, kInvalidArgument for
+// -> parse_textgrid (tier "phones"). Error kIoError if the file cannot be read or is not a regular
+// file (a directory, a device), kLimitExceeded over kMaxAlignmentFileBytes, kInvalidArgument for
 // another extension. Thread safety: reentrant.
 format::Error parse_alignment_file(const std::string& path, std::vector<TimedPhoneme>* out,
                                    std::vector<uint32_t>* lines = nullptr);

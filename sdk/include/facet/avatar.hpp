@@ -101,7 +101,9 @@ class Avatar {
   // Parses a .glb (format::read_glb; kParseError for bytes that are not a Facet glb, kInvalidAsset
   // for a glb that does not validate) and builds the Avatar. Safe on untrusted bytes.
   static Error load_bytes(const uint8_t* data, size_t size, Avatar* out);
-  // Reads a file (kIoError) and calls load_bytes.
+  // Reads a file and loads it as load_bytes does; every message starts with the path. kIoError for
+  // a file that cannot be opened or read, or that is not a regular file (a directory, a device);
+  // kParseError for one over the container's 1 GiB limit.
   static Error load_file(const std::string& path, Avatar* out);
 
   // True once created; every other query requires it (an empty Avatar answers 0 / empty).

@@ -35,6 +35,9 @@ int synth_callback(short* wav, int count, espeak_EVENT* events) {
     if (e->type != espeakEVENT_PHONEME) continue;
     char name[9] = {};
     std::memcpy(name, e->id.string, 8);
+    // A voice that meets words of another language switches voices for them and names the switch
+    // as a phoneme event "(en)", "(cmn)": a marker, not a sound; the words' phonemes follow it.
+    if (name[0] == '(') continue;
     g_collector->events.push_back(Event{e->audio_position, name});
   }
   return 0;

@@ -79,6 +79,19 @@ TEST(GltfIoBadInput, CorruptJson) {
   EXPECT_EQ(read(glb).code, ErrorCode::kJsonParse);
 }
 
+TEST(GltfIoBadInput, CorruptJsonSaysWhere) {
+  // A byte well inside the chunk: the message names its line, column and byte in the chunk.
+  GlbParts p = GlbParts::split(good_glb());
+  std::string text = p.json.dump();
+  const size_t at = text.find("\"asset\"");
+  ASSERT_NE(at, std::string::npos);
+  text[at] = '?';
+  const Error e = read(p.join_text(text));
+  EXPECT_EQ(e.code, ErrorCode::kJsonParse);
+  const std::string want = "line 1, column " + std::to_string(at + 1) + " (byte " + std::to_string(at) + "): ";
+  EXPECT_NE(e.message.find(want), std::string::npos) << e.message;
+}
+
 TEST(GltfIoBadInput, JsonThatIsNotGltf) {
   GlbParts p = GlbParts::split(good_glb());
   EXPECT_EQ(read(p.join_text(R"({"hello":"world"})")).code, ErrorCode::kNotGltf);
@@ -243,6 +256,24 @@ TEST(GltfIoBadInput, ImageOfWrongSizeReadsButDoesNotValidate) {
   bool found = false;
   for (const auto& m : r.messages)
     found = found || (m.code == "FACET_IMAGE_SIZE_MISMATCH" && m.pointer == "/extensions/FACET_talking_head/views/0/prototypes/1");
+  EXPECT_TRUE(found) << r.to_text();
+}
+
+TEST(GltfIoBadInput, ANegativeEigenvalueIsNamedAsSuch) {
+  // Only the eigenvalue changes, so its morph target no longer equals mode * sqrt(eigenvalue);
+  // the cause to name is the eigenvalue (the validator's code), not a morph target mismatch.
+  GlbParts p = GlbParts::split(good_glb());
+  const size_t acc = p.ext()["shape"]["eigenvalues"].get<size_t>();
+  const float minus_one = -1.0f;
+  std::memcpy(p.bin.data() + p.accessor_offset(acc), &minus_one, 4);
+  Asset a;
+  const auto glb = p.join();
+  const Error e = read_glb(glb.data(), glb.size(), &a);
+  ASSERT_TRUE(e.ok()) << e.to_string();
+  const ValidationReport r = validate(a);
+  bool found = false;
+  for (const auto& m : r.messages)
+    found = found || (m.code == "FACET_EIGENVALUE_NOT_POSITIVE" && m.pointer == "/extensions/FACET_talking_head/shape/eigenvalues");
   EXPECT_TRUE(found) << r.to_text();
 }
 

@@ -4,6 +4,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 add_executable(facet_sdk_tests
   alloc_counter.cpp
   test_avatar.cpp
+  test_alignment.cpp
   test_trajectory.cpp
   test_dominance.cpp
   test_shape_texture.cpp

@@ -89,6 +89,15 @@ TEST(Avatar, RefusesBadInputWithTheRightStatus) {
   EXPECT_FALSE(a.loaded());
   e = facet::Avatar::load_file("/nonexistent/dir/none.glb", &a);
   EXPECT_EQ(e.status, facet::Status::kIoError);
+  // Not regular files: a directory (reading it used to throw out of the API) and a device that
+  // never ends (reading it used to grow without bound). Both are refused before a byte is read.
+  e = facet::Avatar::load_file(::testing::TempDir(), &a);
+  EXPECT_EQ(e.status, facet::Status::kIoError);
+  EXPECT_NE(e.message.find("not a regular file"), std::string::npos) << e.message;
+  e = facet::Avatar::load_file("/dev/zero", &a);
+  EXPECT_EQ(e.status, facet::Status::kIoError);
+  EXPECT_NE(e.message.find("/dev/zero: "), std::string::npos) << e.message;
+  EXPECT_FALSE(a.loaded());
   // Truncated glb.
   std::vector<uint8_t> glb;
   ASSERT_TRUE(facet::format::write_glb(small_asset(), &glb).ok());

@@ -99,6 +99,9 @@ TEST(CApi, ErrorsHaveStatusesAndMessages) {
   EXPECT_EQ(facet_avatar_load_file("/nonexistent/file.glb", &avatar), FACET_IO_ERROR);
   EXPECT_EQ(avatar, nullptr);
   EXPECT_NE(std::string(facet_last_error_message()).find("nonexistent"), std::string::npos);
+  EXPECT_EQ(facet_avatar_load_file("/", &avatar), FACET_IO_ERROR);   // a directory: refused, no throw
+  EXPECT_EQ(avatar, nullptr);
+  EXPECT_NE(std::string(facet_last_error_message()).find("not a regular file"), std::string::npos);
   const char junk[] = "not a glb at all, just text";
   EXPECT_EQ(facet_avatar_load_bytes(junk, sizeof junk, &avatar), FACET_PARSE_ERROR);
   EXPECT_STREQ(facet_status_name(FACET_BUFFER_SIZE), "BUFFER_SIZE");
@@ -116,6 +119,9 @@ TEST(CApi, ErrorsHaveStatusesAndMessages) {
   EXPECT_STREQ(facet_trajectory_warning(traj, 5), "");
   std::vector<float> p(facet_avatar_parameter_count(avatar));
   EXPECT_EQ(facet_trajectory_sample(traj, 0.1, p.data(), p.size() - 1), FACET_BUFFER_SIZE);
+  // A null buffer is a null pointer (kInvalidArgument), not a wrong count.
+  EXPECT_EQ(facet_trajectory_sample(traj, 0.1, nullptr, p.size()), FACET_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(facet_last_error_message()).find("parameters is null"), std::string::npos);
 
   FacetWorkspace* ws = nullptr;
   ASSERT_EQ(facet_workspace_create(avatar, &ws), FACET_OK);
@@ -129,6 +135,12 @@ TEST(CApi, ErrorsHaveStatusesAndMessages) {
   EXPECT_EQ(facet_synthesize(avatar, ws, p.data(), k, p.data() + k, n - k, &pose, &cam, px.data(), px.size() - 3, 3, 0),
             FACET_BUFFER_SIZE);
   EXPECT_STRNE(facet_last_error_message(), "");
+  EXPECT_EQ(facet_synthesize(avatar, ws, p.data(), k, p.data() + k, n - k, &pose, &cam, nullptr, px.size(), 3, 0),
+            FACET_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(facet_last_error_message()).find("pixels is null"), std::string::npos);
+  EXPECT_EQ(facet_synthesize(avatar, ws, p.data(), k, nullptr, n - k, &pose, &cam, px.data(), px.size(), 3, 0),
+            FACET_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(facet_last_error_message()).find("texture is null"), std::string::npos);
   p[0] = NAN;
   EXPECT_EQ(facet_synthesize(avatar, ws, p.data(), k, p.data() + k, n - k, &pose, &cam, px.data(), px.size(), 3, 0),
             FACET_NON_FINITE);
@@ -139,6 +151,8 @@ TEST(CApi, ErrorsHaveStatusesAndMessages) {
   out.model_vertices_count = wrong.size();
   p[0] = 0.0f;
   EXPECT_EQ(facet_evaluate(avatar, ws, p.data(), k, p.data() + k, n - k, &pose, &cam, &out), FACET_BUFFER_SIZE);
+  EXPECT_EQ(facet_evaluate(avatar, ws, nullptr, k, p.data() + k, n - k, &pose, &cam, &out), FACET_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(facet_last_error_message()).find("shape is null"), std::string::npos);
   facet_trajectory_release(traj);
   facet_workspace_release(ws);
   facet_avatar_release(avatar);

@@ -95,7 +95,11 @@ Status calibrate_stereo(const std::vector<cv::Mat>& view1, const std::vector<cv:
       return Status::error(kStep, "the chessboard was found in both views of only " +
                                       std::to_string(object.size()) + " of " +
                                       std::to_string(view1.size()) +
-                                      " pairs; at least 3 are needed (check --pattern)");
+                                      " pairs with " + std::to_string(pattern.inner_cols) + "x" +
+                                      std::to_string(pattern.inner_rows) +
+                                      " inner corners; at least 3 are needed (check the inner-corner count: "
+                                      "--pattern of facet-export calibrate, chessboard.inner_corners of a "
+                                      "corpus manifest)");
     cv::Mat K1, D1, K2, D2, R, T, E, F;
     std::vector<cv::Mat> rv, tv;
     const int flags = cv::CALIB_FIX_K3;

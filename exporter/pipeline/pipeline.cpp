@@ -1,11 +1,16 @@
 // The export pipeline: the paper's sections 1-5 in order, each step a module of its own.
 #include "facet/exporter/pipeline.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <iterator>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <map>
 #include <numeric>
 
@@ -262,6 +267,11 @@ Status Exporter::step_open() {
   const format::Error e = Corpus::open(opt_.corpus_dir, &corpus_);
   if (!e.ok()) return Status::error("corpus", e.to_string());
   if (corpus_.view_count() != 2) return Status::error("corpus", "the corpus must have exactly 2 views");
+  if (opt_.head_shell)
+    for (uint32_t v = 0; v < 2; ++v)
+      if (!corpus_.has_plate(v))
+        return Status::error("corpus", "--head-shell needs a clean plate of both views (the set without the subject); "
+                                       "the corpus has no " + corpus_.plate_path(v));
   rep_->frame_count = corpus_.frame_count();
   rep_->utterances = static_cast<uint32_t>(corpus_.utterances().size());
   say("  " + std::to_string(corpus_.frame_count()) + " frame pairs, " +
@@ -312,7 +322,17 @@ Status Exporter::step_calibration() {
   } else {
     return Status::error("calibration", "the corpus has neither calibration.yml nor chessboard pairs");
   }
-  if (cv::norm(rig_.T) < 1e-6) return Status::error("calibration", "degenerate calibration: |T| = 0");
+  const std::string bp = baseline_problem(cv::norm(rig_.T));
+  if (!bp.empty()) return Status::error("calibration", rep_->calibration_source + ": " + bp);
+  // Both a file and boards: their baselines must agree (a file in other units than the boards'
+  // square, or of another rig, shows here first).
+  if (have_boards && !m.calibration_file.empty()) {
+    const double file_m = cv::norm(rig_.T), boards_m = cv::norm(from_boards.T);
+    if (file_m > 1.5 * boards_m || boards_m > 1.5 * file_m)
+      rep_->warnings.push_back(cv::format("%s gives a baseline of %.4g m, the chessboards %.4g m: the two do not "
+                                          "describe one rig in one unit (the file is used)",
+                                          m.calibration_file.c_str(), file_m, boards_m));
+  }
   return Status::success();
 }
 
@@ -683,6 +703,18 @@ Status Exporter::step_pdm() {
   if (!st.ok()) return st;
   const LandmarkSet set = default_landmark_set();
   const Shape3D& ref = proto_shapes_[0];
+  // The scale of the face, in the calibration's units: a person's outer eye corners (landmarks 36
+  // and 45) lie about 9 cm apart. Far from that, the calibration is not in metres (a board square
+  // or a T in millimetres), and every later step would silently build a giant or a dwarf.
+  if (ref.source[36] == PointSource::kTriangulated && ref.source[45] == PointSource::kTriangulated) {
+    const double eyes_m = cv::norm(ref.points[36] - ref.points[45]);
+    rep_->outer_eye_distance_m = eyes_m;
+    if (!(eyes_m >= kMinEyeDistance_m && eyes_m <= kMaxEyeDistance_m))
+      return Status::error("pdm", cv::format("the reference face's outer eye corners are %.4g m apart (a person's are "
+                                             "about 0.09 m): the calibration (%s) is not in metres",
+                                             eyes_m, rep_->calibration_source.c_str()),
+                           reference_frame_);
+  }
   // Head centre: centroid of the reference's triangulated rigid landmarks (model-space origin).
   cv::Vec3d c(0, 0, 0);
   int nc = 0;
@@ -1625,10 +1657,40 @@ void Exporter::make_figures() {
 
 }  // namespace
 
+Status check_outputs(const ExportOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path out(options.output_path);
+  if (fs::is_directory(out, ec))
+    return Status::error("options", options.output_path + " is a folder; -o names the asset file (e.g. " +
+                                        (out / "subject.glb").string() + ")");
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec))
+    return Status::error("options", "the folder " + parent.string() + " of -o " + options.output_path +
+                                        " does not exist (create it first)");
+  // The asset is written to a temporary file beside it and renamed: the folder must take new files.
+  if (::access(parent.c_str(), W_OK | X_OK) != 0)
+    return Status::error("options", "cannot write into the folder " + parent.string() + " of -o " +
+                                        options.output_path + ": " + std::strerror(errno));
+  if (!options.report_dir.empty()) {
+    const fs::path dir(options.report_dir);
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+      return Status::error("options", "--report " + options.report_dir + " exists and is not a folder");
+    fs::create_directories(dir, ec);
+    if (ec) return Status::error("options", "cannot create the report folder " + options.report_dir + ": " + ec.message());
+    if (::access(dir.c_str(), W_OK | X_OK) != 0)
+      return Status::error("options", "cannot write into the report folder " + options.report_dir + ": " +
+                                          std::strerror(errno));
+  }
+  return Status::success();
+}
+
 Status run_export(const ExportOptions& options, ExportReport* report) {
   if (options.corpus_dir.empty()) return Status::error("options", "no corpus directory given");
   if (options.output_path.empty()) return Status::error("options", "no output path given (-o)");
   if (options.threads < 1) return Status::error("options", "threads must be >= 1");
+  // Where the results go is checked before the training, not after it.
+  if (Status st = check_outputs(options); !st.ok()) return st;
   ExportReport local;
   ExportReport* r = report ? report : &local;
   Exporter ex(options, r);

@@ -40,6 +40,7 @@ std::string report_json(const ExportReport& r) {
                         {"prototype_frames", r.prototype_frames}};
   j["pdm"] = {{"modes", r.pdm_modes},
               {"vertices", r.pdm_vertices},
+              {"outer_eye_distance_m", r.outer_eye_distance_m},
               {"variance_kept", r.pdm_modes > 0 && static_cast<size_t>(r.pdm_modes) <= r.pdm_cumulative.size()
                                     ? r.pdm_cumulative[static_cast<size_t>(r.pdm_modes - 1)] : 0.0},
               {"cumulative_variance", r.pdm_cumulative},

@@ -120,7 +120,7 @@ TEST(CalibrateTool, WrongPatternIsAClearErrorAndKeepsTheOldFile) {
                                240);
   EXPECT_EQ(run.exit_code, 1) << run.err;
   EXPECT_NE(run.err.find("calibration:"), std::string::npos) << run.err;
-  EXPECT_NE(run.err.find("check --pattern"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("check the inner-corner count: --pattern"), std::string::npos) << run.err;
   std::FILE* f = std::fopen(yml.c_str(), "r");
   ASSERT_NE(f, nullptr);
   char line[64] = {};

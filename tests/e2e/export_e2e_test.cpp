@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -279,4 +280,84 @@ TEST(ExportEndToEnd, RefusesABrokenCorpusWithTheChecksMessages) {
   const ToolRun missing = run_tool({FACET_EXPORT_BIN, dir + "/does-not-exist", "-o", glb}, 60);
   EXPECT_EQ(missing.exit_code, 2) << missing.err;
   EXPECT_FALSE(exists(glb));
+}
+
+namespace {
+
+// A corpus folder that is kCorpus with some entries left out or replaced: every other top-level
+// entry is a symbolic link into kCorpus (the frames are not copied).
+std::string corpus_variant(const std::string& name, const std::vector<std::string>& leave_out) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(FACET_E2E_DIR) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const fs::directory_entry& e : fs::directory_iterator(kCorpus)) {
+    const std::string n = e.path().filename().string();
+    if (std::find(leave_out.begin(), leave_out.end(), n) == leave_out.end())
+      fs::create_directory_symlink(fs::absolute(e.path()), dir / n);
+  }
+  return dir.string();
+}
+
+}  // namespace
+
+// Where the results go is checked before any work: the training is not run to fail at its end.
+TEST(ExportEndToEnd, RefusesWhereTheResultsCannotGoBeforeAnyWork) {
+  const std::string dir = std::string(FACET_E2E_DIR) + "/outputs";
+  ::mkdir(FACET_E2E_DIR, 0755);
+  ::mkdir(dir.c_str(), 0755);
+  { std::ofstream f(dir + "/a_file"); f << "x"; }
+  struct Case {
+    std::vector<std::string> args;
+    std::string want;
+  };
+  for (const Case& c : std::vector<Case>{
+           {{"-o", dir + "/no/such/folder/out.glb"}, "of -o " + dir + "/no/such/folder/out.glb does not exist"},
+           {{"-o", dir}, dir + " is a folder; -o names the asset file"},
+           {{"-o", dir + "/out.glb", "--report", dir + "/a_file"}, "--report " + dir + "/a_file exists and is not a folder"}}) {
+    std::vector<std::string> cmd = {FACET_EXPORT_BIN, kCorpus};
+    cmd.insert(cmd.end(), c.args.begin(), c.args.end());
+    const ToolRun run = run_tool(cmd, 60);
+    EXPECT_EQ(run.exit_code, 1) << run.err;
+    EXPECT_NE(run.err.find(c.want), std::string::npos) << run.err;
+    EXPECT_EQ(run.err.find("[corpus]"), std::string::npos) << "the corpus step ran first:\n" << run.err;
+  }
+  EXPECT_FALSE(exists(dir + "/out.glb"));
+}
+
+TEST(ExportEndToEnd, HeadShellWithoutCleanPlatesIsRefused) {
+#ifndef FACET_E2E_HAVE_CORPUS
+  GTEST_SKIP() << "facet-corpus is not built, so there is no synthetic corpus";
+#endif
+  ASSERT_TRUE(exists(kCorpus + "/plates")) << "the synthetic corpus has clean plates";
+  const std::string c = corpus_variant("no_plates", {"plates"});
+  const ToolRun run = run_tool({FACET_EXPORT_BIN, c, "-o", c + "/out.glb", "--head-shell"}, 120);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("--head-shell needs a clean plate of both views"), std::string::npos) << run.err;
+  EXPECT_EQ(run.err.find("[calibration]"), std::string::npos) << run.err;
+  EXPECT_FALSE(exists(c + "/out.glb"));
+}
+
+// A calibration off metres by a factor the baseline's range lets through (a tenth: 6 cm) is
+// caught by the size of the face it triangulates.
+TEST(ExportEndToEnd, AFaceOfTheWrongSizeIsRefused) {
+#ifndef FACET_E2E_HAVE_CORPUS
+  GTEST_SKIP() << "facet-corpus is not built, so there is no synthetic corpus";
+#endif
+  const std::string c = corpus_variant("tenth_scale", {"calibration.yml"});
+  std::string yml = read_text(kCorpus + "/calibration.yml");
+  const size_t block = yml.find("\nT: ");
+  ASSERT_NE(block, std::string::npos);
+  const size_t from = yml.find("data: [", block) + 7, to = yml.find("]", from);
+  std::stringstream in(yml.substr(from, to - from));
+  std::string scaled, item;
+  while (std::getline(in, item, ','))
+    scaled += (scaled.empty() ? " " : ", ") + std::to_string(0.1 * std::stod(item));
+  yml.replace(from, to - from, scaled + " ");
+  { std::ofstream f(c + "/calibration.yml"); f << yml; }
+  const ToolRun run = run_tool({FACET_EXPORT_BIN, c, "-o", c + "/out.glb", "--threads", "2"}, 300);
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_NE(run.err.find("outer eye corners are"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("is not in metres"), std::string::npos) << run.err;
+  EXPECT_FALSE(exists(c + "/out.glb"));
 }

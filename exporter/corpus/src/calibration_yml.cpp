@@ -1,6 +1,7 @@
 // calibration.yml and truth camera files (cv::FileStorage YAML), with OpenCV failures turned into
 // facet::format::Error at this boundary.
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <string>
 
@@ -261,6 +262,18 @@ Error parse_truth_camera_yml(const std::string& path, TruthCamera* out) {
     *out = TruthCamera{};
     return Error::make(ErrorCode::kInvalidValue, std::string("not a valid camera file: ") + ex.what(), path);
   }
+}
+
+std::string baseline_problem(double baseline_m) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g m", baseline_m);
+  if (!std::isfinite(baseline_m) || baseline_m < 1e-9) return "the baseline |T| is 0: the two cameras are at one place";
+  if (baseline_m < kMinBaseline_m)
+    return std::string("the baseline |T| = ") + buf + " is under the 1 cm a two-camera face rig needs: T is in metres";
+  if (baseline_m > kMaxBaseline_m)
+    return std::string("the baseline |T| = ") + buf +
+           " is beyond any face rig's (at most 10 m): T is in metres (is the calibration in millimetres?)";
+  return {};
 }
 
 }  // namespace facet::exporter

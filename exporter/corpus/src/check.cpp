@@ -1,7 +1,10 @@
 // check_corpus: the checks behind `facet-corpus check DIR` (docs/corpus-format.md, "Checks").
 // Every problem is collected, none stops the check, except a manifest or utterance list that cannot
 // be read at all (exit status 2).
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -236,6 +239,10 @@ int check_corpus(const std::string& dir, const CheckOptions& options, std::vecto
   const uint32_t total = frames * 2;
   for (uint32_t v = 0; v < 2; ++v) {
     const CorpusView& view = manifest.views[v];
+    const bool folder = is_directory(corpus.path(view.frames_dir));
+    if (!folder)
+      c.add(view.frames_dir, 0, "the frame folder of view " + std::to_string(v) + " does not exist (manifest.json views[" +
+                                    std::to_string(v) + "].frames)");
     const std::vector<std::string> names = list_files(corpus.path(view.frames_dir));
     std::vector<bool> present(frames, false);
     uint32_t reported_size = 0;
@@ -250,7 +257,9 @@ int check_corpus(const std::string& dir, const CheckOptions& options, std::vecto
       present[f] = true;
       ++frame_files[v];
       cv::Size size;
-      if (!image_size(corpus.path(rel), options.decode_images, &size)) {
+      if (::access(corpus.path(rel).c_str(), R_OK) != 0) {
+        c.add(rel, 0, std::string("cannot read the image: ") + std::strerror(errno));
+      } else if (!image_size(corpus.path(rel), options.decode_images, &size)) {
         c.add(rel, 0, "image does not decode");
       } else if (static_cast<uint32_t>(size.width) != view.width_px || static_cast<uint32_t>(size.height) != view.height_px) {
         if (reported_size++ < 20)
@@ -259,10 +268,16 @@ int check_corpus(const std::string& dir, const CheckOptions& options, std::vecto
       }
       if (progress && (++done % 64) == 0) progress(done, total, progress_user);
     }
+    // Frames of another size are listed up to 20 (one wrong manifest size makes every frame one);
+    // the rest in one line, so the count stays whole.
+    if (reported_size > 20)
+      c.add(view.frames_dir, 0, "and " + std::to_string(reported_size - 20) + " more frame(s) of view " +
+                                    std::to_string(v) + " not " + std::to_string(view.width_px) + "x" +
+                                    std::to_string(view.height_px));
     std::vector<uint32_t> missing;
     for (uint32_t f = 0; f < frames; ++f)
       if (!present[f]) missing.push_back(f);
-    report_runs(&c, view.frames_dir, missing, "missing");
+    if (folder) report_runs(&c, view.frames_dir, missing, "missing");   // else the folder is the problem
     // The optional clean plate: decodable, the view's size.
     if (corpus.has_plate(v)) {
       const std::string rel = "plates/view" + std::to_string(v) + ".png";
@@ -358,6 +373,8 @@ int check_corpus(const std::string& dir, const CheckOptions& options, std::vecto
     if (!ce.ok()) {
       c.add(manifest.calibration_file, 0, ce.message);
     } else {
+      const std::string bp = baseline_problem(cv::norm(cal.T));
+      if (!bp.empty()) c.add(manifest.calibration_file, 0, bp);
       const cv::Size sizes[2] = {cal.image_size1, cal.image_size2};
       for (uint32_t v = 0; v < 2; ++v)
         if (static_cast<uint32_t>(sizes[v].width) != manifest.views[v].width_px ||

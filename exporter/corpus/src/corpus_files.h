@@ -12,6 +12,8 @@ namespace facet::exporter {
 bool is_safe_relative_path(const std::string& p);
 std::string join_path(const std::string& a, const std::string& b);
 bool file_exists(const std::string& path);
+// True when path names a folder (following links).
+bool is_directory(const std::string& path);
 bool read_text_file(const std::string& path, std::string* out);
 // Names of the regular files in `dir` (not recursive), sorted; empty if it does not exist.
 std::vector<std::string> list_files(const std::string& dir);

@@ -1,9 +1,12 @@
 // Corpus::open: manifest.json and the utterance list (docs/corpus-format.md).
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <fstream>
+#include <initializer_list>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -22,6 +25,43 @@ Error missing(const std::string& file, const std::string& key) {
 }
 Error invalid(const std::string& file, const std::string& key, const std::string& what) {
   return Error::make(ErrorCode::kInvalidValue, "property '" + key + "' " + what, file);
+}
+
+// Levenshtein distance of two short keys.
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// A key this format version does not define is a mistake (a misspelt optional key would
+// otherwise be ignored, and its default used without a word): kInvalidValue naming it, with the
+// nearest known key when one is close.
+Error refuse_unknown_keys(const json& j, const std::string& where, std::initializer_list<const char*> known) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    bool ok = false;
+    std::string nearest;
+    size_t best = 3;   // suggest only within two edits
+    for (const char* k : known) {
+      if (it.key() == k) ok = true;
+      const size_t d = edit_distance(it.key(), k);
+      if (d < best) best = d, nearest = k;
+    }
+    if (ok) continue;
+    return Error::make(ErrorCode::kInvalidValue,
+                       "unknown property '" + it.key() + "'" + (nearest.empty() ? "" : " (did you mean '" + nearest + "'?)"),
+                       where);
+  }
+  return Error{};
 }
 
 Error get_string(const json& j, const std::string& file, const char* key, bool required,
@@ -101,6 +141,11 @@ Error parse_manifest(const std::string& text, const std::string& file, CorpusMan
                            " is not supported (this reader reads version " +
                            std::to_string(kCorpusFormatVersion) + ")",
                        file);
+  if (!(e = refuse_unknown_keys(j, file, {"format", "format_version", "subject", "generator", "frame_rate_hz",
+                                          "frame_count", "image_format", "language", "landmark_markup",
+                                          "phoneme_set", "views", "calibration", "chessboard", "utterances",
+                                          "alignments", "truth"})).ok())
+    return e;
   if (!(e = get_string(j, file, "subject", true, &m->subject)).ok()) return e;
   if (!(e = get_string(j, file, "generator", false, &m->generator)).ok()) return e;
   if (!(e = get_number(j, file, "frame_rate_hz", &m->frame_rate_hz)).ok()) return e;
@@ -111,6 +156,10 @@ Error parse_manifest(const std::string& text, const std::string& file, CorpusMan
   if (m->image_format != "png" && m->image_format != "jpg")
     return invalid(file, "image_format", "must be \"png\" or \"jpg\"");
   if (!(e = get_string(j, file, "language", true, &m->language)).ok()) return e;
+  // The languages with a phoneme inventory (the checker's symbols, the exporter's classes, the
+  // asset's phonemes.language): anything else would pass as English and fail symbol by symbol.
+  if (m->language != "en" && m->language != "cmn")
+    return invalid(file, "language", "must be \"en\" or \"cmn\", not \"" + m->language + "\"");
   m->landmark_markup = "ibug68";
   if (!(e = get_string(j, file, "landmark_markup", false, &m->landmark_markup)).ok()) return e;
   if (m->landmark_markup != "ibug68") return invalid(file, "landmark_markup", "must be \"ibug68\"");
@@ -128,6 +177,8 @@ Error parse_manifest(const std::string& text, const std::string& file, CorpusMan
     const std::string where = file + " views[" + std::to_string(v) + "]";
     if (!jv.is_object()) return invalid(where, "views", "entries must be objects");
     CorpusView view;
+    if (!(e = refuse_unknown_keys(jv, where, {"name", "frames", "landmarks", "width_px", "height_px", "yaw_deg"})).ok())
+      return e;
     if (!(e = get_string(jv, where, "name", true, &view.name)).ok()) return e;
     if (!(e = get_string(jv, where, "frames", true, &view.frames_dir)).ok()) return e;
     if (!(e = get_string(jv, where, "landmarks", true, &view.landmarks_dir)).ok()) return e;
@@ -145,6 +196,7 @@ Error parse_manifest(const std::string& text, const std::string& file, CorpusMan
   if (cb != j.end()) {
     const std::string where = file + " chessboard";
     if (!cb->is_object()) return invalid(file, "chessboard", "must be an object");
+    if (!(e = refuse_unknown_keys(*cb, where, {"dir", "inner_corners", "square_m"})).ok()) return e;
     if (!(e = get_string(*cb, where, "dir", true, &m->chessboard.dir)).ok()) return e;
     auto ic = cb->find("inner_corners");
     if (ic == cb->end()) return missing(where, "inner_corners");
@@ -154,6 +206,8 @@ Error parse_manifest(const std::string& text, const std::string& file, CorpusMan
     m->chessboard.inner_rows = (*ic)[1].get<uint32_t>();
     if (!(e = get_number(*cb, where, "square_m", &m->chessboard.square_m)).ok()) return e;
     if (!(m->chessboard.square_m > 0)) return invalid(where, "square_m", "must be positive");
+    if (m->chessboard.square_m > 1.0)
+      return invalid(where, "square_m", "is the square's side in metres, at most 1 (a size in millimetres?)");
   }
   m->utterances_file = "utterances.tsv";
   if (!(e = get_string(j, file, "utterances", false, &m->utterances_file)).ok()) return e;
@@ -183,6 +237,7 @@ Error parse_utterances(const std::string& text, const std::string& file, std::ve
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line_no == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);   // a UTF-8 byte order mark
     if (line.empty() || line[0] == '#') continue;
     std::vector<std::string> f;
     size_t pos = 0;

@@ -4,6 +4,8 @@
 // facet::corpus reads it.
 #include "facet/exporter/synth.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -471,6 +473,7 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
   std::vector<std::string> truth_rows(frame_count);
   std::atomic<uint32_t> done{0};
   std::mutex say_mutex;
+  const bool progress_tty = ::isatty(STDERR_FILENO) != 0;
   std::vector<std::unique_ptr<Worker>> workers;
   for (uint32_t k = 0; k < threads; ++k) workers.push_back(std::make_unique<Worker>(shared));
   auto state = [&](uint32_t f, Articulation* a, synth::HeadPose* p) {
@@ -509,15 +512,17 @@ Error synthesize_corpus(const SynthOptions& opt, SynthReport* report) {
         failed = true;
     }
     const uint32_t d = ++done;
-    if (opt.progress && (d % 50 == 0 || d == total)) {
+    // On a terminal one line rewritten in place; in a log a line per tenth of the frames.
+    if (opt.progress && (d == total || (progress_tty ? d % 50 == 0 : d % std::max(1u, total / 10) == 0))) {
       std::lock_guard<std::mutex> lock(say_mutex);
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::fprintf(stderr, "\rsynth: rendered %u/%u frames (%.1f s)", d, total, el);
+      std::fprintf(stderr, progress_tty ? "\rsynth: rendered %u/%u frames (%.1f s)" : "synth: rendered %u/%u frames (%.1f s)\n",
+                   d, total, el);
       std::fflush(stderr);
     }
   };
   parallel_for(total, threads, job);
-  say("\n");
+  if (progress_tty) say("\n");
   if (failed) return Error::make(ErrorCode::kIoError, "cannot write frames or landmarks", root);
 
   // Truth table and manifest last: a corpus with a manifest is complete.

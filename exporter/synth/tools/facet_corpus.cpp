@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -35,7 +37,8 @@ void usage(FILE* f) {
                "       facet-corpus sheet DIR --out SHEET.png [--frames F,F,...|--count N] [--shrink S]\n"
                "                          [--landmarks]\n"
                "check: reads every file of the corpus and prints each problem as file:line: message;\n"
-               "       exit 0 clean, 1 problems found, 2 unreadable (no usable manifest or utterance list).\n"
+               "       exit 0 clean, 1 problems found, 2 unreadable (no usable manifest or utterance list) or a\n"
+               "       bad command line.\n"
                "       --quick reads PNG headers instead of decoding every frame.\n"
                "synth: writes the synthetic talking subject (two views, landmarks, alignments, audio,\n"
                "       calibration, chessboards, truth/) into DIR; defaults: seed 1, 40 sentences, en,\n"
@@ -86,9 +89,17 @@ bool parse_double(const char* s, double* out) {
   return !*end && errno != ERANGE;
 }
 
+// On a terminal one line rewritten in place; in a log (stderr not a terminal) a line per tenth.
 void check_progress(uint32_t done, uint32_t total, void*) {
-  std::fprintf(stderr, "\rcheck: %u/%u frames", done, total);
-  if (done == total) std::fprintf(stderr, "\n");
+  static const bool tty = ::isatty(STDERR_FILENO) != 0;
+  if (tty) {
+    std::fprintf(stderr, "\rcheck: %u/%u frames", done, total);
+    if (done == total) std::fprintf(stderr, "\n");
+  } else {
+    const uint32_t tenth = std::max(1u, total / 10);
+    if (done / tenth == (done - std::min(done, 64u)) / tenth && done != total) return;   // no tenth crossed
+    std::fprintf(stderr, "check: %u/%u frames\n", done, total);
+  }
   std::fflush(stderr);
 }
 

@@ -219,5 +219,96 @@ TEST(CorpusCheck, ReportsEveryProblemAtOnce) {
   EXPECT_GE(p.size(), 4u) << join(p);   // + the view frame-count disagreement
 }
 
+
+// Mistakes that used to pass silently: a misspelt optional key (its default was used), a language
+// without a phoneme inventory, sizes in millimetres.
+TEST(CorpusCheck, UnknownKeysLanguagesAndMillimetresAreRefused) {
+  MiniCorpus c("strict");
+  const std::string manifest = c.read("manifest.json");
+  struct Case {
+    std::string from, to, where, want;
+  };
+  for (const Case& k : std::vector<Case>{
+           {"\"calibration\": \"calibration.yml\"", "\"calibraton\": \"calibration.yml\"", "manifest.json:",
+            "unknown property 'calibraton' (did you mean 'calibration'?)"},
+           {"\"yaw_deg\": 45", "\"yaw\": 45", "manifest.json views[1]:", "unknown property 'yaw'"},
+           {"\"square_m\": 0.025", "\"square_mm\": 25", "manifest.json chessboard:",
+            "unknown property 'square_mm' (did you mean 'square_m'?)"},
+           {"\"square_m\": 0.025", "\"square_m\": 25", "manifest.json chessboard:", "square_m' is the square's side in metres"},
+           {"\"language\": \"en\"", "\"language\": \"de\"", "manifest.json:",
+            "'language' must be \"en\" or \"cmn\", not \"de\""}}) {
+    std::string m = manifest;
+    const size_t at = m.find(k.from);
+    ASSERT_NE(at, std::string::npos) << k.from;
+    c.write("manifest.json", m.replace(at, k.from.size(), k.to));
+    std::vector<std::string> p;
+    EXPECT_EQ(c.check(&p), 2) << k.to;
+    EXPECT_TRUE(has_problem(p, k.where, k.want)) << join(p);
+  }
+  c.write("manifest.json", manifest);
+  std::vector<std::string> p;
+  EXPECT_EQ(c.check(&p), 0) << join(p);
+}
+
+TEST(CorpusCheck, ACalibrationInMillimetresOrWithoutBaseline) {
+  MiniCorpus c("baseline");
+  const std::string yml = c.read("calibration.yml");
+  // The data of the matrix T: between "data: [ " and " ]" after "T: ".
+  const size_t block = yml.find("\nT: ");
+  ASSERT_NE(block, std::string::npos);
+  const size_t from = yml.find("data: [ ", block) + 8, to_end = yml.find(" ]", from);
+  const std::string t = yml.substr(from, to_end - from);
+  std::vector<std::string> p;
+  for (const auto& [to, want] : std::vector<std::pair<std::string, std::string>>{
+           {"565.68542494923801, 0, 234.31457505076199", "(is the calibration in millimetres?)"},
+           {"0, 0, 0", "the baseline |T| is 0"},
+           {"0.0005, 0, 0", "under the 1 cm"}}) {
+    std::string y = yml;
+    y.replace(y.find(t), t.size(), to);
+    c.write("calibration.yml", y);
+    EXPECT_EQ(c.check(&p), 1) << to;
+    EXPECT_TRUE(has_problem(p, "calibration.yml:", want)) << join(p);
+  }
+  EXPECT_EQ(baseline_problem(0.6), "");
+}
+
+TEST(CorpusCheck, AByteOrderMarkInTheUtteranceList) {
+  MiniCorpus c("bom");
+  c.write("utterances.tsv", "\xEF\xBB\xBF" + c.read("utterances.tsv"));
+  std::vector<std::string> p;
+  EXPECT_EQ(c.check(&p), 0) << join(p);
+}
+
+TEST(CorpusCheck, EveryFrameOfAWrongSizeIsCounted) {
+  MiniCorpus c("allsizes");
+  std::string m = c.read("manifest.json");
+  // 30 frames of view 1 at another size than the manifest says: 20 listed, the rest counted.
+  m.replace(m.find("\"frame_count\": 10"), 17, "\"frame_count\": 30");
+  c.write("manifest.json", m);
+  for (int f = 10; f < 30; ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d", f);
+    for (int v = 0; v < 2; ++v) c.write_image("frames/view" + std::to_string(v) + "/" + name + ".png", 64, 48);
+  }
+  for (int f = 0; f < 30; ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d", f);
+    c.write_image(std::string("frames/view1/") + name + ".png", 32, 24);
+  }
+  std::vector<std::string> p;
+  EXPECT_EQ(c.check(&p), 1);
+  EXPECT_TRUE(has_problem(p, "frames/view1:", "and 10 more frame(s) of view 1 not 64x48")) << join(p);
+}
+
+
+TEST(CorpusCheck, AMissingFrameFolderIsNamedOnce) {
+  MiniCorpus c("nofolder");
+  std::filesystem::remove_all(c.path("frames/view1"));
+  std::vector<std::string> p;
+  EXPECT_EQ(c.check(&p), 1);
+  EXPECT_TRUE(has_problem(p, "frames/view1:", "the frame folder of view 1 does not exist")) << join(p);
+  EXPECT_FALSE(has_problem(p, "frames/view1:", "missing")) << join(p);
+}
+
 }  // namespace
 }  // namespace facet::exporter

@@ -257,6 +257,14 @@ class Corpus {
 format::Error parse_pts(std::string_view text, std::string_view source_name, FrameLandmarks* out);
 std::string write_pts(const FrameLandmarks& landmarks);
 
+// The stereo baseline |T| (metres) a face rig can have: [kMinBaseline_m, kMaxBaseline_m]. The
+// exporter's geometry is in metres; a T in millimetres (OpenCV calibrates in the units of the
+// board's square) makes a head a thousand times too large.
+constexpr double kMinBaseline_m = 0.01;
+constexpr double kMaxBaseline_m = 10.0;
+// "" when |T| = baseline_m is a face rig's, else what is wrong ("|T| = 0 ...", "... millimetres?").
+std::string baseline_problem(double baseline_m);
+
 // Parses calibration.yml text (cv::FileStorage YAML) / a camera.yml of truth/.
 format::Error parse_calibration_yml(const std::string& path, StereoCalibration* out);
 format::Error parse_truth_camera_yml(const std::string& path, TruthCamera* out);

@@ -74,6 +74,12 @@ struct ExportOptions {
   std::function<void(const std::string&)> progress;   // one line per event; may be empty
 };
 
+// Checks where the results go, before any work: the output is not a folder and its folder exists
+// and takes new files; the report folder (if any) is created and writable. Status step "options".
+Status check_outputs(const ExportOptions& options);
+
+// check_outputs, then the whole export. A failure before the packing writes nothing; a failure
+// of the report (step "report") comes after the asset was written.
 Status run_export(const ExportOptions& options, ExportReport* report);
 
 }  // namespace facet::exporter

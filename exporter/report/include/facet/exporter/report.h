@@ -44,6 +44,10 @@ struct UtteranceError {
   double step_baseline_rmse = 0;   // each phoneme's class mean held as a step
 };
 
+// The outer eye corners' distance a person's face can have, metres (adults: about 0.09).
+constexpr double kMinEyeDistance_m = 0.03;
+constexpr double kMaxEyeDistance_m = 0.3;
+
 struct ExportReport {
   std::string corpus, output;
   // Calibration.
@@ -62,6 +66,9 @@ struct ExportReport {
   std::vector<uint32_t> prototype_frames;
   // PDM (section 2.2).
   int pdm_modes = 0;
+  // The reference face's outer eye corners (landmarks 36, 45) apart, metres; 0 if not both
+  // triangulated. The export refuses a face outside [kMinEyeDistance_m, kMaxEyeDistance_m].
+  double outer_eye_distance_m = 0;
   int pdm_vertices = 0;
   std::vector<double> pdm_cumulative;
   std::vector<double> pdm_eigenvalues;

@@ -63,10 +63,16 @@ Error write_glb_file(const Asset& asset, const std::string& path) {
     }
     put += static_cast<size_t>(n);
   }
-  // mkstemp creates 0600; give the asset ordinary permissions (umask applies).
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  ::fchmod(fd, 0666 & ~mask);
+  // mkstemp creates 0600. An asset that replaces a file keeps that file's permissions; a new one
+  // gets ordinary permissions (0666 less the umask).
+  struct stat old {};
+  if (::stat(path.c_str(), &old) == 0 && S_ISREG(old.st_mode)) {
+    ::fchmod(fd, old.st_mode & 07777);
+  } else {
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::fchmod(fd, 0666 & ~mask);
+  }
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     ::unlink(tmp.c_str());
     return Error::make(ErrorCode::kIoError, "fsync/close failed: " + std::string(std::strerror(errno)), path);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <dirent.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -41,6 +42,25 @@ TEST(GlbFile, WriteThenReadGivesTheSameAssetAndLeavesNoTempFile) {
   const Error e = read_glb_file(path, &b);
   ASSERT_TRUE(e.ok()) << e.to_string();
   testing::expect_same_asset(a, b);
+  unlink(path.c_str());
+  rmdir(dir.c_str());
+}
+
+TEST(GlbFile, AReplacedFileKeepsItsPermissions) {
+  const std::string dir = temp_dir();
+  ASSERT_FALSE(dir.empty());
+  const std::string path = dir + "/a.glb";
+  const Asset a = make_synthetic_asset({});
+  ASSERT_TRUE(write_glb_file(a, path).ok());
+  struct stat st {};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  EXPECT_EQ(st.st_mode & 07777, 0666 & ~mask);   // a new file: ordinary permissions
+  ASSERT_EQ(::chmod(path.c_str(), 0640), 0);
+  ASSERT_TRUE(write_glb_file(a, path).ok());
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0640u);            // replaced: the old file's
   unlink(path.c_str());
   rmdir(dir.c_str());
 }

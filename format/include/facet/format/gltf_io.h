@@ -45,7 +45,10 @@ Error read_glb(const uint8_t* data, size_t size, Asset* out);
 Error read_glb_file(const std::string& path, Asset* out);
 
 // write_glb, then stores the bytes atomically: a temporary file in the same directory is
-// written, flushed with fsync and renamed onto `path`, so readers never see a partial file.
+// written, flushed with fsync and renamed onto `path`, so readers never see a partial file. A
+// file that is replaced keeps its permissions; a symbolic link at `path` is replaced by the file
+// (its target is left as it was). A process killed between the temporary file's creation and the
+// rename leaves that file ("PATH.tmp-XXXXXX") behind; nothing is left under `path` itself.
 Error write_glb_file(const Asset& asset, const std::string& path);
 
 }  // namespace facet::format

@@ -270,7 +270,7 @@ Status Exporter::step_open() {
   if (opt_.head_shell)
     for (uint32_t v = 0; v < 2; ++v)
       if (!corpus_.has_plate(v))
-        return Status::error("corpus", "--head-shell needs a clean plate of both views (the set without the subject); "
+        return Status::error("options", "--head-shell needs a clean plate of both views (the set without the subject); "
                                        "the corpus has no " + corpus_.plate_path(v));
   rep_->frame_count = corpus_.frame_count();
   rep_->utterances = static_cast<uint32_t>(corpus_.utterances().size());
@@ -447,6 +447,24 @@ Status Exporter::step_landmarks() {
   }
   if (!found) return Status::error("landmarks", "no training frame shows the mouth and eye corners in the frontal view");
   rep_->reference_frame = reference_frame_;
+  // The scale of the face, in the calibration's units, before the steps that cost: a person's
+  // outer eye corners (landmarks 36 and 45) lie about 9 cm apart. Far from that, the calibration
+  // is not in metres (a board square or a T in millimetres), and every later step would silently
+  // build a giant or a dwarf.
+  {
+    Shape3D ref;
+    const Status ts = triangulate_landmarks(rig_, lm_[reference_frame_][0], lm_[reference_frame_][1], &ref);
+    if (!ts.ok()) return ts;
+    if (ref.source[36] == PointSource::kTriangulated && ref.source[45] == PointSource::kTriangulated) {
+      const double eyes_m = cv::norm(ref.points[36] - ref.points[45]);
+      rep_->outer_eye_distance_m = eyes_m;
+      if (!(eyes_m >= kMinEyeDistance_m && eyes_m <= kMaxEyeDistance_m))
+        return Status::error("landmarks", cv::format("the reference face's outer eye corners are %.4g m apart (a person's "
+                                                     "are about 0.09 m): the calibration (%s) is not in metres",
+                                                     eyes_m, rep_->calibration_source.c_str()),
+                             reference_frame_);
+    }
+  }
   topo_ = mouth_mesh_topology(lm_[reference_frame_][0]);
   say("  reference frame " + std::to_string(reference_frame_) + ", " + std::to_string(train_frames_.size()) +
       " training frames, " + std::to_string(rep_->held_out_frames) + " held out");
@@ -703,18 +721,6 @@ Status Exporter::step_pdm() {
   if (!st.ok()) return st;
   const LandmarkSet set = default_landmark_set();
   const Shape3D& ref = proto_shapes_[0];
-  // The scale of the face, in the calibration's units: a person's outer eye corners (landmarks 36
-  // and 45) lie about 9 cm apart. Far from that, the calibration is not in metres (a board square
-  // or a T in millimetres), and every later step would silently build a giant or a dwarf.
-  if (ref.source[36] == PointSource::kTriangulated && ref.source[45] == PointSource::kTriangulated) {
-    const double eyes_m = cv::norm(ref.points[36] - ref.points[45]);
-    rep_->outer_eye_distance_m = eyes_m;
-    if (!(eyes_m >= kMinEyeDistance_m && eyes_m <= kMaxEyeDistance_m))
-      return Status::error("pdm", cv::format("the reference face's outer eye corners are %.4g m apart (a person's are "
-                                             "about 0.09 m): the calibration (%s) is not in metres",
-                                             eyes_m, rep_->calibration_source.c_str()),
-                           reference_frame_);
-  }
   // Head centre: centroid of the reference's triangulated rigid landmarks (model-space origin).
   cv::Vec3d c(0, 0, 0);
   int nc = 0;
@@ -1520,6 +1526,7 @@ Status Exporter::step_rigid_and_pack() {
   std::string text;
   st = write_validated_asset(asset, opt_.output_path, &text);
   if (!st.ok()) return st;
+  rep_->asset_written = true;
   say("  wrote " + opt_.output_path + " (validated)");
   return Status::success();
 }
@@ -1661,7 +1668,7 @@ Status check_outputs(const ExportOptions& options) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path out(options.output_path);
-  if (fs::is_directory(out, ec))
+  if (fs::is_directory(out, ec) || options.output_path.back() == '/')
     return Status::error("options", options.output_path + " is a folder; -o names the asset file (e.g. " +
                                         (out / "subject.glb").string() + ")");
   const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
@@ -1673,14 +1680,18 @@ Status check_outputs(const ExportOptions& options) {
     return Status::error("options", "cannot write into the folder " + parent.string() + " of -o " +
                                         options.output_path + ": " + std::strerror(errno));
   if (!options.report_dir.empty()) {
-    const fs::path dir(options.report_dir);
+    // The report folder is made at the end (write_report); here its nearest existing folder must
+    // take new entries, so that nothing is created by an export that then fails.
+    fs::path dir(options.report_dir);
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
       return Status::error("options", "--report " + options.report_dir + " exists and is not a folder");
-    fs::create_directories(dir, ec);
-    if (ec) return Status::error("options", "cannot create the report folder " + options.report_dir + ": " + ec.message());
+    while (!dir.empty() && !fs::exists(dir, ec)) dir = dir.has_parent_path() && dir.parent_path() != dir ? dir.parent_path() : fs::path();
+    if (dir.empty()) dir = ".";
+    if (!fs::is_directory(dir, ec))
+      return Status::error("options", "--report " + options.report_dir + ": " + dir.string() + " is not a folder");
     if (::access(dir.c_str(), W_OK | X_OK) != 0)
-      return Status::error("options", "cannot write into the report folder " + options.report_dir + ": " +
-                                          std::strerror(errno));
+      return Status::error("options", "cannot create the report folder " + options.report_dir + " in " + dir.string() +
+                                          ": " + std::strerror(errno));
   }
   return Status::success();
 }

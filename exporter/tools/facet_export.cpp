@@ -338,8 +338,8 @@ int run_export_command(int argc, char** argv) {
   const fe::Status st = fe::run_export(opt, &report);
   if (!st.ok()) {
     std::fprintf(stderr, "facet-export: %s\n", st.to_string().c_str());
-    if (st.step == "report")
-      std::fprintf(stderr, "facet-export: %s was written; its report was not\n", opt.output_path.c_str());
+    if (report.asset_written)
+      std::fprintf(stderr, "facet-export: %s was written; the step that failed came after it\n", opt.output_path.c_str());
     else if (!report.times.empty())
       std::fprintf(stderr, "facet-export: nothing was written to %s\n", opt.output_path.c_str());
     return st.step == "corpus" ? kExitCorpus : kExitFailed;

@@ -171,8 +171,8 @@ struct SyntaxErrorFinder {
 
 std::string json_syntax_error(const char* text, size_t size) {
   SyntaxErrorFinder finder;
-  Json::sax_parse(text, text + size, &finder, nlohmann::detail::input_format_t::json, false);
-  if (!finder.failed) return {};
+  Json::sax_parse(text, text + size, &finder, nlohmann::detail::input_format_t::json, true);   // strict: trailing bytes too
+  if (!finder.failed) return "the parser gives no position";
   // The library's text is "[json.exception.parse_error.101] parse error at line 1, column 9:
   // syntax error while parsing ...": keep what follows its tag, and add the byte offset.
   std::string w = finder.what;

@@ -36,8 +36,8 @@ Error get_numbers(const Json& obj, const char* key, const std::string& ptr, size
 Error get_sizes(const Json& obj, const char* key, const std::string& ptr, size_t n, uint64_t max, uint32_t* out);
 
 // Where and why a JSON text that does not parse fails: "line L, column C (byte B): what the
-// parser expected" (B counts from the text's first byte, 0-based). Call it only for a text that
-// failed to parse; "" if it parses after all.
+// parser expected" (B counts from the text's first byte, 0-based), text after the document
+// included. Call it only for a text that failed to parse.
 std::string json_syntax_error(const char* text, size_t size);
 
 // Largest nesting depth of arrays/objects in a JSON text (strings skipped), computed without

@@ -36,15 +36,18 @@ int fail(const std::string& message) {
 
 // Explains an Avatar load failure in terms of what the user gave us.
 std::string load_problem(const std::string& path, const facet::Error& err) {
+  // Avatar::load_file's messages start with "PATH: "; the lines below name the path themselves.
+  const std::string prefix = path + ": ";
+  const std::string why = err.message.compare(0, prefix.size(), prefix) == 0 ? err.message.substr(prefix.size()) : err.message;
   switch (err.status) {
     case facet::Status::kIoError:
-      return "cannot read " + err.message;   // the message starts with the path
+      return "cannot read " + path + ": " + why;
     case facet::Status::kParseError:
-      return path + " is not a Facet asset (a .glb with the FACET_talking_head extension): " + err.message;
+      return path + " is not a Facet asset (a .glb with the FACET_talking_head extension): " + why;
     case facet::Status::kInvalidAsset:
-      return path + " is a Facet asset that does not validate:\n" + err.message;
+      return path + " is a Facet asset that does not validate:\n" + why;
     default:
-      return "cannot load " + path + ": " + err.message;
+      return "cannot load " + path + ": " + why;
   }
 }
 

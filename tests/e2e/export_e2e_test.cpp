@@ -312,7 +312,9 @@ TEST(ExportEndToEnd, RefusesWhereTheResultsCannotGoBeforeAnyWork) {
     std::string want;
   };
   for (const Case& c : std::vector<Case>{
-           {{"-o", dir + "/no/such/folder/out.glb"}, "of -o " + dir + "/no/such/folder/out.glb does not exist"},
+           {{"-o", dir + "/no/such/folder/out.glb", "--report", dir + "/new_report/a"},
+            "of -o " + dir + "/no/such/folder/out.glb does not exist"},
+           {{"-o", dir + "/"}, "/ is a folder; -o names the asset file"},
            {{"-o", dir}, dir + " is a folder; -o names the asset file"},
            {{"-o", dir + "/out.glb", "--report", dir + "/a_file"}, "--report " + dir + "/a_file exists and is not a folder"}}) {
     std::vector<std::string> cmd = {FACET_EXPORT_BIN, kCorpus};
@@ -323,6 +325,7 @@ TEST(ExportEndToEnd, RefusesWhereTheResultsCannotGoBeforeAnyWork) {
     EXPECT_EQ(run.err.find("[corpus]"), std::string::npos) << "the corpus step ran first:\n" << run.err;
   }
   EXPECT_FALSE(exists(dir + "/out.glb"));
+  EXPECT_FALSE(exists(dir + "/new_report")) << "a refused export made its report folder";
 }
 
 TEST(ExportEndToEnd, HeadShellWithoutCleanPlatesIsRefused) {
@@ -332,7 +335,7 @@ TEST(ExportEndToEnd, HeadShellWithoutCleanPlatesIsRefused) {
   ASSERT_TRUE(exists(kCorpus + "/plates")) << "the synthetic corpus has clean plates";
   const std::string c = corpus_variant("no_plates", {"plates"});
   const ToolRun run = run_tool({FACET_EXPORT_BIN, c, "-o", c + "/out.glb", "--head-shell"}, 120);
-  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_EQ(run.exit_code, 1) << run.err;   // the corpus is fine; the option asks what it cannot give
   EXPECT_NE(run.err.find("--head-shell needs a clean plate of both views"), std::string::npos) << run.err;
   EXPECT_EQ(run.err.find("[calibration]"), std::string::npos) << run.err;
   EXPECT_FALSE(exists(c + "/out.glb"));

@@ -241,7 +241,7 @@ int check_corpus(const std::string& dir, const CheckOptions& options, std::vecto
     const CorpusView& view = manifest.views[v];
     const bool folder = is_directory(corpus.path(view.frames_dir));
     if (!folder)
-      c.add(view.frames_dir, 0, "the frame folder of view " + std::to_string(v) + " does not exist (manifest.json views[" +
+      c.add(view.frames_dir, 0, "the frame folder of view " + std::to_string(v) + " does not exist or is not a folder (manifest.json views[" +
                                     std::to_string(v) + "].frames)");
     const std::vector<std::string> names = list_files(corpus.path(view.frames_dir));
     std::vector<bool> present(frames, false);

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -65,6 +66,17 @@ class Reader {
   size_t pos_ = 0;
 };
 
+// Progress of the speaking: on a terminal one line rewritten in place (the rendering's progress
+// takes the line over), in a log a line per tenth of the sentences.
+void say_spoken(size_t done, size_t total) {
+  static const bool tty = ::isatty(STDERR_FILENO) != 0;
+  if (tty)
+    std::fprintf(stderr, "\rsynth: spoke %zu/%zu sentences", done, total);
+  else if (done == total || done % std::max<size_t>(1, total / 10) == 0)
+    std::fprintf(stderr, "synth: spoke %zu/%zu sentences\n", done, total);
+  std::fflush(stderr);
+}
+
 Error speak_here(const std::vector<std::string>& texts, const std::string& voice,
                  const std::vector<text::SpeakOptions>& options, bool progress, std::vector<text::Speech>* out) {
   out->assign(texts.size(), text::Speech{});
@@ -72,8 +84,7 @@ Error speak_here(const std::vector<std::string>& texts, const std::string& voice
     const Error e = text::speak(texts[i], voice, &(*out)[i], options[i]);
     if (!e.ok()) return e;
     if (progress) {
-      std::fprintf(stderr, "\rsynth: spoke %zu/%zu sentences", i + 1, texts.size());
-      std::fflush(stderr);
+      say_spoken(i + 1, texts.size());
     }
   }
   return Error{};
@@ -118,8 +129,7 @@ Error speak_fresh(const std::vector<std::string>& texts, const std::string& voic
         w.put(p.end_s);
       }
       if (progress) {
-        std::fprintf(stderr, "\rsynth: spoke %zu/%zu sentences", i + 1, texts.size());
-        std::fflush(stderr);
+        say_spoken(i + 1, texts.size());
       }
     }
     ::close(fds[1]);

@@ -10,6 +10,7 @@
 //       a contact sheet of both views (default: the frames with the widest-open mouth)
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -96,6 +97,9 @@ void check_progress(uint32_t done, uint32_t total, void*) {
     std::fprintf(stderr, "\rcheck: %u/%u frames", done, total);
     if (done == total) std::fprintf(stderr, "\n");
   } else {
+    static uint32_t last = UINT32_MAX;   // the checker reports the last count twice when it is a multiple of 64
+    if (done == last) return;
+    last = done;
     const uint32_t tenth = std::max(1u, total / 10);
     if (done / tenth == (done - std::min(done, 64u)) / tenth && done != total) return;   // no tenth crossed
     std::fprintf(stderr, "check: %u/%u frames\n", done, total);

@@ -90,6 +90,11 @@ TEST(GltfIoBadInput, CorruptJsonSaysWhere) {
   EXPECT_EQ(e.code, ErrorCode::kJsonParse);
   const std::string want = "line 1, column " + std::to_string(at + 1) + " (byte " + std::to_string(at) + "): ";
   EXPECT_NE(e.message.find(want), std::string::npos) << e.message;
+  // Bytes after the document: where they start.
+  const std::string doc = p.json.dump();
+  const Error tail = read(p.join_text(doc + " x"));
+  EXPECT_EQ(tail.code, ErrorCode::kJsonParse);
+  EXPECT_NE(tail.message.find("(byte " + std::to_string(doc.size() + 1) + ")"), std::string::npos) << tail.message;
 }
 
 TEST(GltfIoBadInput, JsonThatIsNotGltf) {

@@ -75,11 +75,13 @@ struct ExportOptions {
 };
 
 // Checks where the results go, before any work: the output is not a folder and its folder exists
-// and takes new files; the report folder (if any) is created and writable. Status step "options".
+// and takes new files; the report folder (if any) is a folder or can be made (it is made at the
+// end). Creates nothing. Status step "options".
 Status check_outputs(const ExportOptions& options);
 
-// check_outputs, then the whole export. A failure before the packing writes nothing; a failure
-// of the report (step "report") comes after the asset was written.
+// check_outputs, then the whole export. ExportReport::asset_written says whether the asset was
+// written: a failure before the packing's write leaves `output_path` as it was; the steps after
+// it (truth, report) may still fail with the asset written.
 Status run_export(const ExportOptions& options, ExportReport* report);
 
 }  // namespace facet::exporter

@@ -50,6 +50,7 @@ constexpr double kMaxEyeDistance_m = 0.3;
 
 struct ExportReport {
   std::string corpus, output;
+  bool asset_written = false;           // the asset is at `output` (steps after the packing may still fail)
   // Calibration.
   std::string calibration_source;       // "calibration.yml" or "chessboard"
   double calibration_rms_px = -1;       // as declared by the file or measured

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "facet/format/number_text.h"
+
 namespace facet::samples {
 namespace {
 
@@ -19,16 +21,10 @@ bool parse_float(const std::string& s, float* out) {
   return true;
 }
 
-// A whole number in [lo, hi], decimal digits only (no sign, no blanks, no fraction).
 bool parse_count(const std::string& s, uint32_t lo, uint32_t hi, uint32_t* out) {
-  if (s.empty() || s.size() > 9) return false;
-  uint32_t v = 0;
-  for (char c : s) {
-    if (c < '0' || c > '9') return false;
-    v = 10 * v + static_cast<uint32_t>(c - '0');
-  }
-  if (v < lo || v > hi) return false;
-  *out = v;
+  uint64_t v = 0;
+  if (!facet::format::parse_whole_number(s, lo, hi, &v)) return false;
+  *out = static_cast<uint32_t>(v);
   return true;
 }
 

@@ -202,6 +202,8 @@ int main(int argc, char** argv) {
     facet::samples::Utterance u;
     const facet::Error perr = facet::plan_trajectory_from_file(avatar, opt.lab_path, {}, &u.trajectory);
     if (!perr.ok()) return fail("cannot play " + opt.lab_path + ": " + perr.message);
+    // Phonemes outside the avatar's inventory play as silence; say so, as facet-talk does.
+    for (const std::string& w : u.trajectory.warnings()) std::fprintf(stderr, "facet-view: %s\n", w.c_str());
     u.text = opt.lab_path;
     u.duration_s = u.trajectory.duration_s();
     utterance = std::move(u);

@@ -144,6 +144,20 @@ bool parse_view_options(int argc, char** argv, ViewOptions* out, std::string* pr
     *problem = "no SUBJECT.glb given";
     return false;
   }
+  bool frames_given = false;
+  for (int i = 1; i < argc; ++i) frames_given |= std::string(argv[i]) == "--frames";
+  if (frames_given && o.screenshot_path.empty()) {
+    *problem = "--frames counts the frames of --screenshot: use it with --screenshot";
+    return false;
+  }
+  if (!o.screenshot_path.empty()) {
+    const std::string& p = o.screenshot_path;
+    const std::string ext = p.size() >= 4 ? p.substr(p.size() - 4) : "";
+    if (ext != ".png" && ext != ".PNG") {
+      *problem = "--screenshot writes PNG images: give a name ending in .png, got '" + p + "'";
+      return false;
+    }
+  }
   if (o.context == ContextKind::kEgl && o.screenshot_path.empty()) {
     *problem = "--context egl has no window: use it with --screenshot";
     return false;

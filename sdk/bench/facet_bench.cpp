@@ -4,6 +4,8 @@
 // wall clock and CPU time, with the targets and the ratios: literal eq. 15 / ours (>= 20x),
 // ours / streaming read of the prototype bytes one frame touches (<= 4x), the full frame / a
 // streaming read of every byte it reads plus a write of the frame, paper / ours.
+#include <sys/stat.h>
+
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -44,12 +46,17 @@ struct Fixture {
 
   Fixture() {
     if (!g_asset_path.empty()) {
-      std::FILE* f = std::fopen(g_asset_path.c_str(), "rb");
-      if (f) {
-        uint8_t buf[1 << 16];
-        for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) glb.insert(glb.end(), buf, buf + n);
-        std::fclose(f);
+      struct stat st {};
+      std::FILE* f = ::stat(g_asset_path.c_str(), &st) == 0 && S_ISREG(st.st_mode) ? std::fopen(g_asset_path.c_str(), "rb")
+                                                                                   : nullptr;
+      if (!f) {
+        std::fprintf(stderr, "facet-bench: --facet_asset=%s: cannot open it (not a readable regular file)\n",
+                     g_asset_path.c_str());
+        std::exit(1);
       }
+      uint8_t buf[1 << 16];
+      for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) glb.insert(glb.end(), buf, buf + n);
+      std::fclose(f);
       const facet::Error e = facet::Avatar::load_bytes(glb.data(), glb.size(), &avatar);
       if (!e.ok()) {
         std::fprintf(stderr, "%s: %s\n", g_asset_path.c_str(), e.message.c_str());
@@ -457,8 +464,18 @@ int main(int argc, char** argv) {
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a.rfind("--facet_asset=", 0) == 0) g_asset_path = a.substr(14);
-    else argv[kept++] = argv[i];
+    if (a.rfind("--facet_asset=", 0) == 0) {
+      g_asset_path = a.substr(14);
+      if (g_asset_path.empty()) {
+        std::fprintf(stderr, "facet-bench: --facet_asset= needs a file (without the flag the synthetic asset is used)\n");
+        return 1;
+      }
+    } else {
+      if (a == "--help" || a == "-h")
+        std::printf("facet-bench [--facet_asset=SUBJECT.glb] [Google Benchmark flags]\n"
+                    "  --facet_asset=FILE  benchmark a real asset instead of the synthetic one\n\n");
+      argv[kept++] = argv[i];
+    }
   }
   argc = kept;
   benchmark::Initialize(&argc, argv);

@@ -11,6 +11,7 @@
 // the output: the portable paths must give the same bytes as the SSE2 / AVX2 / AVX-512 kernels.
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -196,11 +197,17 @@ bool sweep(const std::string& name, const facet::Avatar& avatar, uint64_t* all) 
 
 int main(int argc, char** argv) {
   uint64_t all = 1469598103934665603ull;
+  if (argc > 2 || (argc == 2 && argv[1][0] == '-')) {
+    std::fprintf(stderr, "usage: facet-frame-sweep [SUBJECT.glb]\n"
+                         "prints a hash line per frame and geometry of the sweep (a built-in set of synthetic\n"
+                         "assets without SUBJECT.glb)\n");
+    return argc == 2 && (std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0) ? 0 : 2;
+  }
   if (argc > 1) {
     facet::Avatar avatar;
     const facet::Error e = facet::Avatar::load_file(argv[1], &avatar);
     if (!e.ok()) {
-      std::fprintf(stderr, "%s: %s\n", argv[1], e.message.c_str());
+      std::fprintf(stderr, "facet-frame-sweep: %s\n", e.message.c_str());   // the message names the path
       return 1;
     }
     if (!sweep(argv[1], avatar, &all)) return 1;

@@ -4,6 +4,7 @@
 //
 //   facet-sdk-figure docs/images/sdk-three-poses.png
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include "facet/facet.hpp"
@@ -11,9 +12,10 @@
 #include "facet/format/synthetic_asset.h"
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: facet-sdk-figure <out.png>\n");
-    return 2;
+  if (argc != 2 || argv[1][0] == '-') {
+    std::fprintf(stderr, "usage: facet-sdk-figure OUT.png\n"
+                         "draws the SDK's three-pose figure of a synthetic asset (docs/images/sdk-three-poses.png)\n");
+    return argc == 2 && (std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0) ? 0 : 2;
   }
   facet::format::SyntheticAssetOptions o;
   o.prototype_count = 32;

@@ -18,6 +18,11 @@ add_test(NAME golden.regenerate_with_tool
   COMMAND ${CMAKE_COMMAND} -DGOLDEN_EXE=$<TARGET_FILE:facet-golden> -DEXPECTED=${FACET_GOLDEN}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/regenerated.glb -P ${CMAKE_CURRENT_SOURCE_DIR}/regenerate.cmake)
 set_tests_properties(golden.regenerate_with_tool PROPERTIES LABELS "golden")
+# Bad numbers are refused, not read as something else (abc used to give 1 prototype).
+add_test(NAME golden.tool_refuses_bad_numbers
+  COMMAND facet-golden --out ${CMAKE_CURRENT_BINARY_DIR}/never.glb --prototypes abc)
+set_tests_properties(golden.tool_refuses_bad_numbers PROPERTIES LABELS "golden"
+  PASS_REGULAR_EXPRESSION "--prototypes needs a whole number from 1 to 256")
 add_test(NAME golden.facet_validate_accepts COMMAND facet-validate ${FACET_GOLDEN})
 set_tests_properties(golden.facet_validate_accepts PROPERTIES LABELS "golden" PASS_REGULAR_EXPRESSION "VALID")
 add_test(NAME golden.facet_validate_json COMMAND facet-validate ${FACET_GOLDEN} --json)

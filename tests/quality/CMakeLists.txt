@@ -25,4 +25,10 @@ if(TARGET facet-corpus AND TARGET facet-export)
   gtest_discover_tests(facet_quality_e2e_checks DISCOVERY_TIMEOUT 60
                        PROPERTIES LABELS e2e FIXTURES_REQUIRED quality_report
                                   ENVIRONMENT FACET_QUALITY_REPORT=${quality_work}/report.json)
+  # A subject scored against another subject's corpus (the golden asset's 160x120 frames against
+  # the chain's 640x480 corpus) is refused; it used to score a few dB without a word.
+  add_test(NAME quality_eval_refuses_another_corpus
+           COMMAND facet-eval ${FACET_TEST_DATA_DIR}/golden/facet_golden_v1.glb ${quality_work}/corpus --held-out 1)
+  set_tests_properties(quality_eval_refuses_another_corpus PROPERTIES LABELS e2e FIXTURES_REQUIRED quality_report
+                       PASS_REGULAR_EXPRESSION "frames in view 0, the corpus .* has 640x480: not the subject's corpus")
 endif()

@@ -131,11 +131,28 @@ if(TARGET facet-view)
                    --screenshot ${samples_bin}/x.png)
   set_tests_properties(samples.view_bad_params PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
                        PASS_REGULAR_EXPRESSION "is not a finite number|values; this avatar needs")
+  # --frames without --screenshot used to open a window and wait; a .jpg name got PNG bytes.
+  add_test(NAME samples.view_frames_need_screenshot COMMAND facet-view ${samples_subject} --frames 3)
+  add_test(NAME samples.view_screenshot_is_png
+           COMMAND facet-view ${samples_subject} --context egl --screenshot ${samples_bin}/x.jpg)
+  set_tests_properties(samples.view_frames_need_screenshot PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                       PASS_REGULAR_EXPRESSION "--frames counts the frames of --screenshot" TIMEOUT 30)
+  set_tests_properties(samples.view_screenshot_is_png PROPERTIES LABELS samples FIXTURES_REQUIRED samples_subject
+                       PASS_REGULAR_EXPRESSION "give a name ending in .png" TIMEOUT 30)
 endif()
 
 # png_compare: PSNR / mean |diff| of two PNGs with bounds (used by the scripts below).
 add_executable(png_compare png_compare.cpp)
 target_link_libraries(png_compare PRIVATE facet::format)
+# A bound without a value used to pass; a folder in place of an image aborted.
+add_test(NAME samples.png_compare_bound_needs_a_value
+         COMMAND png_compare ${CMAKE_SOURCE_DIR}/docs/images/sdk-three-poses.png
+                 ${CMAKE_SOURCE_DIR}/docs/images/sdk-three-poses.png --min-psnr)
+set_tests_properties(samples.png_compare_bound_needs_a_value PROPERTIES LABELS samples WILL_FAIL TRUE)
+add_test(NAME samples.png_compare_folder
+         COMMAND png_compare ${CMAKE_SOURCE_DIR}/docs ${CMAKE_SOURCE_DIR}/docs/images/sdk-three-poses.png)
+set_tests_properties(samples.png_compare_folder PROPERTIES LABELS samples
+                     PASS_REGULAR_EXPRESSION "cannot read .* as PNG")
 facet_set_warnings(png_compare)
 
 if(TARGET facet-talk AND TARGET facet-view)

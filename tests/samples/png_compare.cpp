@@ -9,13 +9,18 @@
 #include <cstdlib>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <sys/stat.h>
 
 #include "facet/format/image_codec.h"
 
 namespace {
 
 bool read_png(const std::string& path, std::vector<uint8_t>* rgb, uint32_t* w, uint32_t* h) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;   // a folder would throw below
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;
   facet::format::Image img;
@@ -31,11 +36,28 @@ bool read_png(const std::string& path, std::vector<uint8_t>* rgb, uint32_t* w, u
 
 }  // namespace
 
+int usage(const char* problem) {
+  if (problem) std::fprintf(stderr, "png_compare: %s\n", problem);
+  std::fprintf(stderr, "usage: png_compare A.png B.png [--min-psnr DB] [--max-psnr DB] [--max-mean-abs L] "
+                       "[--min-mean-abs L]\n");
+  return 2;
+}
+
 int main(int argc, char** argv) {
-  if (argc < 3) {
-    std::fprintf(stderr, "usage: png_compare A.png B.png [--min-psnr DB] [--max-psnr DB] [--max-mean-abs L] "
-                         "[--min-mean-abs L]\n");
-    return 2;
+  if (argc < 3) return usage(nullptr);
+  // The bounds first, whole: a bound without a value, or a value that is not a number, is an
+  // error, not a bound that always passes.
+  std::vector<std::pair<std::string, double>> bounds;
+  for (int i = 3; i < argc; i += 2) {
+    const std::string opt = argv[i];
+    if (opt != "--min-psnr" && opt != "--max-psnr" && opt != "--max-mean-abs" && opt != "--min-mean-abs")
+      return usage(("unknown option or extra argument '" + opt + "'").c_str());
+    if (i + 1 >= argc) return usage((opt + " needs a value").c_str());
+    char* end = nullptr;
+    const double v = std::strtod(argv[i + 1], &end);
+    if (end == argv[i + 1] || *end != '\0' || !std::isfinite(v))
+      return usage((opt + " needs a number, got '" + argv[i + 1] + "'").c_str());
+    bounds.emplace_back(opt, v);
   }
   std::vector<uint8_t> a, b;
   uint32_t aw = 0, ah = 0, bw = 0, bh = 0;
@@ -57,20 +79,14 @@ int main(int argc, char** argv) {
   const double mean_abs = ab / n;
   std::printf("png_compare: %s vs %s: PSNR %.2f dB, mean |diff| %.3f\n", argv[1], argv[2], psnr, mean_abs);
   int fail = 0;
-  for (int i = 3; i + 1 < argc; i += 2) {
-    const std::string opt = argv[i];
-    const double v = std::atof(argv[i + 1]);
+  for (const auto& [opt, v] : bounds) {
     bool ok = true;
     if (opt == "--min-psnr") ok = psnr >= v;
     else if (opt == "--max-psnr") ok = psnr <= v;
     else if (opt == "--max-mean-abs") ok = mean_abs <= v;
-    else if (opt == "--min-mean-abs") ok = mean_abs >= v;
-    else {
-      std::fprintf(stderr, "png_compare: unknown option %s\n", opt.c_str());
-      return 2;
-    }
+    else ok = mean_abs >= v;   // --min-mean-abs
     if (!ok) {
-      std::fprintf(stderr, "png_compare: FAIL %s %s\n", opt.c_str(), argv[i + 1]);
+      std::fprintf(stderr, "png_compare: FAIL %s %g\n", opt.c_str(), v);
       fail = 1;
     }
   }

@@ -294,6 +294,16 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
                 std::to_string(utts.size()) + " utterances");
   if (std::abs(avatar.frame_rate_hz() - corpus.manifest().frame_rate_hz) > 1e-3)
     rep->warnings.push_back("the subject's frame rate differs from the corpus's");
+  // A subject is scored against the recordings it was trained from: the capture cameras' image
+  // sizes must be the corpus views' (another corpus scores a few dB, validly but meaninglessly).
+  for (uint32_t v = 0; v < 2; ++v) {
+    const Camera cam = avatar.capture_camera(v);
+    const exporter::CorpusView& cv_ = corpus.manifest().views[v];
+    if (cam.width_px != cv_.width_px || cam.height_px != cv_.height_px)
+      return fail(opt.subject_path + " was trained on " + std::to_string(cam.width_px) + "x" + std::to_string(cam.height_px) +
+                  " frames in view " + std::to_string(v) + ", the corpus " + opt.corpus_dir + " has " +
+                  std::to_string(cv_.width_px) + "x" + std::to_string(cv_.height_px) + ": not the subject's corpus");
+  }
   std::array<TruthCamera, 2> truth_cams;
   fe = corpus.load_truth_cameras(&truth_cams);
   if (!fe.ok()) return fail(opt.corpus_dir + ": " + fe.to_string());
@@ -369,7 +379,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
   std::vector<FrameFit> fits(all_frames.size());
   std::vector<uint8_t> fit_ok(all_frames.size(), 0);
   std::vector<std::string> fit_errors(all_frames.size());
-  std::atomic<size_t> done{0};
+  std::atomic<size_t> done{0}, without_landmarks{0};
   parallel(all_frames.size(), opt.threads, [&](uint32_t, size_t i) {
     const uint32_t f = all_frames[i].frame;
     exporter::FrameLandmarks lm[2];
@@ -382,6 +392,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
         return;
       }
       cv::cvtColor(bgr, rgb[v], cv::COLOR_BGR2RGB);
+      if (!corpus.has_landmarks(f, v)) ++without_landmarks;
       if (corpus.has_landmarks(f, v)) {
         e = corpus.load_landmarks(f, v, &lm[v]);
         if (!e.ok()) {
@@ -419,6 +430,9 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
     }
     if (failed > 0)
       rep->warnings.push_back(std::to_string(failed) + " frames could not be fitted and took their nearest neighbour's fit");
+    if (without_landmarks > 0)
+      rep->warnings.push_back(std::to_string(without_landmarks.load()) +
+                              " held-out frame view(s) have no landmarks (.pts) and were fitted without them");
     std::vector<double> lm_rms, tex_rms;
     for (size_t i = 0; i < fits.size(); ++i)
       if (fit_ok[i]) {

@@ -1,12 +1,15 @@
 // facet-eval SUBJECT.glb CORPUS --held-out N --json report.json [--figures DIR]: scores a trained
 // subject against the ground truth of a synthetic corpus (issue 7, docs/quality.md).
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <cstdlib>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "facet/eval/evaluation.h"
+#include "facet/format/number_text.h"
 
 namespace {
 
@@ -25,13 +28,17 @@ void usage(FILE* f) {
                "--planner: the trajectory model that plans the planned frames (default auto: the dominance\n"
                "model where the subject has one, as the SDK plans; gaussian: the class Gaussians).\n"
                "--shape-texture: off plans without the subject's texture by shape (default on, as the SDK).\n"
+               "--json FILE: every score (report.json); --figures DIR: the side-by-side strips, the close-ups\n"
+               "and the trajectory plot as PNGs; --markdown FILE: the docs/quality.md page (its images linked\n"
+               "from --markdown-images DIR, default images; --command TEXT quoted as the command that made it).\n"
+               "--threads N: worker threads, 1..256 (default 2); --frame-step K: score every K-th frame\n"
+               "(default 1; the trajectories use every frame); --strip-frames N: columns of each strip (default 4).\n"
                "Exit 0 when scored (1 with --require-targets if a target of issue 7 is missed), 2 on error.\n");
 }
 
-bool parse_uint(const char* s, uint32_t* out) {
-  char* end = nullptr;
-  const long v = std::strtol(s, &end, 10);
-  if (!end || *end || v < 0 || v > 1000000) return false;
+bool parse_uint(const char* s, uint32_t lo, uint32_t hi, uint32_t* out) {
+  uint64_t v = 0;
+  if (!s || !facet::format::parse_whole_number(s, lo, hi, &v)) return false;
   *out = static_cast<uint32_t>(v);
   return true;
 }
@@ -47,7 +54,7 @@ std::string cell(double v, const char* fmt) {
 
 int main(int argc, char** argv) {
   facet::eval::EvalOptions opt;
-  bool require = false, quiet = false, have_held_out = false;
+  bool require = false, quiet = false, have_held_out = false, have_markdown_images = false;
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -58,15 +65,15 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    auto number = [&](const char* name, uint32_t* out) {
+    auto number = [&](const char* name, uint32_t lo, uint32_t hi, uint32_t* out) {
       const char* v = value(name);
-      if (!parse_uint(v, out)) {
-        std::fprintf(stderr, "facet-eval: %s: '%s' is not a non-negative integer\n", name, v);
+      if (!parse_uint(v, lo, hi, out)) {
+        std::fprintf(stderr, "facet-eval: %s needs a whole number from %u to %u, got '%s'\n", name, lo, hi, v);
         std::exit(2);
       }
     };
     if (a == "--held-out") {
-      number("--held-out", &opt.held_out);
+      number("--held-out", 1, 1000000, &opt.held_out);
       have_held_out = true;
     } else if (a == "--json") {
       opt.json_path = value("--json");
@@ -76,14 +83,15 @@ int main(int argc, char** argv) {
       opt.markdown_path = value("--markdown");
     } else if (a == "--markdown-images") {
       opt.markdown_image_dir = value("--markdown-images");
+      have_markdown_images = true;
     } else if (a == "--command") {
       opt.command = value("--command");
     } else if (a == "--threads") {
-      number("--threads", &opt.threads);
+      number("--threads", 1, 256, &opt.threads);
     } else if (a == "--frame-step") {
-      number("--frame-step", &opt.frame_step);
+      number("--frame-step", 1, 1000000, &opt.frame_step);
     } else if (a == "--strip-frames") {
-      number("--strip-frames", &opt.strip_frames);
+      number("--strip-frames", 1, 1000, &opt.strip_frames);
     } else if (a == "--mirror") {
       opt.mirror_far_side = true;
     } else if (a == "--planner") {
@@ -119,8 +127,27 @@ int main(int argc, char** argv) {
     }
   }
   if (positional.size() != 2 || !have_held_out) {
+    if (positional.size() > 2) std::fprintf(stderr, "facet-eval: unexpected argument '%s'\n", positional[2].c_str());
+    else if (positional.size() < 2) std::fprintf(stderr, "facet-eval: needs SUBJECT.glb and CORPUS\n");
+    else std::fprintf(stderr, "facet-eval: needs --held-out N (the utterances facet-export --hold-out N left out)\n");
     usage(stderr);
     return 2;
+  }
+  if (have_markdown_images && opt.markdown_path.empty()) {
+    std::fprintf(stderr, "facet-eval: --markdown-images needs --markdown\n");
+    return 2;
+  }
+  // Where the results go, before the run (it takes seconds to minutes).
+  for (const std::string* out : {&opt.json_path, &opt.markdown_path}) {
+    if (out->empty()) continue;
+    const std::filesystem::path p(*out);
+    std::error_code ec;
+    const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+    if (std::filesystem::is_directory(p, ec) || !std::filesystem::is_directory(dir, ec)) {
+      std::fprintf(stderr, "facet-eval: cannot write %s: %s\n", out->c_str(),
+                   std::filesystem::is_directory(p, ec) ? "it is a folder" : "its folder does not exist");
+      return 2;
+    }
   }
   opt.subject_path = positional[0];
   opt.corpus_dir = positional[1];

@@ -47,15 +47,20 @@ int main(int argc, char** argv) {
   int repeats = 25, width = 640, height = 480;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&](int* out) {
-      if (i + 1 >= argc || (*out = std::atoi(argv[++i])) <= 0) {
-        std::fprintf(stderr, "facet-synth-bench: %s needs a positive number\n", a.c_str());
+    // A whole number in [lo, hi] (digits only): "1x" or a size the machine cannot hold is refused.
+    auto value = [&](int* out, int lo, int hi) {
+      const char* v = i + 1 < argc ? argv[++i] : "";
+      char* end = nullptr;
+      const long n = std::strtol(v, &end, 10);
+      if (!*v || *end != '\0' || n < lo || n > hi) {
+        std::fprintf(stderr, "facet-synth-bench: %s needs a whole number from %d to %d, got '%s'\n", a.c_str(), lo, hi, v);
         std::exit(2);
       }
+      *out = static_cast<int>(n);
     };
-    if (a == "--repeats") value(&repeats);
-    else if (a == "--width") value(&width);
-    else if (a == "--height") value(&height);
+    if (a == "--repeats") value(&repeats, 1, 100000);
+    else if (a == "--width") value(&width, 64, 4096);
+    else if (a == "--height") value(&height, 64, 4096);
     else {
       std::fprintf(stderr, "usage: facet-synth-bench [--repeats N] [--width W --height H]\n");
       return a == "--help" ? 0 : 2;

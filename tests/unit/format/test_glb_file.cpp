@@ -29,24 +29,9 @@ size_t count_entries(const std::string& dir) {
   return n;
 }
 
+// The second write replaces the first in place: one file, no temporary left behind, and the
+// replaced file's permissions kept (a new file gets 0666 less the umask).
 TEST(GlbFile, WriteThenReadGivesTheSameAssetAndLeavesNoTempFile) {
-  const std::string dir = temp_dir();
-  ASSERT_FALSE(dir.empty());
-  const std::string path = dir + "/a.glb";
-  const Asset a = make_synthetic_asset({});
-  ASSERT_TRUE(write_glb_file(a, path).ok());
-  // Overwrite in place: still one file, no temporary left behind.
-  ASSERT_TRUE(write_glb_file(a, path).ok());
-  EXPECT_EQ(count_entries(dir), 1u);
-  Asset b;
-  const Error e = read_glb_file(path, &b);
-  ASSERT_TRUE(e.ok()) << e.to_string();
-  testing::expect_same_asset(a, b);
-  unlink(path.c_str());
-  rmdir(dir.c_str());
-}
-
-TEST(GlbFile, AReplacedFileKeepsItsPermissions) {
   const std::string dir = temp_dir();
   ASSERT_FALSE(dir.empty());
   const std::string path = dir + "/a.glb";
@@ -56,11 +41,16 @@ TEST(GlbFile, AReplacedFileKeepsItsPermissions) {
   ASSERT_EQ(::stat(path.c_str(), &st), 0);
   const mode_t mask = ::umask(0);
   ::umask(mask);
-  EXPECT_EQ(st.st_mode & 07777, 0666 & ~mask);   // a new file: ordinary permissions
+  EXPECT_EQ(st.st_mode & 07777, 0666 & ~mask);
   ASSERT_EQ(::chmod(path.c_str(), 0640), 0);
   ASSERT_TRUE(write_glb_file(a, path).ok());
+  EXPECT_EQ(count_entries(dir), 1u);
   ASSERT_EQ(::stat(path.c_str(), &st), 0);
-  EXPECT_EQ(st.st_mode & 07777, 0640u);            // replaced: the old file's
+  EXPECT_EQ(st.st_mode & 07777, 0640u);
+  Asset b;
+  const Error e = read_glb_file(path, &b);
+  ASSERT_TRUE(e.ok()) << e.to_string();
+  testing::expect_same_asset(a, b);
   unlink(path.c_str());
   rmdir(dir.c_str());
 }

@@ -7,14 +7,18 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <utility>
+#include <vector>
 
 #include "facet/format/gltf_io.h"
 #include "glb_container.h"
 
 namespace facet::format {
 
-Error read_glb_file(const std::string& path, Asset* out) {
+Error read_file_bytes(const std::string& path, uint64_t max_bytes, const std::string& limit_name,
+                      std::vector<uint8_t>* out) {
   if (out == nullptr) return Error::make(ErrorCode::kInvalidArgument, "out is null");
+  out->clear();
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return Error::make(ErrorCode::kIoError, "cannot open: " + std::string(std::strerror(errno)), path);
   struct stat st {};
@@ -22,9 +26,9 @@ Error read_glb_file(const std::string& path, Asset* out) {
     ::close(fd);
     return Error::make(ErrorCode::kIoError, "not a regular file", path);
   }
-  if (static_cast<uint64_t>(st.st_size) > detail::kMaxGlbBytes) {
+  if (static_cast<uint64_t>(st.st_size) > max_bytes) {
     ::close(fd);
-    return Error::make(ErrorCode::kLimitExceeded, "file is larger than the 1 GiB limit", path);
+    return Error::make(ErrorCode::kLimitExceeded, "file is larger than the " + limit_name + " limit", path);
   }
   std::vector<uint8_t> bytes(static_cast<size_t>(st.st_size));
   size_t got = 0;
@@ -38,6 +42,15 @@ Error read_glb_file(const std::string& path, Asset* out) {
     got += static_cast<size_t>(n);
   }
   ::close(fd);
+  *out = std::move(bytes);
+  return {};
+}
+
+Error read_glb_file(const std::string& path, Asset* out) {
+  if (out == nullptr) return Error::make(ErrorCode::kInvalidArgument, "out is null");
+  std::vector<uint8_t> bytes;
+  const Error e = read_file_bytes(path, detail::kMaxGlbBytes, "1 GiB", &bytes);
+  if (!e.ok()) return e;
   return read_glb(bytes.data(), bytes.size(), out);
 }
 

@@ -53,6 +53,7 @@ const char* view_usage() {
 
 bool parse_view_options(int argc, char** argv, ViewOptions* out, std::string* problem) {
   ViewOptions o;
+  bool frames_given = false;   // --frames counts the frames of --screenshot
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     std::string v;
@@ -75,6 +76,7 @@ bool parse_view_options(int argc, char** argv, ViewOptions* out, std::string* pr
     if (a == "--screenshot") {
       if (!value(&o.screenshot_path)) return false;
     } else if (a == "--frames") {
+      frames_given = true;
       if (!value(&v)) return false;
       if (!parse_uint(v, 1, 100000, &o.frames)) {
         *problem = "--frames wants a count 1..100000, got '" + v + "'";
@@ -144,8 +146,6 @@ bool parse_view_options(int argc, char** argv, ViewOptions* out, std::string* pr
     *problem = "no SUBJECT.glb given";
     return false;
   }
-  bool frames_given = false;
-  for (int i = 1; i < argc; ++i) frames_given |= std::string(argv[i]) == "--frames";
   if (frames_given && o.screenshot_path.empty()) {
     *problem = "--frames counts the frames of --screenshot: use it with --screenshot";
     return false;

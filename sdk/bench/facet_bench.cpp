@@ -4,8 +4,6 @@
 // wall clock and CPU time, with the targets and the ratios: literal eq. 15 / ours (>= 20x),
 // ours / streaming read of the prototype bytes one frame touches (<= 4x), the full frame / a
 // streaming read of every byte it reads plus a write of the frame, paper / ours.
-#include <sys/stat.h>
-
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -46,17 +44,11 @@ struct Fixture {
 
   Fixture() {
     if (!g_asset_path.empty()) {
-      struct stat st {};
-      std::FILE* f = ::stat(g_asset_path.c_str(), &st) == 0 && S_ISREG(st.st_mode) ? std::fopen(g_asset_path.c_str(), "rb")
-                                                                                   : nullptr;
-      if (!f) {
-        std::fprintf(stderr, "facet-bench: --facet_asset=%s: cannot open it (not a readable regular file)\n",
-                     g_asset_path.c_str());
+      const facet::format::Error re = facet::format::read_file_bytes(g_asset_path, uint64_t{1} << 30, "1 GiB", &glb);
+      if (!re.ok()) {
+        std::fprintf(stderr, "facet-bench: --facet_asset=%s: %s\n", g_asset_path.c_str(), re.to_string().c_str());
         std::exit(1);
       }
-      uint8_t buf[1 << 16];
-      for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) glb.insert(glb.end(), buf, buf + n);
-      std::fclose(f);
       const facet::Error e = facet::Avatar::load_bytes(glb.data(), glb.size(), &avatar);
       if (!e.ok()) {
         std::fprintf(stderr, "%s: %s\n", g_asset_path.c_str(), e.message.c_str());

@@ -1,15 +1,14 @@
 // Parsers and writers of phoneme alignments (facet/alignment.h): HTK .lab and Praat TextGrid.
 #include "facet/alignment.h"
 
-#include <sys/stat.h>
-
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
-#include <fstream>
+#include <vector>
+
+#include "facet/format/gltf_io.h"
 
 namespace facet {
 namespace {
@@ -384,19 +383,11 @@ format::Error parse_alignment_file(const std::string& path, std::vector<TimedPho
   const bool textgrid = ends_with(path, ".TextGrid") || ends_with(path, ".textgrid");
   if (!lab && !textgrid)
     return Error::make(ErrorCode::kInvalidArgument, "not a .lab or .TextGrid file", path);
-  // A regular file only: a directory reads as nothing and a device such as /dev/zero never ends.
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0)
-    return Error::make(ErrorCode::kIoError, "cannot open file: " + std::string(std::strerror(errno)), path);
-  if (!S_ISREG(st.st_mode)) return Error::make(ErrorCode::kIoError, "not a regular file", path);
-  if (static_cast<uint64_t>(st.st_size) > kMaxAlignmentFileBytes)
-    return Error::make(ErrorCode::kLimitExceeded, "file is larger than the 64 MiB limit of an alignment", path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error::make(ErrorCode::kIoError, "cannot open file", path);
-  std::string text(static_cast<size_t>(st.st_size), '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (in.gcount() != static_cast<std::streamsize>(text.size()))
-    return Error::make(ErrorCode::kIoError, "read failed (the file changed while it was read?)", path);
+  // A regular file only (a directory reads as nothing, a device such as /dev/zero never ends).
+  std::vector<uint8_t> bytes;
+  const Error re = format::read_file_bytes(path, kMaxAlignmentFileBytes, "64 MiB alignment", &bytes);
+  if (!re.ok()) return re;
+  const std::string text(bytes.begin(), bytes.end());
   return lab ? parse_htk_lab(text, path, out, lines) : parse_textgrid(text, path, out, "phones", lines);
 }
 

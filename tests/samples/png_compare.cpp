@@ -7,24 +7,18 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include <sys/stat.h>
-
+#include "facet/format/gltf_io.h"
 #include "facet/format/image_codec.h"
 
 namespace {
 
 bool read_png(const std::string& path, std::vector<uint8_t>* rgb, uint32_t* w, uint32_t* h) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;   // a folder would throw below
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  facet::format::Image img;
-  img.encoded.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  facet::format::Image img;   // a folder or a device is refused before a byte is read
+  if (!facet::format::read_file_bytes(path, uint64_t{1} << 30, "1 GiB", &img.encoded).ok()) return false;
   uint32_t c = 0;
   if (!facet::format::probe_image(img.encoded.data(), img.encoded.size(), w, h, &c).ok()) return false;
   img.mime_type = "image/png";

@@ -41,7 +41,14 @@ Error write_glb(const Asset& asset, std::vector<uint8_t>* out);
 // bit-exact; the Draco rigid primitive, when used, is lossless).
 Error read_glb(const uint8_t* data, size_t size, Asset* out);
 
-// Reads a whole file and calls read_glb. kIoError when the file cannot be read.
+// Reads a whole regular file into *out. kIoError when it cannot be opened or read or is not a
+// regular file (a directory, a device such as /dev/zero, which would never end), kLimitExceeded
+// when it is larger than max_bytes ("file is larger than the <limit_name> limit"). The error's
+// pointer is the path. Nothing is read before these checks.
+Error read_file_bytes(const std::string& path, uint64_t max_bytes, const std::string& limit_name,
+                      std::vector<uint8_t>* out);
+
+// read_file_bytes (1 GiB at most), then read_glb.
 Error read_glb_file(const std::string& path, Asset* out);
 
 // write_glb, then stores the bytes atomically: a temporary file in the same directory is

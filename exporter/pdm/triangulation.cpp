@@ -71,8 +71,13 @@ cv::Vec3d triangulate_point(const StereoRig& rig, const cv::Point2d& px1, const 
   return {vt.at<double>(3, 0) / h, vt.at<double>(3, 1) / h, vt.at<double>(3, 2) / h};
 }
 
+double epipolar_gate_for_noise(double median_px) {
+  if (!std::isfinite(median_px)) return kEpipolarGatePx;
+  return std::max(kEpipolarGatePx, 3.0 * median_px / 0.6745);
+}
+
 Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
-                             const ViewLandmarks& v2, Shape3D* out) {
+                             const ViewLandmarks& v2, Shape3D* out, double gate_px) {
   if (!v1.present || !v2.present)
     return Status::error(kStep, std::string("no landmarks in view ") + (v1.present ? "2" : "1"));
   Shape3D s;
@@ -82,7 +87,7 @@ Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
   ViewLandmarks v2c = v2;
   for (int i = 0; i < kLandmarkCount; ++i) {
     const size_t ii = static_cast<size_t>(i);
-    if (usable(v1, i) && usable(v2, i) && epipolar_distance_px(rig, v1.points[ii], v2.points[ii]) > kEpipolarGatePx)
+    if (usable(v1, i) && usable(v2, i) && epipolar_distance_px(rig, v1.points[ii], v2.points[ii]) > gate_px)
       v2c.visible[ii] = 0;
   }
   for (int i = 0; i < kLandmarkCount; ++i) {
@@ -97,23 +102,22 @@ Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
   bool need_fill = false;
   for (int i = 0; i < kLandmarkCount; ++i)
     need_fill |= s.source[static_cast<size_t>(i)] == PointSource::kMissing && (usable(v1, i) || usable(v2c, i));
-  if (need_fill) {
-    // Symmetry plane: through the pupils' midpoint, normal along the inter-pupil line.
-    auto eye_centre = [&](int begin, int end, cv::Vec3d* c) {
-      cv::Vec3d sum(0, 0, 0);
-      int n = 0;
-      for (int i = begin; i < end; ++i)
-        if (s.source[static_cast<size_t>(i)] == PointSource::kTriangulated) {
-          sum += s.points[static_cast<size_t>(i)];
-          ++n;
-        }
-      if (n < 2) return false;
-      *c = sum / n;
-      return true;
-    };
-    cv::Vec3d right, left;
-    if (!eye_centre(kRightEyeBegin, kRightEyeEnd, &right) || !eye_centre(kLeftEyeBegin, kLeftEyeEnd, &left))
-      return Status::error(kStep, "the pupils are not seen in both views; cannot build the symmetry plane");
+  // Symmetry plane: through the pupils' midpoint, normal along the inter-pupil line. Without both
+  // pupils there is none, and the points it would fill are left to the estimates below.
+  auto eye_centre = [&](int begin, int end, cv::Vec3d* c) {
+    cv::Vec3d sum(0, 0, 0);
+    int n = 0;
+    for (int i = begin; i < end; ++i)
+      if (s.source[static_cast<size_t>(i)] == PointSource::kTriangulated) {
+        sum += s.points[static_cast<size_t>(i)];
+        ++n;
+      }
+    if (n < 2) return false;
+    *c = sum / n;
+    return true;
+  };
+  cv::Vec3d right, left;
+  if (need_fill && eye_centre(kRightEyeBegin, kRightEyeEnd, &right) && eye_centre(kLeftEyeBegin, kLeftEyeEnd, &left)) {
     const cv::Vec3d mid = 0.5 * (right + left);
     const cv::Vec3d normal = (left - right) / cv::norm(left - right);
     std::array<cv::Vec3d, kLandmarkCount> filled = s.points;
@@ -149,7 +153,7 @@ Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
   for (int i = 0; i < kLandmarkCount; ++i) {
     const size_t ii = static_cast<size_t>(i);
     if (s.source[ii] != PointSource::kMissing) continue;
-    if (epipolar_distance_px(rig, v1.points[ii], v2.points[ii]) > kEpipolarGatePx) continue;
+    if (epipolar_distance_px(rig, v1.points[ii], v2.points[ii]) > gate_px) continue;
     const cv::Vec3d X = triangulate_point(rig, v1.points[ii], v2.points[ii]);
     const cv::Vec3d X2 = rig.R * X + rig.T;
     if (!(X[2] > 0) || !(X2[2] > 0) || !std::isfinite(X[0] + X[1] + X[2])) continue;

@@ -185,6 +185,7 @@ class Exporter {
   std::vector<uint8_t> held_out_;                  // per corpus frame
   std::vector<size_t> train_utts_, held_utts_;
   uint32_t reference_frame_ = 0;
+  double epipolar_gate_px_ = kEpipolarGatePx;   // the stereo gate, widened for noisy landmarks
   FaceMasks masks_;
   std::vector<uint32_t> proto_frames_;
   std::vector<Shape3D> proto_shapes_;              // view-1 camera space
@@ -374,8 +375,13 @@ Status Exporter::step_landmarks() {
   // fixed surface point: a half-profile annotation puts it on that view's silhouette. Only the
   // chin tip (8), on the symmetry plane, can be the same point in both views; the epipolar test
   // below decides for it like for every other landmark.
+  // The gate scales with the landmarks' noise: the median over the landmarks of their median
+  // epipolar distance is that of a true correspondence, and the gate is 3 standard deviations of
+  // it (never below kEpipolarGatePx), so that noisier landmarks than the synthetic subject's are
+  // not all taken for non-correspondences (docs/exporter-decisions.md).
   {
     std::vector<int> excluded;
+    std::vector<std::pair<int, double>> medians;
     for (int id = 0; id < kLandmarkCount; ++id) {
       const size_t ii = static_cast<size_t>(id);
       if (id <= 16 && id != 8) {
@@ -388,8 +394,19 @@ Status Exporter::step_landmarks() {
         if (l[0].present && l[1].present && l[0].visible[ii] && l[1].visible[ii])
           d.push_back(epipolar_distance_px(rig_, l[0].points[ii], l[1].points[ii]));
       }
-      if (d.size() >= 3 && median(d) > kEpipolarGatePx) excluded.push_back(id);
+      if (d.size() >= 3) medians.emplace_back(id, median(d));
     }
+    std::vector<double> m;
+    for (const auto& e : medians) m.push_back(e.second);
+    rep_->epipolar_median_px = m.empty() ? -1 : median(m);
+    epipolar_gate_px_ = m.empty() ? kEpipolarGatePx : epipolar_gate_for_noise(rep_->epipolar_median_px);
+    rep_->epipolar_gate_px = epipolar_gate_px_;
+    for (const auto& e : medians)
+      if (e.second > epipolar_gate_px_) excluded.push_back(e.first);
+    std::sort(excluded.begin(), excluded.end());
+    if (epipolar_gate_px_ > kEpipolarGatePx)
+      say(cv::format("  landmark epipolar distance median %.2f px: the stereo gate is widened to %.1f px",
+                     rep_->epipolar_median_px, epipolar_gate_px_));
     if (!excluded.empty()) {
       std::string ids;
       for (int id : excluded) {
@@ -399,7 +416,7 @@ Status Exporter::step_landmarks() {
       rep_->view2_excluded_landmarks = excluded;
       rep_->warnings.push_back("half-profile landmarks " + ids +
                                " are not used in view 2 (face-contour points, or median epipolar distance > " +
-                               cv::format("%.1f", kEpipolarGatePx) + " px from the frontal point's epipolar line)");
+                               cv::format("%.1f", epipolar_gate_px_) + " px from the frontal point's epipolar line)");
       say("  half-profile landmarks without stereo correspondence (not used in view 2): " + ids);
     }
   }
@@ -453,7 +470,7 @@ Status Exporter::step_landmarks() {
   // build a giant or a dwarf.
   {
     Shape3D ref;
-    const Status ts = triangulate_landmarks(rig_, lm_[reference_frame_][0], lm_[reference_frame_][1], &ref);
+    const Status ts = triangulate_landmarks(rig_, lm_[reference_frame_][0], lm_[reference_frame_][1], &ref, epipolar_gate_px_);
     if (!ts.ok()) return ts;
     if (ref.source[36] == PointSource::kTriangulated && ref.source[45] == PointSource::kTriangulated) {
       const double eyes_m = cv::norm(ref.points[36] - ref.points[45]);
@@ -712,7 +729,7 @@ Status Exporter::step_pdm() {
   proto_shapes_.assign(N, {});
   Status st = parallel_for(static_cast<long>(N), opt_.threads, "pdm", [&](long i) {
     const uint32_t f = proto_frames_[static_cast<size_t>(i)];
-    Status s = triangulate_landmarks(rig_, lm_[f][0], lm_[f][1], &proto_shapes_[static_cast<size_t>(i)]);
+    Status s = triangulate_landmarks(rig_, lm_[f][0], lm_[f][1], &proto_shapes_[static_cast<size_t>(i)], epipolar_gate_px_);
     if (!s.ok()) s.frame = f;
     return s;
   });

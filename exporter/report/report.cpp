@@ -56,7 +56,9 @@ std::string report_json(const ExportReport& r) {
               {"symmetry_filled_points", r.symmetry_filled_points},
               {"occluded_triangulated_points", r.occluded_triangulated_points},
               {"depth_estimated_points", r.depth_estimated_points},
-              {"view2_excluded_landmarks", r.view2_excluded_landmarks}};
+              {"view2_excluded_landmarks", r.view2_excluded_landmarks},
+              {"epipolar_median_px", r.epipolar_median_px},
+              {"epipolar_gate_px", r.epipolar_gate_px}};
   if (r.landmark3d_points > 0)
     j["truth"] = {{"landmark3d_median_mm", r.landmark3d_median_mm},
                   {"landmark3d_p90_mm", r.landmark3d_p90_mm},

@@ -3,6 +3,7 @@
 #include "facet/exporter/pdm.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -96,6 +97,32 @@ TEST(Triangulation, EpipolarGateOccludedAndEstimatedPoints) {
   EXPECT_EQ(s.count(fe::PointSource::kMissing), 0);
   // The gated view-2 annotation does not count in the reprojection error.
   EXPECT_LT(fe::reprojection_rms(t.rig, s, v1, v2), 1e-3);
+}
+
+// Landmarks noisier than the fixed gate expects (a detector's 2-4 px rather than the synthetic
+// subject's 0.7): the gate widens with the measured spread, and a frame where neither eye keeps
+// two correspondences loses only the symmetry fill, not the whole export.
+TEST(Triangulation, GateForNoiseAndNoSymmetryPlane) {
+  EXPECT_DOUBLE_EQ(fe::epipolar_gate_for_noise(0.5), fe::kEpipolarGatePx);
+  EXPECT_DOUBLE_EQ(fe::epipolar_gate_for_noise(std::nan("")), fe::kEpipolarGatePx);
+  EXPECT_NEAR(fe::epipolar_gate_for_noise(1.88), 3 * 1.88 / 0.6745, 1e-12);   // the --noise 2 corpus
+  const ft::TestRig t = ft::test_rig();
+  const auto X = ft::face_landmarks(0.3, 0.0);
+  fe::ViewLandmarks v1 = ft::observe(t.cameras[0], X, 0.0);
+  fe::ViewLandmarks v2 = ft::observe(t.cameras[1], X, 0.0);
+  // Every point of the right eye (36-41) but one is off its epipolar line by 5 px in view 2.
+  for (int id = 36; id <= 40; ++id) v2.points[static_cast<size_t>(id)].y += 5.0;
+  // 17 (a brow end) is seen in view 1 only: it needs the symmetry plane.
+  v2.visible[17] = 0;
+  fe::Shape3D s;
+  ASSERT_TRUE(fe::triangulate_landmarks(t.rig, v1, v2, &s).ok());   // used to fail: no pupils
+  EXPECT_EQ(s.source[36], fe::PointSource::kEstimated);
+  EXPECT_NE(s.source[17], fe::PointSource::kSymmetry);
+  EXPECT_NE(s.source[17], fe::PointSource::kMissing);
+  // A gate wide enough for 5 px takes them as correspondences, and the plane is back.
+  ASSERT_TRUE(fe::triangulate_landmarks(t.rig, v1, v2, &s, fe::epipolar_gate_for_noise(2.0)).ok());
+  EXPECT_EQ(s.source[36], fe::PointSource::kTriangulated);
+  EXPECT_EQ(s.source[17], fe::PointSource::kSymmetry);
 }
 
 TEST(Procrustes, RecoversRigidMotion) {

@@ -60,10 +60,18 @@ cv::Vec3d triangulate_point(const StereoRig& rig, const cv::Point2d& px_view1,
 // (a guess, or the projection of the hidden point) pass the gate is triangulated from them
 // (kOccluded); any other landmark with a view-1 position is put on its view-1 ray at the depth of
 // the nearest recovered landmark in the view-1 image, averaged (when view 2 has a position for it)
-// with the depth where that ray passes closest to the view-2 ray (kEstimated). Errors: a view without landmarks, or fewer than 8 landmarks seen in both views, or
-// the pupils not recoverable (needed for the symmetry plane when a fill is needed).
+// with the depth where that ray passes closest to the view-2 ray (kEstimated). Without both
+// pupils (fewer than 2 triangulated points of either eye) there is no symmetry plane, and the
+// points it would fill take the later estimates instead. `gate_px` is the epipolar gate (at least
+// kEpipolarGatePx; the exporter widens it for noisy landmarks, epipolar_gate_for_noise). Errors:
+// a view without landmarks, or fewer than 8 landmarks seen in both views.
 Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& view1,
-                             const ViewLandmarks& view2, Shape3D* out);
+                             const ViewLandmarks& view2, Shape3D* out, double gate_px = kEpipolarGatePx);
+
+// The gate for landmarks whose epipolar distances have the median `median_px` over true
+// correspondences: 3 standard deviations of that (Gaussian) spread, median / 0.6745, and never
+// below kEpipolarGatePx. At the synthetic subject's 0.7 px landmark noise it is kEpipolarGatePx.
+double epipolar_gate_for_noise(double median_px);
 
 // Reprojection error (pixels, both views, visible points only) of a shape: RMS over points.
 double reprojection_rms(const StereoRig& rig, const Shape3D& shape, const ViewLandmarks& view1,

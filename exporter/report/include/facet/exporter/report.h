@@ -87,6 +87,9 @@ struct ExportReport {
   int occluded_triangulated_points = 0;   // occluded in both views, triangulated from annotations
   int depth_estimated_points = 0;         // frontal only, depth of the nearest recovered landmark
   std::vector<int> view2_excluded_landmarks;   // no stereo correspondence in view 2 (epipolar gate)
+  // Median over the landmarks of their median epipolar distance (px; -1: none measured) and the
+  // stereo gate it gave (triangulation.h: epipolar_gate_for_noise).
+  double epipolar_median_px = -1, epipolar_gate_px = 0;
   // Ground truth (synthetic subjects).
   double landmark3d_median_mm = -1, landmark3d_p90_mm = -1, landmark3d_direct_median_mm = -1;
   int landmark3d_points = 0;

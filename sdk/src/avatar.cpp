@@ -402,7 +402,7 @@ Camera to_camera(const format::Camera& c) {
   return out;
 }
 
-bool normalize_phoneme_key(const char* symbol, char* out, size_t cap) {
+bool normalize_phoneme_key(const char* symbol, char* out, size_t cap, bool fold_case) {
   size_t n = 0;
   const auto* s = reinterpret_cast<const unsigned char*>(symbol);
   while (*s) {
@@ -416,7 +416,7 @@ bool normalize_phoneme_key(const char* symbol, char* out, size_t cap) {
       ++s;
       continue;
     }
-    if (c >= 'A' && c <= 'Z') c = static_cast<unsigned char>(c - 'A' + 'a');
+    if (fold_case && c >= 'A' && c <= 'Z') c = static_cast<unsigned char>(c - 'A' + 'a');
     if (n + 1 >= cap) return false;
     out[n++] = static_cast<char>(c);
     ++s;
@@ -502,23 +502,27 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     uint32_t offset;
     uint32_t cls;
   };
-  std::vector<Entry> inv, norm;
+  // The inventory by symbol, and by symbol without stress marks (case kept, then folded): sorted
+  // stably, so that among equal keys the entry first in the inventory comes first.
+  std::vector<Entry> inv, stripped, folded;
   for (const auto& e : a.phonemes.inventory) {
     inv.push_back({static_cast<uint32_t>(strings.size()), e.second});
     strings += e.first;
     strings.push_back('\0');
     char key[64];
-    if (normalize_phoneme_key(e.first.c_str(), key, sizeof key)) {
-      norm.push_back({static_cast<uint32_t>(strings.size()), e.second});
-      strings += key;
-      strings.push_back('\0');
-    }
+    for (bool fold : {false, true})
+      if (normalize_phoneme_key(e.first.c_str(), key, sizeof key, fold)) {
+        (fold ? folded : stripped).push_back({static_cast<uint32_t>(strings.size()), e.second});
+        strings += key;
+        strings.push_back('\0');
+      }
   }
   auto by_symbol = [&strings](const Entry& x, const Entry& y) {
     return std::strcmp(strings.c_str() + x.offset, strings.c_str() + y.offset) < 0;
   };
   std::stable_sort(inv.begin(), inv.end(), by_symbol);
-  std::stable_sort(norm.begin(), norm.end(), by_symbol);
+  std::stable_sort(stripped.begin(), stripped.end(), by_symbol);
+  std::stable_sort(folded.begin(), folded.end(), by_symbol);
 
   // Which 3-D triangles each view textures (same vertex set, any rotation of the indices).
   std::vector<uint8_t> in_view[kViewCount];
@@ -836,8 +840,10 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     const uint32_t* cn = p.copy(class_names.data(), C);
     uint32_t* inv_sym = p.place<uint32_t>(inv.size());
     uint32_t* inv_cls = p.place<uint32_t>(inv.size());
-    uint32_t* norm_sym = p.place<uint32_t>(norm.size());
-    uint32_t* norm_cls = p.place<uint32_t>(norm.size());
+    uint32_t* strip_sym = p.place<uint32_t>(stripped.size());
+    uint32_t* strip_cls = p.place<uint32_t>(stripped.size());
+    uint32_t* fold_sym = p.place<uint32_t>(folded.size());
+    uint32_t* fold_cls = p.place<uint32_t>(folded.size());
     ViewData views[kViewCount];
     for (size_t v = 0; v < kViewCount; ++v) {
       const auto& vl = a.views[v];
@@ -878,7 +884,8 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
     }
     if (d) {
       for (size_t i = 0; i < inv.size(); ++i) inv_sym[i] = inv[i].offset, inv_cls[i] = inv[i].cls;
-      for (size_t i = 0; i < norm.size(); ++i) norm_sym[i] = norm[i].offset, norm_cls[i] = norm[i].cls;
+      for (size_t i = 0; i < stripped.size(); ++i) strip_sym[i] = stripped[i].offset, strip_cls[i] = stripped[i].cls;
+      for (size_t i = 0; i < folded.size(); ++i) fold_sym[i] = folded[i].offset, fold_cls[i] = folded[i].cls;
       d->mode_count = K;
       d->prototype_count = N;
       d->vertex_count = L;
@@ -926,9 +933,12 @@ Error Avatar::create(const format::Asset& a, Avatar* out) {
       d->class_name_offsets = cn;
       d->inventory_symbol = inv_sym;
       d->inventory_class = inv_cls;
-      d->normalized_symbol = norm_sym;
-      d->normalized_class = norm_cls;
-      d->normalized_count = static_cast<uint32_t>(norm.size());
+      d->stripped_symbol = strip_sym;
+      d->stripped_class = strip_cls;
+      d->stripped_count = static_cast<uint32_t>(stripped.size());
+      d->folded_symbol = fold_sym;
+      d->folded_class = fold_cls;
+      d->folded_count = static_cast<uint32_t>(folded.size());
       for (size_t v = 0; v < kViewCount; ++v) d->views[v] = views[v];
       double n[3], off = 0;
       if (mirror_plane_of(a, n, &off)) {
@@ -1094,22 +1104,24 @@ bool Avatar::has_background_frames() const { return data_ && data_->views[0].bac
 int32_t Avatar::phoneme_class(const char* symbol) const {
   if (!data_ || !symbol) return -1;
   const Data& d = *data_;
+  // The first of the equal keys (lower bound): the entry first in the inventory.
   auto find = [&](const uint32_t* syms, const uint32_t* cls, uint32_t n, const char* key) -> int32_t {
     uint32_t lo = 0, hi = n;
     while (lo < hi) {
       const uint32_t mid = lo + (hi - lo) / 2;
-      const int c = std::strcmp(d.strings + syms[mid], key);
-      if (c == 0) return static_cast<int32_t>(cls[mid]);
-      if (c < 0) lo = mid + 1;
+      if (std::strcmp(d.strings + syms[mid], key) < 0) lo = mid + 1;
       else hi = mid;
     }
-    return -1;
+    return lo < n && std::strcmp(d.strings + syms[lo], key) == 0 ? static_cast<int32_t>(cls[lo]) : -1;
   };
   int32_t c = find(d.inventory_symbol, d.inventory_class, d.inventory_count, symbol);
   if (c >= 0) return c;
   char key[64];
-  if (!normalize_phoneme_key(symbol, key, sizeof key)) return -1;
-  return find(d.normalized_symbol, d.normalized_class, d.normalized_count, key);
+  if (!normalize_phoneme_key(symbol, key, sizeof key, false)) return -1;
+  c = find(d.stripped_symbol, d.stripped_class, d.stripped_count, key);
+  if (c >= 0) return c;
+  normalize_phoneme_key(symbol, key, sizeof key, true);
+  return find(d.folded_symbol, d.folded_class, d.folded_count, key);
 }
 const char* Avatar::phoneme_class_name(uint32_t cls) const {
   if (!data_ || cls >= data_->class_count) return "";

@@ -64,7 +64,8 @@ struct Avatar::Data {
   uint32_t silence_class = 0;
   uint32_t smoothness_order = 2;
   uint32_t inventory_count = 0;
-  uint32_t normalized_count = 0;
+  uint32_t stripped_count = 0;
+  uint32_t folded_count = 0;
   float frame_rate_hz = 25.0f;
   float smoothness = 1.0f;
 
@@ -104,11 +105,14 @@ struct Avatar::Data {
   float shape_texture_blend = 1.0f;
   const char* strings = nullptr;             // NUL-terminated strings
   const uint32_t* class_name_offsets = nullptr;      // C
-  // Inventory sorted by symbol (strcmp) and, separately, by normalized symbol.
+  // Inventory sorted by symbol (strcmp) and, separately, by symbol without stress marks (case
+  // kept) and by that symbol in lower case; equal keys in inventory order.
   const uint32_t* inventory_symbol = nullptr;        // offsets into strings
   const uint32_t* inventory_class = nullptr;
-  const uint32_t* normalized_symbol = nullptr;
-  const uint32_t* normalized_class = nullptr;
+  const uint32_t* stripped_symbol = nullptr;
+  const uint32_t* stripped_class = nullptr;
+  const uint32_t* folded_symbol = nullptr;
+  const uint32_t* folded_class = nullptr;
 
   ViewData views[kViewCount];
   size_t workspace_bytes = 0;
@@ -181,8 +185,8 @@ inline T* carve(Span<std::byte> ws, size_t offset) {
   return reinterpret_cast<T*>(ws.data + offset);
 }
 
-// Lower-cases ASCII and drops stress / length marks and digits (', ,, ˈ, ˌ, 0-9) into out
-// (capacity cap, NUL-terminated). Returns false if it does not fit.
-bool normalize_phoneme_key(const char* symbol, char* out, size_t cap);
+// Drops stress marks and digits (', ,, ˈ, ˌ, 0-9) and, with fold_case, lower-cases ASCII, into out
+// (capacity cap, NUL-terminated). Returns false if it does not fit or nothing is left.
+bool normalize_phoneme_key(const char* symbol, char* out, size_t cap, bool fold_case);
 
 }  // namespace facet

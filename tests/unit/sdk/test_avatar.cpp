@@ -171,4 +171,33 @@ TEST(Avatar, PhonemeLookup) {
   EXPECT_EQ(a.class_mean(1).size, a.parameter_count());
 }
 
+// Symbols that differ only in case are different espeak-ng phonemes ("E" and "e", "A" and "a"):
+// the stress-stripped key keeps the case before it is folded, and equal folded keys resolve to
+// the entry first in the inventory, whatever the sort or the search does with them.
+TEST(Avatar, PhonemeLookupKeepsCaseBeforeFoldingIt) {
+  facet::format::Asset asset = small_asset();
+  auto& inv = asset.phonemes.inventory;
+  const uint32_t C = static_cast<uint32_t>(asset.phonemes.class_names.size());
+  ASSERT_GE(C, 4u);
+  inv.clear();
+  inv = {{"sil", 0}, {"E", 1}, {"e", 2}, {"OW", 3}, {"ow", 1}, {"A", 2}, {"a", 3}};
+  for (uint32_t c = 4; c < C; ++c) inv.push_back({"x" + std::to_string(c), c});
+  facet::Avatar a;
+  const facet::Error err = facet::Avatar::create(asset, &a);
+  ASSERT_TRUE(err.ok()) << err.message;
+  EXPECT_EQ(a.phoneme_class("E"), 1);
+  EXPECT_EQ(a.phoneme_class("e"), 2);
+  EXPECT_EQ(a.phoneme_class("E1"), 1);     // stress dropped, case kept: "E", not "e"
+  EXPECT_EQ(a.phoneme_class("'e"), 2);
+  EXPECT_EQ(a.phoneme_class("A2"), 2);
+  EXPECT_EQ(a.phoneme_class("a,"), 3);
+  EXPECT_EQ(a.phoneme_class("OW1"), 3);
+  EXPECT_EQ(a.phoneme_class("ow0"), 1);
+  EXPECT_EQ(a.phoneme_class("Ow1"), 3);    // folded: "OW" and "ow" both match; "OW" comes first
+  EXPECT_EQ(a.phoneme_class("oW"), 3);
+  EXPECT_EQ(a.phoneme_class("\xCB\x88" "E"), 1);   // U+02C8 before the vowel
+  EXPECT_EQ(a.phoneme_class("1"), -1);     // nothing left after the stress digits
+  EXPECT_EQ(a.phoneme_class("Q"), -1);
+}
+
 }  // namespace

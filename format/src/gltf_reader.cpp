@@ -423,9 +423,16 @@ Error parse_version(const Json& ext, uint32_t* major, uint32_t* minor) {
   std::string v;
   FACET_TRY(get_string(ext, "version", kExt, &v));
   const size_t dot = v.find('.');
-  auto digits = [](const std::string& s) { return !s.empty() && s.size() <= 6 && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }); };
+  // Decimal numbers without leading zeros ("1.03" would read as 1.3, "01.3" as 1.3).
+  auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 6 && (s.size() == 1 || s[0] != '0') &&
+           std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
   if (dot == std::string::npos || !digits(v.substr(0, dot)) || !digits(v.substr(dot + 1)))
-    return Error::make(ErrorCode::kInvalidValue, "version must be \"MAJOR.MINOR\", is \"" + v + "\"", kExt + "/version");
+    return Error::make(ErrorCode::kInvalidValue,
+                       "version must be \"MAJOR.MINOR\", each a decimal number of 1-6 digits without leading zeros, is \"" +
+                           v + "\"",
+                       kExt + "/version");
   *major = static_cast<uint32_t>(std::stoul(v.substr(0, dot)));
   *minor = static_cast<uint32_t>(std::stoul(v.substr(dot + 1)));
   if (*major != kExtensionVersionMajor)

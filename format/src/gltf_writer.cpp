@@ -453,12 +453,7 @@ Error write_glb(const Asset& a, std::vector<uint8_t>* out) {
     materials.push_back(unlit_material("rigid", 1));
   }
 
-  const bool uses_1_1 = !a.phonemes.smoothness_weights.empty() || !a.phonemes.shape_covariances.empty();
-  const bool uses_1_2 = !a.views[0].background_frame.encoded.empty() || !a.views[1].background_frame.encoded.empty();
-  const bool uses_1_3 = !a.phonemes.dominance_targets.empty();
-  const bool uses_1_4 = !a.phonemes.shape_texture_table.empty();
-  const uint32_t minor =
-      std::max(a.version_minor, uses_1_4 ? 4u : uses_1_3 ? 3u : uses_1_2 ? 2u : uses_1_1 ? 1u : 0u);
+  const uint32_t minor = std::max(a.version_minor, content_minor_version(a));
   json ext = {{"version", std::to_string(a.version_major) + "." + std::to_string(minor)},
               {"subject", {{"name", a.subject.name}, {"language", a.subject.language},
                            {"landmarkMarkup", a.subject.landmark_markup}, {"generator", a.subject.generator}}},

@@ -174,6 +174,19 @@ ValidationReport report_from_read_error(const Error& error) {
   return r;
 }
 
+void check_declared_version(const Asset& a, ValidationReport* r) {
+  const uint32_t need = content_minor_version(a);
+  if (a.version_major != kExtensionVersionMajor || a.version_minor >= need) return;
+  const char* what = need == 4 ? "a texture by shape (phonemes.shapeTexture)"
+                     : need == 3 ? "a dominance model (phonemes.dominanceTargets, dominanceWeights, dominanceTiming)"
+                     : need == 2 ? "a background frame (views[].backgroundFrame)"
+                                 : "phonemes.smoothnessWeights or phonemes.shapeCovariances";
+  r->add("FACET_VERSION_BELOW_CONTENT", Severity::kWarning, kExt + "/version",
+         "declares " + std::to_string(a.version_major) + "." + std::to_string(a.version_minor) + " but carries " + what +
+             ", added in 1." + std::to_string(need) + ": a reader of the declared version may ignore it; declare 1." +
+             std::to_string(need));
+}
+
 ValidationReport validate(const Asset& a) {
   ValidationReport r;
   if (a.version_major != kExtensionVersionMajor)

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   const facet::format::Error err = facet::format::read_glb_file(path, &asset);
   facet::format::ValidationReport report =
       err.ok() ? facet::format::validate(asset) : facet::format::report_from_read_error(err);
+  if (err.ok()) facet::format::check_declared_version(asset, &report);
   if (json) {
     std::printf("%s\n", report.to_json(path).c_str());
   } else {

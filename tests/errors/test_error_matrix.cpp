@@ -411,7 +411,7 @@ TEST(ErrorMatrixDoc, EveryCodeIsDocumented) {
     EXPECT_NE(doc.find("`" + name + "`"), std::string::npos) << "SDK status " << name << " missing in docs/errors.md";
     EXPECT_NE(doc.find(std::string("`FACET_") + (s == 0 ? "OK" : name) + "`"), std::string::npos) << "C status FACET_" << name;
   }
-  for (const char* code : {"FACET_VERSION_UNSUPPORTED", "FACET_EMPTY", "FACET_COUNT_MISMATCH", "FACET_INDEX_OUT_OF_RANGE",
+  for (const char* code : {"FACET_VERSION_UNSUPPORTED", "FACET_VERSION_BELOW_CONTENT", "FACET_EMPTY", "FACET_COUNT_MISMATCH", "FACET_INDEX_OUT_OF_RANGE",
                            "FACET_NON_FINITE", "FACET_MODES_NOT_ORTHONORMAL", "FACET_EIGENVALUE_NOT_POSITIVE",
                            "FACET_EIGENVALUES_NOT_SORTED", "FACET_LAYOUT_INCOMPLETE", "FACET_LAYOUT_OUT_OF_BOUNDS",
                            "FACET_VARIANCE_NOT_POSITIVE", "FACET_PHONEME_TABLE_INCOMPLETE", "FACET_IMAGE_UNDECODABLE",

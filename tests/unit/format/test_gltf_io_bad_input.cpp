@@ -129,6 +129,15 @@ TEST(GltfIoBadInput, UnknownMajorVersion) {
   EXPECT_EQ(e.pointer, "/extensions/FACET_talking_head/version");
   p.ext()["version"] = "one";
   EXPECT_EQ(read(p.join()).code, ErrorCode::kInvalidValue);
+  // Leading zeros would make "1.03" and "1.3" the same version.
+  for (const char* v : {"01.3", "1.03", "1.", ".3", "1.3.0", "1.+3", "1234567.0"}) {
+    p.ext()["version"] = v;
+    const Error ev = read(p.join());
+    EXPECT_EQ(ev.code, ErrorCode::kInvalidValue) << v;
+    EXPECT_NE(ev.message.find("leading zeros"), std::string::npos) << v << ": " << ev.message;
+  }
+  p.ext()["version"] = "1.0";
+  EXPECT_TRUE(read(p.join()).ok());
   // A newer minor version is read.
   p.ext()["version"] = "1.7";
   Asset a;

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "facet/format/gltf_io.h"
 #include "facet/format/synthetic_asset.h"
 #include "facet/format/validate.h"
 
@@ -41,6 +42,39 @@ TEST(Validate, Version) {
   Asset a = good();
   a.version_major = 2;
   expect_issue(a, "FACET_VERSION_UNSUPPORTED", kExt + "/version");
+}
+
+// A reader of the declared version may ignore what a later minor version added.
+TEST(Validate, VersionBelowContent) {
+  Asset a = good();
+  a.version_minor = 0;
+  a.phonemes.dominance_targets = a.phonemes.means;
+  a.phonemes.dominance_weights.assign(a.phonemes.means.size(), 1.0f);
+  a.phonemes.dominance_timing.assign(3 * a.phonemes.class_names.size(), 0.25f);
+  EXPECT_EQ(content_minor_version(a), 3u);
+  EXPECT_TRUE(validate(a).messages.empty()) << validate(a).to_text();   // in memory: the writer raises it
+  ValidationReport r;
+  check_declared_version(a, &r);
+  ASSERT_EQ(r.messages.size(), 1u) << r.to_text();
+  EXPECT_EQ(r.messages[0].code, "FACET_VERSION_BELOW_CONTENT");
+  EXPECT_EQ(r.messages[0].severity, Severity::kWarning);
+  EXPECT_EQ(r.messages[0].pointer, kExt + "/version");
+  EXPECT_NE(r.to_text().find("declare 1.3"), std::string::npos) << r.to_text();
+  EXPECT_TRUE(r.valid());
+  a.version_minor = 3;
+  ValidationReport ok;
+  check_declared_version(a, &ok);
+  EXPECT_TRUE(ok.messages.empty()) << ok.to_text();
+  // What the writer declares always holds the content.
+  std::vector<uint8_t> glb;
+  a.version_minor = 0;
+  ASSERT_TRUE(write_glb(a, &glb).ok());
+  Asset back;
+  ASSERT_TRUE(read_glb(glb.data(), glb.size(), &back).ok());
+  EXPECT_EQ(back.version_minor, 3u);
+  ValidationReport none;
+  check_declared_version(back, &none);
+  EXPECT_TRUE(none.messages.empty()) << none.to_text();
 }
 
 TEST(Validate, CountsConsistent) {

@@ -188,4 +188,17 @@ struct Asset {
   std::string other_extensions_json;
 };
 
+// The lowest minor version that holds what `a` carries (1.4 with a texture by shape, 1.3 with a
+// dominance model, 1.2 with a background frame, 1.1 with smoothnessWeights or shapeCovariances,
+// else kExtensionVersionMinorBase). The writer declares at least this; the validator warns
+// (FACET_VERSION_BELOW_CONTENT) for an asset that declares less, since a reader of the declared
+// version may ignore those properties.
+inline uint32_t content_minor_version(const Asset& a) {
+  if (!a.phonemes.shape_texture_table.empty()) return 4;
+  if (!a.phonemes.dominance_targets.empty()) return 3;
+  if (!a.views[0].background_frame.encoded.empty() || !a.views[1].background_frame.encoded.empty()) return 2;
+  if (!a.phonemes.smoothness_weights.empty() || !a.phonemes.shape_covariances.empty()) return 1;
+  return kExtensionVersionMinorBase;
+}
+
 }  // namespace facet::format

@@ -12,6 +12,7 @@
 //   std::string json = report.to_json();   // {"issues":{"numErrors":..., "messages":[...]}}
 //
 // Issue codes (stable, see the spec's "Validation" section): FACET_VERSION_UNSUPPORTED,
+// FACET_VERSION_BELOW_CONTENT,
 // FACET_EMPTY, FACET_COUNT_MISMATCH, FACET_INDEX_OUT_OF_RANGE, FACET_NON_FINITE,
 // FACET_MODES_NOT_ORTHONORMAL, FACET_EIGENVALUE_NOT_POSITIVE, FACET_EIGENVALUES_NOT_SORTED,
 // FACET_LAYOUT_INCOMPLETE, FACET_LAYOUT_OUT_OF_BOUNDS, FACET_VARIANCE_NOT_POSITIVE,
@@ -69,5 +70,11 @@ ValidationReport validate(const Asset& asset);
 
 // A report with one error message for a file that read_glb rejected (code = error_code_name).
 ValidationReport report_from_read_error(const Error& error);
+
+// For an asset read from a file: adds FACET_VERSION_BELOW_CONTENT (warning) when its declared
+// version is lower than what it carries needs (content_minor_version), since a reader of the
+// declared version may ignore those properties. Not part of validate(): an asset built in memory
+// declares the base version and the writer raises it (facet-validate calls both).
+void check_declared_version(const Asset& asset, ValidationReport* report);
 
 }  // namespace facet::format

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include "facet/exporter/texture_space.h"
@@ -61,6 +62,27 @@ Status build_pdm(const std::vector<Eigen::VectorXd>& shapes, double variance_kep
   for (int i = 0; i < n; ++i) p.coefficients.row(i) = p.project(shapes[static_cast<size_t>(i)]).transpose();
   *out = std::move(p);
   return Status::success();
+}
+
+double noise_eigenvalue_threshold(const std::vector<Eigen::VectorXd>& shapes) {
+  const Eigen::Index n = static_cast<Eigen::Index>(shapes.size());
+  if (n < 4) return 0;
+  const Eigen::Index dims = shapes[0].size();
+  for (const Eigen::VectorXd& v : shapes)
+    if (v.size() != dims || dims == 0) return 0;
+  Eigen::MatrixXd X(n, dims);
+  for (Eigen::Index i = 0; i < n; ++i) X.row(i) = shapes[static_cast<size_t>(i)].transpose();
+  X.rowwise() -= X.colwise().mean();
+  // The N x N Gram matrix has the covariance's non-zero eigenvalues (at most N - 1 after centring).
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(X * X.transpose() / static_cast<double>(n - 1));
+  const Eigen::Index r = std::min(n - 1, dims);
+  std::vector<double> ev;
+  for (Eigen::Index i = n - r; i < n; ++i) ev.push_back(std::max(0.0, es.eigenvalues()[i]));   // ascending: the r largest
+  std::nth_element(ev.begin(), ev.begin() + static_cast<std::ptrdiff_t>(ev.size() / 2), ev.end());
+  const double med = ev[ev.size() / 2];
+  const double beta = std::min(1.0, static_cast<double>(r) / static_cast<double>(std::max(dims, r)));
+  const double omega = 0.56 * beta * beta * beta - 0.95 * beta * beta + 1.82 * beta + 1.43;
+  return omega * omega * med;
 }
 
 }  // namespace facet::exporter

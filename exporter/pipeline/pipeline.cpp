@@ -813,6 +813,24 @@ Status Exporter::step_pdm() {
                                         occluded / static_cast<double>(N)));
   st = build_pdm(shapes, opt_.variance_kept, opt_.modes, &pdm_);
   if (!st.ok()) return st;
+  // Modes below the noise (noise_eigenvalue_threshold, docs/exporter-decisions.md): where the
+  // 95 % rule keeps modes below it, they are dropped (noisy landmarks otherwise give as many modes
+  // as there is room for); `--modes N` keeps N.
+  if (opt_.modes <= 0 && N >= 4) {
+    const double threshold = noise_eigenvalue_threshold(shapes);
+    int above = 0;
+    while (above < pdm_.mode_count() && pdm_.eigenvalues[above] > threshold) ++above;
+    rep_->pdm_noise_threshold_m2 = threshold;
+    rep_->pdm_modes_above_noise = above;
+    const int keep = std::max(1, above);   // the mouth needs a mode to move
+    if (keep < pdm_.mode_count()) {
+      say(cv::format("  %d of the %d shape modes that keep %.0f %% of the variance lie below the noise threshold "
+                     "(eigenvalue %.3g m^2); %d are kept",
+                     pdm_.mode_count() - above, pdm_.mode_count(), 100.0 * opt_.variance_kept, threshold, keep));
+      st = build_pdm(shapes, opt_.variance_kept, keep, &pdm_);
+      if (!st.ok()) return st;
+    }
+  }
   rep_->pdm_modes = pdm_.mode_count();
   rep_->pdm_vertices = pdm_.vertex_count();
   rep_->pdm_cumulative = pdm_.cumulative;

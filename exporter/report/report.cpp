@@ -58,7 +58,9 @@ std::string report_json(const ExportReport& r) {
               {"depth_estimated_points", r.depth_estimated_points},
               {"view2_excluded_landmarks", r.view2_excluded_landmarks},
               {"epipolar_median_px", r.epipolar_median_px},
-              {"epipolar_gate_px", r.epipolar_gate_px}};
+              {"epipolar_gate_px", r.epipolar_gate_px},
+              {"noise_threshold_m2", r.pdm_noise_threshold_m2},
+              {"modes_above_noise", r.pdm_modes_above_noise}};
   if (r.landmark3d_points > 0)
     j["truth"] = {{"landmark3d_median_mm", r.landmark3d_median_mm},
                   {"landmark3d_p90_mm", r.landmark3d_p90_mm},

@@ -171,6 +171,55 @@ TEST(Pdm, FindsTheTwoDegreesOfFreedomOfTheShapes) {
   EXPECT_FALSE(fe::build_pdm(shapes, 0.95, 40, &pdm).ok());
 }
 
+// Three modes of known spread under white noise: the 95 % rule takes noise modes as well once
+// the noise is large enough, the noise threshold keeps the three, and the threshold grows with
+// the noise's variance.
+TEST(Pdm, NoiseThresholdKeepsTheModesAboveTheNoise) {
+  const Eigen::Index dims = 114;   // 38 vertices, as the quality subject's mesh
+  const int n = 32;
+  cv::RNG rng(7);
+  Eigen::MatrixXd U(dims, 3);
+  for (Eigen::Index i = 0; i < dims; ++i)
+    for (int k = 0; k < 3; ++k) U(i, k) = rng.gaussian(1.0);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(U);
+  U = qr.householderQ() * Eigen::MatrixXd::Identity(dims, 3);
+  auto make = [&](double noise_m) {
+    std::vector<Eigen::VectorXd> shapes;
+    for (int i = 0; i < n; ++i) {
+      Eigen::VectorXd V = Eigen::VectorXd::Zero(dims);
+      const double sd[3] = {0.02, 0.01, 0.004};
+      for (int k = 0; k < 3; ++k) V += rng.gaussian(sd[k]) * U.col(k);
+      for (Eigen::Index j = 0; j < dims; ++j) V[j] += rng.gaussian(noise_m);
+      shapes.push_back(V);
+    }
+    return shapes;
+  };
+  auto above = [](const std::vector<Eigen::VectorXd>& shapes, double threshold) {
+    fe::PointDistributionModel pdm;
+    EXPECT_TRUE(fe::build_pdm(shapes, 1.0, static_cast<int>(shapes.size()) - 1, &pdm).ok());
+    int k = 0;
+    while (k < pdm.mode_count() && pdm.eigenvalues[k] > threshold) ++k;
+    return k;
+  };
+  const std::vector<Eigen::VectorXd> quiet = make(0.0002), noisy = make(0.0008);
+  const double t_quiet = fe::noise_eigenvalue_threshold(quiet), t_noisy = fe::noise_eigenvalue_threshold(noisy);
+  EXPECT_EQ(above(quiet, t_quiet), 3);
+  EXPECT_EQ(above(noisy, t_noisy), 3);
+  EXPECT_NEAR(t_noisy / t_quiet, 16.0, 4.0);   // the noise's variance, 4^2
+  fe::PointDistributionModel p95;
+  ASSERT_TRUE(fe::build_pdm(noisy, 0.95, 0, &p95).ok());
+  EXPECT_GT(p95.mode_count(), 3);               // what the threshold is for
+  // Noise alone: nothing above it.
+  std::vector<Eigen::VectorXd> pure;
+  for (int i = 0; i < n; ++i) {
+    Eigen::VectorXd V(dims);
+    for (Eigen::Index j = 0; j < dims; ++j) V[j] = rng.gaussian(0.001);
+    pure.push_back(V);
+  }
+  EXPECT_EQ(above(pure, fe::noise_eigenvalue_threshold(pure)), 0);
+  EXPECT_EQ(fe::noise_eigenvalue_threshold({quiet[0], quiet[1], quiet[2]}), 0.0);
+}
+
 TEST(MeshTopology, CoversTheMouthIncludingTheCavity) {
   const ft::TestRig t = ft::test_rig();
   const fe::ViewLandmarks ref = ft::observe(t.cameras[0], ft::face_landmarks(0.5, 0));

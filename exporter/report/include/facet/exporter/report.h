@@ -90,6 +90,10 @@ struct ExportReport {
   // Median over the landmarks of their median epipolar distance (px; -1: none measured) and the
   // stereo gate it gave (triangulation.h: epipolar_gate_for_noise).
   double epipolar_median_px = -1, epipolar_gate_px = 0;
+  // The PDM's noise threshold on the eigenvalues (m^2; Gavish-Donoho) and how many modes lie
+  // above it (-1: not measured, e.g. with --modes N).
+  double pdm_noise_threshold_m2 = -1;
+  int pdm_modes_above_noise = -1;
   // Ground truth (synthetic subjects).
   double landmark3d_median_mm = -1, landmark3d_p90_mm = -1, landmark3d_direct_median_mm = -1;
   int landmark3d_points = 0;

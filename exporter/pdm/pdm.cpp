@@ -80,7 +80,9 @@ double noise_eigenvalue_threshold(const std::vector<Eigen::VectorXd>& shapes) {
   for (Eigen::Index i = n - r; i < n; ++i) ev.push_back(std::max(0.0, es.eigenvalues()[i]));   // ascending: the r largest
   std::nth_element(ev.begin(), ev.begin() + static_cast<std::ptrdiff_t>(ev.size() / 2), ev.end());
   const double med = ev[ev.size() / 2];
-  const double beta = std::min(1.0, static_cast<double>(r) / static_cast<double>(std::max(dims, r)));
+  // The aspect ratio of the centred (N - 1) x 3L matrix, the smaller side over the larger.
+  const double rows = static_cast<double>(n - 1), cols = static_cast<double>(dims);
+  const double beta = std::min(rows, cols) / std::max(rows, cols);
   const double omega = 0.56 * beta * beta * beta - 0.95 * beta * beta + 1.82 * beta + 1.43;
   return omega * omega * med;
 }

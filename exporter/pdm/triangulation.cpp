@@ -76,6 +76,37 @@ double epipolar_gate_for_noise(double median_px) {
   return std::max(kEpipolarGatePx, 3.0 * median_px / 0.6745);
 }
 
+std::vector<std::pair<int, double>> landmark_epipolar_medians(
+    const StereoRig& rig, const std::vector<const std::array<ViewLandmarks, 2>*>& frames) {
+  std::vector<std::pair<int, double>> out;
+  for (int id = 0; id < kLandmarkCount; ++id) {
+    if (id <= 16 && id != 8) continue;
+    const size_t ii = static_cast<size_t>(id);
+    std::vector<double> d;
+    for (const auto* l : frames) {
+      const auto& f = *l;
+      if (f[0].present && f[1].present && f[0].visible[ii] && f[1].visible[ii])
+        d.push_back(epipolar_distance_px(rig, f[0].points[ii], f[1].points[ii]));
+    }
+    if (d.size() < 3) continue;
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+    out.emplace_back(id, d[d.size() / 2]);   // the upper median of an even count
+  }
+  return out;
+}
+
+double typical_epipolar_distance_px(const std::vector<std::pair<int, double>>& medians) {
+  if (medians.empty()) return -1;
+  std::vector<double> m;
+  for (const auto& e : medians) m.push_back(e.second);
+  std::nth_element(m.begin(), m.begin() + static_cast<std::ptrdiff_t>(m.size() / 2), m.end());
+  return m[m.size() / 2];
+}
+
+double landmark_noise_px(double typical_epipolar_px) {
+  return typical_epipolar_px > 0 ? typical_epipolar_px / (0.6745 * std::sqrt(2.0)) : 0.0;
+}
+
 Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
                              const ViewLandmarks& v2, Shape3D* out, double gate_px) {
   if (!v1.present || !v2.present)
@@ -149,11 +180,13 @@ Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,
   }
   // Last resort: points occluded in both views (e.g. the inner upper lip of a closed mouth, jaw
   // points on the silhouette) still carry annotated positions; triangulate those rather than lose
-  // a vertex of the PDM. Behind-the-camera results are left missing.
+  // a vertex of the PDM. Behind-the-camera results are left missing. These are guesses or
+  // silhouette points, so the gate stays the fixed one: a gate widened for noise would take more
+  // of them for correspondences.
   for (int i = 0; i < kLandmarkCount; ++i) {
     const size_t ii = static_cast<size_t>(i);
     if (s.source[ii] != PointSource::kMissing) continue;
-    if (epipolar_distance_px(rig, v1.points[ii], v2.points[ii]) > gate_px) continue;
+    if (epipolar_distance_px(rig, v1.points[ii], v2.points[ii]) > kEpipolarGatePx) continue;
     const cv::Vec3d X = triangulate_point(rig, v1.points[ii], v2.points[ii]);
     const cv::Vec3d X2 = rig.R * X + rig.T;
     if (!(X[2] > 0) || !(X2[2] > 0) || !std::isfinite(X[0] + X[1] + X[2])) continue;

@@ -381,26 +381,15 @@ Status Exporter::step_landmarks() {
   // not all taken for non-correspondences (docs/exporter-decisions.md).
   {
     std::vector<int> excluded;
-    std::vector<std::pair<int, double>> medians;
-    for (int id = 0; id < kLandmarkCount; ++id) {
-      const size_t ii = static_cast<size_t>(id);
-      if (id <= 16 && id != 8) {
-        excluded.push_back(id);
-        continue;
-      }
-      std::vector<double> d;
-      for (uint32_t f : train_frames_) {
-        const auto& l = lm_[f];
-        if (l[0].present && l[1].present && l[0].visible[ii] && l[1].visible[ii])
-          d.push_back(epipolar_distance_px(rig_, l[0].points[ii], l[1].points[ii]));
-      }
-      if (d.size() >= 3) medians.emplace_back(id, median(d));
-    }
-    std::vector<double> m;
-    for (const auto& e : medians) m.push_back(e.second);
-    rep_->epipolar_median_px = m.empty() ? -1 : median(m);
-    epipolar_gate_px_ = m.empty() ? kEpipolarGatePx : epipolar_gate_for_noise(rep_->epipolar_median_px);
+    for (int id = 0; id <= 16; ++id)
+      if (id != 8) excluded.push_back(id);
+    std::vector<const std::array<ViewLandmarks, 2>*> frames;
+    for (uint32_t f : train_frames_) frames.push_back(&lm_[f]);
+    const std::vector<std::pair<int, double>> medians = landmark_epipolar_medians(rig_, frames);
+    rep_->epipolar_median_px = typical_epipolar_distance_px(medians);
+    epipolar_gate_px_ = medians.empty() ? kEpipolarGatePx : epipolar_gate_for_noise(rep_->epipolar_median_px);
     rep_->epipolar_gate_px = epipolar_gate_px_;
+    rep_->landmark_noise_px = landmark_noise_px(rep_->epipolar_median_px);
     for (const auto& e : medians)
       if (e.second > epipolar_gate_px_) excluded.push_back(e.first);
     std::sort(excluded.begin(), excluded.end());
@@ -783,7 +772,8 @@ Status Exporter::step_pdm() {
     for (int id : set.non_rigid)
       if (s.source[static_cast<size_t>(id)] == PointSource::kMissing)
         return Status::error("pdm", "non-rigid landmark " + std::to_string(id) +
-                                        " is seen in neither view and has no mirror partner", proto_frames_[p]);
+                                        " could not be recovered (seen in neither view, or in one view without a triangulated "
+                                        "mirror partner or a symmetry plane)", proto_frames_[p]);
     const std::vector<cv::Vec3d> v = topo_.evaluate_3d(model);
     Eigen::VectorXd V(3 * static_cast<Eigen::Index>(v.size()));
     for (size_t k = 0; k < v.size(); ++k)
@@ -1096,6 +1086,8 @@ Status Exporter::step_fitting() {
   fm.topology = topo_;
   fm.rigid_model = rigid_model_;
   fm.rigid_ids = default_landmark_set().rigid;
+  fm.prior_weight = fit_prior_weight_px(fm.prior_weight, rep_->landmark_noise_px);
+  rep_->fit_prior_weight_px = fm.prior_weight;
   fitter_ = std::make_unique<ShapeFitter>(fm);
   const int N = static_cast<int>(proto_frames_.size());
   auto nearest_prototype = [&](const Eigen::VectorXd& s) {

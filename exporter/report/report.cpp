@@ -59,6 +59,7 @@ std::string report_json(const ExportReport& r) {
               {"view2_excluded_landmarks", r.view2_excluded_landmarks},
               {"epipolar_median_px", r.epipolar_median_px},
               {"epipolar_gate_px", r.epipolar_gate_px},
+              {"landmark_noise_px", r.landmark_noise_px},
               {"noise_threshold_m2", r.pdm_noise_threshold_m2},
               {"modes_above_noise", r.pdm_modes_above_noise}};
   if (r.landmark3d_points > 0)
@@ -72,6 +73,7 @@ std::string report_json(const ExportReport& r) {
     fits.push_back({{"frame", f.frame}, {"landmark_rms_px", f.landmark_rms_px},
                     {"texture_rms", f.texture_rms}, {"texture_only", f.texture_only}, {"held_out", f.held_out}});
   j["fitting"] = {{"landmark_rms_median_px", r.fit_landmark_rms_median_px},
+                  {"prior_weight_px", r.fit_prior_weight_px},
                   {"texture_rms_median", r.fit_texture_rms_median},
                   {"prototype_rounds", r.prototype_rounds},
                   {"texture_rms_median_recorded_prototypes", r.fit_texture_rms_median_recorded_prototypes},

@@ -27,6 +27,7 @@
 #include "facet/exporter/camera_model.h"
 #include "facet/exporter/corpus.h"
 #include "facet/exporter/landmarks.h"
+#include "facet/exporter/shape_fit.h"
 #include "facet/format/gltf_io.h"
 #include "facet/synthesize.hpp"
 #include "facet/workspace.hpp"
@@ -325,9 +326,29 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
     for (uint32_t f = utts[u].first_frame; f <= utts[u].last_frame; ++f)
       if (!truth_of.count(f)) return fail(opt.corpus_dir + ": truth/frames.csv has no row for frame " + std::to_string(f));
 
+  // The shape prior as the exporter weighed it: from the landmarks' noise on the training frames
+  // (every utterance but the held-out ones), measured the same way.
+  {
+    std::vector<std::array<exporter::ViewLandmarks, 2>> train_lm;
+    for (size_t u = 0; u + opt.held_out < utts.size(); ++u)
+      for (uint32_t f = utts[u].first_frame; f <= utts[u].last_frame; ++f) {
+        std::array<exporter::ViewLandmarks, 2> pair;
+        for (uint32_t v = 0; v < 2; ++v) {
+          if (!corpus.has_landmarks(f, v)) continue;
+          exporter::FrameLandmarks fl;
+          fe = corpus.load_landmarks(f, v, &fl);
+          if (!fe.ok()) return fail(opt.corpus_dir + ": " + fe.to_string());
+          pair[v] = view_landmarks(fl);
+        }
+        train_lm.push_back(pair);
+      }
+    rep->landmark_noise_px = landmark_noise_px(asset, train_lm);
+    rep->fit_prior_weight_px = exporter::fit_prior_weight_px(exporter::ShapeFitModel{}.prior_weight, rep->landmark_noise_px);
+  }
   SubjectFitter fitter;
   std::string err;
-  if (!SubjectFitter::create(asset, avatar, &fitter, &err)) return fail(opt.subject_path + ": " + err);
+  if (!SubjectFitter::create(asset, avatar, &fitter, &err, rep->fit_prior_weight_px))
+    return fail(opt.subject_path + ": " + err);
 
   // --- targets: the two capture views and every novel yaw rendered for a held-out utterance ---------
   std::vector<Target> targets;
@@ -964,6 +985,8 @@ std::string report_json(const EvalReport& rep) {
   j["closeup_frame"] = rep.closeup_frame;
   j["scored_frames"] = rep.scored_frames;
   j["fit"] = {{"landmark_rms_median_px", json_num(rep.fit_landmark_rms_median_px)},
+              {"landmark_noise_px", json_num(rep.landmark_noise_px)},
+              {"prior_weight_px", json_num(rep.fit_prior_weight_px)},
               {"texture_rms_median", json_num(rep.fit_texture_rms_median)},
               {"truth_check_px", json_num(rep.truth_check_px)}};
   j["mesh"] = {{"triangles", rep.mesh_triangles},

@@ -16,22 +16,12 @@
 #include "facet/exporter/pdm.h"
 #include "facet/exporter/shape_fit.h"
 #include "facet/exporter/texture_fit.h"
+#include "facet/exporter/triangulation.h"
 
 namespace facet::eval {
 namespace {
 
 constexpr int kTextureFitStep = 2;   // the exporter's default texture_fit_step
-
-exporter::ViewLandmarks view_landmarks(const exporter::FrameLandmarks& lm) {
-  exporter::ViewLandmarks v;
-  v.present = lm.points.size() == exporter::kIbugLandmarkCount;
-  if (!v.present) return v;
-  for (size_t i = 0; i < exporter::kIbugLandmarkCount; ++i) {
-    v.points[i] = {lm.points[i].x_px, lm.points[i].y_px};
-    v.visible[i] = lm.points[i].visible ? 1 : 0;
-  }
-  return v;
-}
 
 cv::Mat subsample(const cv::Mat& img, int step) {
   cv::Mat out((img.rows + step - 1) / step, (img.cols + step - 1) / step, img.type());
@@ -50,6 +40,17 @@ cv::Mat image_of(const ImageView& v) {
 
 }  // namespace
 
+exporter::ViewLandmarks view_landmarks(const exporter::FrameLandmarks& lm) {
+  exporter::ViewLandmarks v;
+  v.present = lm.points.size() == exporter::kIbugLandmarkCount;
+  if (!v.present) return v;
+  for (size_t i = 0; i < exporter::kIbugLandmarkCount; ++i) {
+    v.points[i] = {lm.points[i].x_px, lm.points[i].y_px};
+    v.visible[i] = lm.points[i].visible ? 1 : 0;
+  }
+  return v;
+}
+
 struct SubjectFitter::Impl {
   std::unique_ptr<exporter::ShapeFitter> shape;
   exporter::TextureBasis texture;
@@ -64,7 +65,8 @@ SubjectFitter::~SubjectFitter() = default;
 SubjectFitter::SubjectFitter(SubjectFitter&&) noexcept = default;
 SubjectFitter& SubjectFitter::operator=(SubjectFitter&&) noexcept = default;
 
-bool SubjectFitter::create(const format::Asset& asset, const Avatar& avatar, SubjectFitter* out, std::string* error) {
+bool SubjectFitter::create(const format::Asset& asset, const Avatar& avatar, SubjectFitter* out, std::string* error,
+                           double prior_weight_px) {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
     return false;
@@ -117,6 +119,7 @@ bool SubjectFitter::create(const format::Asset& asset, const Avatar& avatar, Sub
   for (int id : exporter::default_landmark_set().rigid)
     if (have[static_cast<size_t>(id)]) fm.rigid_ids.push_back(id);
   if (fm.rigid_ids.size() < 4) return fail("the asset's rigid part names fewer than 4 rigid landmarks");
+  if (prior_weight_px > 0) fm.prior_weight = prior_weight_px;
   impl->shape = std::make_unique<exporter::ShapeFitter>(fm);
 
   // Layouts exactly as the exporter builds them (make_layout over the mean mesh in capture pixels).
@@ -238,6 +241,18 @@ exporter::ModelCamera model_camera(const format::Camera& c) {
   m.R = cv::Matx33d(c.R.data());
   m.t = cv::Vec3d(c.t[0], c.t[1], c.t[2]);
   return m;
+}
+
+double landmark_noise_px(const format::Asset& asset, const std::vector<std::array<exporter::ViewLandmarks, 2>>& frames) {
+  // The rig: view 2's camera relative to view 1's (R = R2 R1^T, T = t2 - R t1).
+  const exporter::ModelCamera c0 = model_camera(asset.cameras[0]), c1 = model_camera(asset.cameras[1]);
+  exporter::StereoRig rig;
+  rig.views = {c0.intrinsics, c1.intrinsics};
+  rig.R = c1.R * c0.R.t();
+  rig.T = c1.t - rig.R * c0.t;
+  std::vector<const std::array<exporter::ViewLandmarks, 2>*> ptrs;
+  for (const auto& f : frames) ptrs.push_back(&f);
+  return exporter::landmark_noise_px(exporter::typical_epipolar_distance_px(exporter::landmark_epipolar_medians(rig, ptrs)));
 }
 
 }  // namespace facet::eval

@@ -177,7 +177,8 @@ class Avatar {
   // Class of a phoneme symbol: the inventory's exact match; else, with the stress marks and digits
   // dropped (' , U+02C8 U+02CC 0-9), the first inventory entry that matches the same way; else,
   // also ignoring ASCII case, the first such entry; -1 if none (the planner then uses silence).
-  // "AA1" finds "AA", "'a" finds "a", "E1" finds "E" before "e", "aa1" finds "AA". No allocation.
+  // "AA1" finds "AA", "'a" finds "a", "E1" finds "E" before "e", "aa1" finds "aa" (or, where the
+  // inventory has no "aa", "AA"). No allocation.
   // Thread-safe.
   int32_t phoneme_class(const char* symbol) const;
   const char* phoneme_class_name(uint32_t cls) const;   // "" if out of range

@@ -11,6 +11,7 @@
 
 #include "facet/exporter/mesh_topology.h"
 #include "facet/exporter/procrustes.h"
+#include "facet/exporter/shape_fit.h"
 #include "facet/exporter/triangulation.h"
 #include "synthetic_face.h"
 
@@ -102,6 +103,29 @@ TEST(Triangulation, EpipolarGateOccludedAndEstimatedPoints) {
 // Landmarks noisier than the fixed gate expects (a detector's 2-4 px rather than the synthetic
 // subject's 0.7): the gate widens with the measured spread, and a frame where neither eye keeps
 // two correspondences loses only the symmetry fill, not the whole export.
+// The landmarks' noise comes back from their epipolar distances: 1.5 px per view and axis over
+// 40 frames, within a tenth; the face contour is left out (its half-profile points are silhouettes).
+TEST(Triangulation, LandmarkNoiseFromEpipolarDistances) {
+  const ft::TestRig t = ft::test_rig();
+  std::vector<std::array<fe::ViewLandmarks, 2>> frames;
+  for (int i = 0; i < 40; ++i) {
+    const auto X = ft::face_landmarks(0.3 * (i % 4) / 3.0, 0.0);
+    frames.push_back({ft::observe(t.cameras[0], X, 1.5, 100 + 2 * i), ft::observe(t.cameras[1], X, 1.5, 101 + 2 * i)});
+    for (int id = 0; id <= 16; ++id) frames.back()[1].points[static_cast<size_t>(id)].x += 40.0;   // silhouettes
+  }
+  std::vector<const std::array<fe::ViewLandmarks, 2>*> ptrs;
+  for (const auto& f : frames) ptrs.push_back(&f);
+  const auto medians = fe::landmark_epipolar_medians(t.rig, ptrs);
+  ASSERT_EQ(medians.size(), 68u - 16u);   // every landmark but the contour (0-7, 9-16)
+  EXPECT_EQ(medians.front().first, 8);
+  const double typical = fe::typical_epipolar_distance_px(medians);
+  EXPECT_NEAR(fe::landmark_noise_px(typical), 1.5, 0.15);
+  EXPECT_EQ(fe::typical_epipolar_distance_px({}), -1.0);
+  EXPECT_EQ(fe::landmark_noise_px(-1.0), 0.0);
+  EXPECT_DOUBLE_EQ(fe::fit_prior_weight_px(0.1, 0.69), 0.69);
+  EXPECT_DOUBLE_EQ(fe::fit_prior_weight_px(0.1, 0.0), 0.1);
+}
+
 TEST(Triangulation, GateForNoiseAndNoSymmetryPlane) {
   EXPECT_DOUBLE_EQ(fe::epipolar_gate_for_noise(0.5), fe::kEpipolarGatePx);
   EXPECT_DOUBLE_EQ(fe::epipolar_gate_for_noise(std::nan("")), fe::kEpipolarGatePx);
@@ -218,6 +242,23 @@ TEST(Pdm, NoiseThresholdKeepsTheModesAboveTheNoise) {
   }
   EXPECT_EQ(above(pure, fe::noise_eigenvalue_threshold(pure)), 0);
   EXPECT_EQ(fe::noise_eigenvalue_threshold({quiet[0], quiet[1], quiet[2]}), 0.0);
+  // More shapes than coordinates (e.g. many prototypes on a small mesh): the aspect ratio is the
+  // coordinates over the shapes, and the two modes are still the ones kept.
+  std::vector<Eigen::VectorXd> tall;
+  for (int i = 0; i < 120; ++i) {
+    Eigen::VectorXd V(12);
+    for (Eigen::Index j = 0; j < 12; ++j) V[j] = rng.gaussian(0.001);
+    V.head(6) += Eigen::VectorXd::Constant(6, rng.gaussian(0.02));
+    V.tail(6) += Eigen::VectorXd::Constant(6, rng.gaussian(0.0009));   // eigenvalue ~5e-6: between the
+                                                                      // threshold and the one of beta = 1
+    tall.push_back(V);
+  }
+  fe::PointDistributionModel pt;
+  ASSERT_TRUE(fe::build_pdm(tall, 1.0, 12, &pt).ok());
+  const double t_tall = fe::noise_eigenvalue_threshold(tall);
+  int k = 0;
+  while (k < pt.mode_count() && pt.eigenvalues[k] > t_tall) ++k;
+  EXPECT_EQ(k, 2);
 }
 
 TEST(MeshTopology, CoversTheMouthIncludingTheCavity) {

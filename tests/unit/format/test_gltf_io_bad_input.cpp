@@ -134,7 +134,7 @@ TEST(GltfIoBadInput, UnknownMajorVersion) {
     p.ext()["version"] = v;
     const Error ev = read(p.join());
     EXPECT_EQ(ev.code, ErrorCode::kInvalidValue) << v;
-    EXPECT_NE(ev.message.find("leading zeros"), std::string::npos) << v << ": " << ev.message;
+    EXPECT_NE(ev.message.find(std::string("is \"") + v + "\""), std::string::npos) << v << ": " << ev.message;
   }
   p.ext()["version"] = "1.0";
   EXPECT_TRUE(read(p.join()).ok());

@@ -29,6 +29,7 @@
 #include "facet/avatar.hpp"
 #include "facet/exporter/camera_model.h"
 #include "facet/exporter/corpus.h"
+#include "facet/exporter/landmarks.h"
 #include "facet/format/asset.h"
 
 namespace facet::eval {
@@ -51,7 +52,10 @@ class SubjectFitter {
 
   // Builds the fit model from the asset (read with facet::format) and its Avatar (for the decoded
   // prototypes and masks). False with *error for an asset the fitter cannot use.
-  static bool create(const format::Asset& asset, const Avatar& avatar, SubjectFitter* out, std::string* error);
+  // `prior_weight_px` is the shape prior's weight (exporter::fit_prior_weight_px of the corpus's
+  // landmark noise, as the exporter fitted with; see landmark_noise_px below); 0: the fit's default.
+  static bool create(const format::Asset& asset, const Avatar& avatar, SubjectFitter* out, std::string* error,
+                     double prior_weight_px = 0);
 
   // Fits one frame pair: landmarks of both views (corpus .pts, invisible points ignored) and the
   // frames as 8-bit RGB. False with *error (too few landmarks, a solver failure).
@@ -73,6 +77,14 @@ class SubjectFitter {
 // The camera `cam` with a rigid head motion folded in: for X' = R(pose) X + t(pose),
 // Xc = R_cam X' + t_cam = (R_cam R(pose)) X + (R_cam t(pose) + t_cam).
 Camera posed_camera(const Camera& cam, const std::array<double, 6>& pose);
+
+// The landmarks' noise per view and axis (px) over `frames`, measured as the exporter measures it
+// on its training frames (exporter::landmark_epipolar_medians, typical_epipolar_distance_px,
+// landmark_noise_px), with the asset's capture cameras as the stereo rig; 0 if not measurable.
+double landmark_noise_px(const format::Asset& asset, const std::vector<std::array<exporter::ViewLandmarks, 2>>& frames);
+
+// A corpus landmark file as the fit takes it.
+exporter::ViewLandmarks view_landmarks(const exporter::FrameLandmarks& lm);
 
 // The same camera as the exporter's ModelCamera (intrinsics with distortion, model -> camera).
 exporter::ModelCamera model_camera(const format::Camera& cam);

@@ -41,7 +41,8 @@ struct ShapeFitModel {
   // Landmarks never fitted in view 2 (the half-profile): by default the face contour 0-7, 9-16,
   // which a half-profile annotation puts on that view's silhouette (docs/exporter.md).
   std::vector<int> view2_ignored = default_view2_ignored_landmarks();
-  double prior_weight = 0.1;                        // residual weight per standard deviation (px)
+  double prior_weight = 0.1;                        // residual weight per standard deviation (px;
+                                                    // the exporter: fit_prior_weight_px)
   double huber_px = 3.0;
   int max_iterations = 50;
 };
@@ -53,6 +54,12 @@ struct ShapeFit {
   int observations = 0;             // landmark observations used
   int iterations = 0;
 };
+
+// The shape prior's weight for landmarks with Gaussian noise of `noise_px` per view and axis: the
+// posterior's prior term weighs one standard deviation of a mode like `noise_px` of landmark
+// residual, so that noisier landmarks lean more on the PDM (docs/exporter-decisions.md). Never
+// below `floor_px` (ShapeFitModel's default, 0.1); `noise_px` <= 0 (not measured): the floor.
+inline double fit_prior_weight_px(double floor_px, double noise_px) { return noise_px > floor_px ? noise_px : floor_px; }
 
 class ShapeFitter {
  public:

@@ -46,7 +46,7 @@ Status build_pdm(const std::vector<Eigen::VectorXd>& shapes, double variance_kep
 // The eigenvalue (m^2) below which a mode of the shapes' PCA is taken for noise: the optimal hard
 // threshold of Gavish and Donoho (2014, "The optimal hard threshold for singular values is
 // 4/sqrt(3)") for white noise of unknown level, omega(beta) times the median singular value of
-// the centred N x 3L shape matrix, beta = (N - 1) / 3L (at most 1) its aspect ratio, omega(beta)
+// the centred N x 3L shape matrix, beta = min(N - 1, 3L) / max(N - 1, 3L) its aspect ratio, omega(beta)
 // ~ 0.56 beta^3 - 0.95 beta^2 + 1.82 beta + 1.43; squared, for the covariance's eigenvalues.
 // Landmarks noisier than the paper's hand-picked ones otherwise give as many modes as the 95 %
 // rule finds room for (docs/exporter-decisions.md). 0 for fewer than 4 shapes or unequal sizes.

@@ -16,6 +16,8 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -62,8 +64,9 @@ cv::Vec3d triangulate_point(const StereoRig& rig, const cv::Point2d& px_view1,
 // the nearest recovered landmark in the view-1 image, averaged (when view 2 has a position for it)
 // with the depth where that ray passes closest to the view-2 ray (kEstimated). Without both
 // pupils (fewer than 2 triangulated points of either eye) there is no symmetry plane, and the
-// points it would fill take the later estimates instead. `gate_px` is the epipolar gate (at least
-// kEpipolarGatePx; the exporter widens it for noisy landmarks, epipolar_gate_for_noise). Errors:
+// points it would fill take the later estimates instead. `gate_px` is the epipolar gate of the points seen
+// in both views (at least kEpipolarGatePx; the exporter widens it for noisy landmarks,
+// epipolar_gate_for_noise); the occluded points' annotations are held to kEpipolarGatePx. Errors:
 // a view without landmarks, or fewer than 8 landmarks seen in both views.
 Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& view1,
                              const ViewLandmarks& view2, Shape3D* out, double gate_px = kEpipolarGatePx);
@@ -72,6 +75,19 @@ Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& view1,
 // correspondences: 3 standard deviations of that (Gaussian) spread, median / 0.6745, and never
 // below kEpipolarGatePx. At the synthetic subject's 0.7 px landmark noise it is kEpipolarGatePx.
 double epipolar_gate_for_noise(double median_px);
+
+// Each landmark's median epipolar distance over `frames` (frame pairs with both views present and
+// the landmark visible in both; at least 3 of them; the upper median of an even count), for every
+// landmark but the face contour
+// (0-7, 9-16: silhouette points in the half-profile view), as (id, median px) in id order.
+std::vector<std::pair<int, double>> landmark_epipolar_medians(
+    const StereoRig& rig, const std::vector<const std::array<ViewLandmarks, 2>*>& frames);
+
+// The (upper) median of those medians: a true correspondence's typical distance (-1 if none).
+// For Gaussian landmark noise of sigma px per view and axis it is 0.6745 sqrt(2) sigma, so
+// landmark_noise_px gives sigma back (0 for a median <= 0).
+double typical_epipolar_distance_px(const std::vector<std::pair<int, double>>& medians);
+double landmark_noise_px(double typical_epipolar_px);
 
 // Reprojection error (pixels, both views, visible points only) of a shape: RMS over points.
 double reprojection_rms(const StereoRig& rig, const Shape3D& shape, const ViewLandmarks& view1,

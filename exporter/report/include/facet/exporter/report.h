@@ -90,6 +90,7 @@ struct ExportReport {
   // Median over the landmarks of their median epipolar distance (px; -1: none measured) and the
   // stereo gate it gave (triangulation.h: epipolar_gate_for_noise).
   double epipolar_median_px = -1, epipolar_gate_px = 0;
+  double landmark_noise_px = 0;   // from the median: / (0.6745 sqrt 2), per view and axis
   // The PDM's noise threshold on the eigenvalues (m^2; Gavish-Donoho) and how many modes lie
   // above it (-1: not measured, e.g. with --modes N).
   double pdm_noise_threshold_m2 = -1;
@@ -100,6 +101,7 @@ struct ExportReport {
   // Fitting (section 3).
   std::vector<FrameFitRecord> fits;
   double fit_landmark_rms_median_px = 0;
+  double fit_prior_weight_px = 0;      // the shape prior's weight per standard deviation
   double fit_texture_rms_median = 0;
   // Prototype images refined for the blends (0 rounds: the recorded frames) and the texture RMS
   // median of the training frames under the recorded prototypes, before the refinement.

@@ -1087,7 +1087,9 @@ Status Exporter::step_fitting() {
   fm.rigid_model = rigid_model_;
   fm.rigid_ids = default_landmark_set().rigid;
   fm.prior_weight = fit_prior_weight_px(fm.prior_weight, rep_->landmark_noise_px);
+  fm.huber_px = fit_huber_px(fm.huber_px, rep_->landmark_noise_px);
   rep_->fit_prior_weight_px = fm.prior_weight;
+  rep_->fit_huber_px = fm.huber_px;
   fitter_ = std::make_unique<ShapeFitter>(fm);
   const int N = static_cast<int>(proto_frames_.size());
   auto nearest_prototype = [&](const Eigen::VectorXd& s) {

@@ -74,6 +74,7 @@ std::string report_json(const ExportReport& r) {
                     {"texture_rms", f.texture_rms}, {"texture_only", f.texture_only}, {"held_out", f.held_out}});
   j["fitting"] = {{"landmark_rms_median_px", r.fit_landmark_rms_median_px},
                   {"prior_weight_px", r.fit_prior_weight_px},
+                  {"huber_px", r.fit_huber_px},
                   {"texture_rms_median", r.fit_texture_rms_median},
                   {"prototype_rounds", r.prototype_rounds},
                   {"texture_rms_median_recorded_prototypes", r.fit_texture_rms_median_recorded_prototypes},

@@ -326,8 +326,8 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
     for (uint32_t f = utts[u].first_frame; f <= utts[u].last_frame; ++f)
       if (!truth_of.count(f)) return fail(opt.corpus_dir + ": truth/frames.csv has no row for frame " + std::to_string(f));
 
-  // The shape prior as the exporter weighed it: from the landmarks' noise on the training frames
-  // (every utterance but the held-out ones), measured the same way.
+  // The shape fit as the exporter weighed it (prior, Huber threshold): from the landmarks' noise on
+  // the training frames (every utterance but the held-out ones), measured the same way.
   {
     std::vector<std::array<exporter::ViewLandmarks, 2>> train_lm;
     for (size_t u = 0; u + opt.held_out < utts.size(); ++u)
@@ -347,7 +347,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
   }
   SubjectFitter fitter;
   std::string err;
-  if (!SubjectFitter::create(asset, avatar, &fitter, &err, rep->fit_prior_weight_px))
+  if (!SubjectFitter::create(asset, avatar, &fitter, &err, rep->landmark_noise_px))
     return fail(opt.subject_path + ": " + err);
 
   // --- targets: the two capture views and every novel yaw rendered for a held-out utterance ---------

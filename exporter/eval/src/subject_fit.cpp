@@ -66,7 +66,7 @@ SubjectFitter::SubjectFitter(SubjectFitter&&) noexcept = default;
 SubjectFitter& SubjectFitter::operator=(SubjectFitter&&) noexcept = default;
 
 bool SubjectFitter::create(const format::Asset& asset, const Avatar& avatar, SubjectFitter* out, std::string* error,
-                           double prior_weight_px) {
+                           double noise_px) {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
     return false;
@@ -119,7 +119,8 @@ bool SubjectFitter::create(const format::Asset& asset, const Avatar& avatar, Sub
   for (int id : exporter::default_landmark_set().rigid)
     if (have[static_cast<size_t>(id)]) fm.rigid_ids.push_back(id);
   if (fm.rigid_ids.size() < 4) return fail("the asset's rigid part names fewer than 4 rigid landmarks");
-  if (prior_weight_px > 0) fm.prior_weight = prior_weight_px;
+  fm.prior_weight = exporter::fit_prior_weight_px(fm.prior_weight, noise_px);
+  fm.huber_px = exporter::fit_huber_px(fm.huber_px, noise_px);
   impl->shape = std::make_unique<exporter::ShapeFitter>(fm);
 
   // Layouts exactly as the exporter builds them (make_layout over the mean mesh in capture pixels).

@@ -124,6 +124,8 @@ TEST(Triangulation, LandmarkNoiseFromEpipolarDistances) {
   EXPECT_EQ(fe::landmark_noise_px(-1.0), 0.0);
   EXPECT_DOUBLE_EQ(fe::fit_prior_weight_px(0.1, 0.69), 0.69);
   EXPECT_DOUBLE_EQ(fe::fit_prior_weight_px(0.1, 0.0), 0.1);
+  EXPECT_DOUBLE_EQ(fe::fit_huber_px(3.0, 0.69), 3.0);   // the synthetic subject: as before
+  EXPECT_DOUBLE_EQ(fe::fit_huber_px(3.0, 4.0), 12.0);
 }
 
 TEST(Triangulation, GateForNoiseAndNoSymmetryPlane) {

@@ -52,10 +52,11 @@ class SubjectFitter {
 
   // Builds the fit model from the asset (read with facet::format) and its Avatar (for the decoded
   // prototypes and masks). False with *error for an asset the fitter cannot use.
-  // `prior_weight_px` is the shape prior's weight (exporter::fit_prior_weight_px of the corpus's
-  // landmark noise, as the exporter fitted with; see landmark_noise_px below); 0: the fit's default.
+  // `noise_px` is the corpus's landmark noise (landmark_noise_px below): the shape fit takes the
+  // prior weight and Huber threshold the exporter took for it (exporter::fit_prior_weight_px,
+  // fit_huber_px); 0: the fit's defaults.
   static bool create(const format::Asset& asset, const Avatar& avatar, SubjectFitter* out, std::string* error,
-                     double prior_weight_px = 0);
+                     double noise_px = 0);
 
   // Fits one frame pair: landmarks of both views (corpus .pts, invisible points ignored) and the
   // frames as 8-bit RGB. False with *error (too few landmarks, a solver failure).

@@ -43,7 +43,7 @@ struct ShapeFitModel {
   std::vector<int> view2_ignored = default_view2_ignored_landmarks();
   double prior_weight = 0.1;                        // residual weight per standard deviation (px;
                                                     // the exporter: fit_prior_weight_px)
-  double huber_px = 3.0;
+  double huber_px = 3.0;                            // the exporter: fit_huber_px
   int max_iterations = 50;
 };
 
@@ -60,6 +60,12 @@ struct ShapeFit {
 // residual, so that noisier landmarks lean more on the PDM (docs/exporter-decisions.md). Never
 // below `floor_px` (ShapeFitModel's default, 0.1); `noise_px` <= 0 (not measured): the floor.
 inline double fit_prior_weight_px(double floor_px, double noise_px) { return noise_px > floor_px ? noise_px : floor_px; }
+
+// The Huber threshold on a landmark's 2-D residual for that noise: 3 sigma (beyond it lie about 1 %
+// of the residuals of Gaussian noise), never below `floor_px` (ShapeFitModel's default, 3 px,
+// which is 3 sigma of the synthetic subject's 0.7 px noise and more): noisier landmarks keep
+// their weight instead of being treated as outliers.
+inline double fit_huber_px(double floor_px, double noise_px) { return 3 * noise_px > floor_px ? 3 * noise_px : floor_px; }
 
 class ShapeFitter {
  public:

@@ -102,6 +102,7 @@ struct ExportReport {
   std::vector<FrameFitRecord> fits;
   double fit_landmark_rms_median_px = 0;
   double fit_prior_weight_px = 0;      // the shape prior's weight per standard deviation
+  double fit_huber_px = 0;             // the Huber threshold on a landmark's residual
   double fit_texture_rms_median = 0;
   // Prototype images refined for the blends (0 rounds: the recorded frames) and the texture RMS
   // median of the training frames under the recorded prototypes, before the refinement.

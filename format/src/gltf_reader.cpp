@@ -442,19 +442,47 @@ Error parse_version(const Json& ext, uint32_t* major, uint32_t* minor) {
 }
 
 // The extension MUST be listed in extensionsUsed and MUST NOT be in extensionsRequired (a plain
-// glTF viewer has to open the file).
+// glTF viewer has to open the file). Of the extensions a file may require, this reader supports
+// KHR_draco_mesh_compression alone (glTF 2.0: a reader refuses a file that requires an extension
+// it does not support), and a Draco-compressed primitive, which has no uncompressed fallback,
+// needs it required (as KHR_draco_mesh_compression demands).
 Error check_extension_lists(const Json& doc) {
-  auto lists = [&doc](const char* key) {
+  auto lists = [&doc](const char* key, const char* name) {
     const Json* a = member(doc, key);
     if (a == nullptr || !a->is_array()) return false;
-    return std::any_of(a->begin(), a->end(), [](const Json& e) { return e.is_string() && e.get<std::string>() == kExtensionName; });
+    return std::any_of(a->begin(), a->end(), [name](const Json& e) { return e.is_string() && e.get<std::string>() == name; });
   };
   const Json* used = member(doc, "extensionsUsed");
   if (used != nullptr && !used->is_array()) return Error::make(ErrorCode::kNotGltf, "must be an array", "/extensionsUsed");
-  if (!lists("extensionsUsed"))
+  if (!lists("extensionsUsed", kExtensionName))
     return Error::make(ErrorCode::kMissingProperty, "extensionsUsed must list FACET_talking_head", "/extensionsUsed");
-  if (lists("extensionsRequired"))
+  if (lists("extensionsRequired", kExtensionName))
     return Error::make(ErrorCode::kInvalidValue, "FACET_talking_head must not be in extensionsRequired: plain glTF viewers must open the asset", "/extensionsRequired");
+  if (const Json* req = member(doc, "extensionsRequired")) {
+    if (!req->is_array()) return Error::make(ErrorCode::kNotGltf, "must be an array", "/extensionsRequired");
+    for (size_t i = 0; i < req->size(); ++i) {
+      const Json& e = (*req)[i];
+      if (!e.is_string()) return Error::make(ErrorCode::kInvalidValue, "must be a string", "/extensionsRequired/" + std::to_string(i));
+      if (e.get<std::string>() != kDracoExtension)
+        return Error::make(ErrorCode::kInvalidValue,
+                           "the file requires the extension '" + e.get<std::string>() + "', which this reader does not support",
+                           "/extensionsRequired/" + std::to_string(i));
+    }
+  }
+  const bool draco_required = lists("extensionsRequired", kDracoExtension);
+  if (const Json* meshes = member(doc, "meshes"); meshes != nullptr && meshes->is_array() && !draco_required)
+    for (size_t m = 0; m < meshes->size(); ++m) {
+      const Json* prims = member((*meshes)[m], "primitives");
+      if (prims == nullptr || !prims->is_array()) continue;
+      for (size_t k = 0; k < prims->size(); ++k) {
+        const Json* exts = member((*prims)[k], "extensions");
+        if (exts != nullptr && member(*exts, kDracoExtension) != nullptr)
+          return Error::make(ErrorCode::kInvalidValue,
+                             "a Draco-compressed primitive has no uncompressed fallback: KHR_draco_mesh_compression "
+                             "must be in extensionsRequired",
+                             "/meshes/" + std::to_string(m) + "/primitives/" + std::to_string(k) + "/extensions");
+      }
+    }
   return {};
 }
 

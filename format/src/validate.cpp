@@ -269,6 +269,21 @@ ValidationReport validate(const Asset& a) {
     check_count(&r, rp.uv0.size(), 2 * R, "/meshes/1/primitives/0/attributes/TEXCOORD_0", "rigid uv0");
     check_count(&r, rp.uv1.size(), 2 * R, "/meshes/1/primitives/0/attributes/TEXCOORD_1", "rigid uv1");
     check_count(&r, rp.landmark_ids.size(), R, kExt + "/rigid/landmarkIds", "rigid landmark ids");
+    std::set<int32_t> rigid_seen;
+    for (size_t i = 0; i < rp.landmark_ids.size(); ++i) {
+      const int32_t id = rp.landmark_ids[i];
+      if (id == -1) continue;
+      if (id < -1 || (a.subject.landmark_markup == "ibug68" && id > 67)) {
+        r.add("FACET_LANDMARK_ID_INVALID", Severity::kError, kExt + "/rigid/landmarkIds",
+              "rigid vertex " + std::to_string(i) + " has landmark id " + std::to_string(id));
+        break;
+      }
+      if (!rigid_seen.insert(id).second) {
+        r.add("FACET_LANDMARK_ID_INVALID", Severity::kWarning, kExt + "/rigid/landmarkIds",
+              "landmark id " + std::to_string(id) + " appears twice");
+        break;
+      }
+    }
     check_triangles(&r, rp.triangles, R, "/meshes/1/primitives/0/indices");
     check_finite(&r, rp.positions, "/meshes/1/primitives/0/attributes/POSITION");
     check_finite(&r, rp.uv0, "/meshes/1/primitives/0/attributes/TEXCOORD_0");

@@ -296,6 +296,17 @@ TEST(Validate, OtherValues) {
   a.shape.landmark_ids[0] = 200;
   expect_issue(a, "FACET_LANDMARK_ID_INVALID", kExt + "/shape/landmarkIds");
   a = good();
+  ASSERT_GE(a.rigid.landmark_ids.size(), 2u);
+  a.rigid.landmark_ids[0] = 99;   // the rigid part's ids are held to the same rule
+  expect_issue(a, "FACET_LANDMARK_ID_INVALID", kExt + "/rigid/landmarkIds");
+  a = good();
+  a.rigid.landmark_ids[0] = -5;
+  expect_issue(a, "FACET_LANDMARK_ID_INVALID", kExt + "/rigid/landmarkIds");
+  a = good();
+  a.rigid.landmark_ids[1] = 30;
+  a.rigid.landmark_ids[0] = 30;
+  expect_issue(a, "FACET_LANDMARK_ID_INVALID", kExt + "/rigid/landmarkIds", Severity::kWarning);
+  a = good();
   a.shape.triangles[1] = a.shape.triangles[0];
   expect_issue(a, "FACET_TRIANGLE_DEGENERATE", "/meshes/0/primitives/0/indices", Severity::kWarning);
 }

@@ -121,6 +121,24 @@ TEST(GltfIoBadInput, PlainGltfIsNotAFacetAsset) {
   EXPECT_EQ(read(p.join()).code, ErrorCode::kNotFacetAsset);
 }
 
+// A Draco-compressed primitive has no uncompressed fallback, so its extension must be required;
+// and a reader refuses a file that requires an extension it does not support.
+TEST(GltfIoBadInput, RequiredExtensions) {
+  const GlbParts parts = GlbParts::split(good_glb(true));
+  ASSERT_TRUE(read(parts.join()).ok());
+  GlbParts p = parts;
+  p.json.erase("extensionsRequired");
+  Error e = read(p.join());
+  EXPECT_EQ(e.code, ErrorCode::kInvalidValue) << e.to_string();
+  EXPECT_EQ(e.pointer, "/meshes/1/primitives/0/extensions");
+  p = parts;
+  p.json["extensionsRequired"] = nlohmann::json::array({"KHR_draco_mesh_compression", "EXT_unknown_thing"});
+  e = read(p.join());
+  EXPECT_EQ(e.code, ErrorCode::kInvalidValue) << e.to_string();
+  EXPECT_EQ(e.pointer, "/extensionsRequired/1");
+  EXPECT_NE(e.message.find("EXT_unknown_thing"), std::string::npos) << e.message;
+}
+
 TEST(GltfIoBadInput, UnknownMajorVersion) {
   GlbParts p = GlbParts::split(good_glb());
   p.ext()["version"] = "2.0";

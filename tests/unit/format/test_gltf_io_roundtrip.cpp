@@ -216,22 +216,6 @@ TEST(GltfIoRoundTrip, DracoRigidPartIsLossless) {
   // Draco only on the rigid primitive: the face primitive has morph targets and no Draco.
   EXPECT_FALSE(p.json["meshes"][0]["primitives"][0].contains("extensions"));
   EXPECT_EQ(p.json["extensionsRequired"], nlohmann::json::array({"KHR_draco_mesh_compression"}));
-  // Without the listing the compressed primitive has no fallback a reader may rely on: refused,
-  // as is a file that requires an extension the reader does not support.
-  GlbParts q = p;
-  q.json.erase("extensionsRequired");
-  std::vector<uint8_t> bad = q.join();
-  Asset out;
-  Error e = read_glb(bad.data(), bad.size(), &out);
-  EXPECT_EQ(e.code, ErrorCode::kInvalidValue) << e.to_string();
-  EXPECT_EQ(e.pointer, "/meshes/1/primitives/0/extensions");
-  q = p;
-  q.json["extensionsRequired"] = nlohmann::json::array({"KHR_draco_mesh_compression", "EXT_unknown_thing"});
-  bad = q.join();
-  e = read_glb(bad.data(), bad.size(), &out);
-  EXPECT_EQ(e.code, ErrorCode::kInvalidValue) << e.to_string();
-  EXPECT_EQ(e.pointer, "/extensionsRequired/1");
-  EXPECT_NE(e.message.find("EXT_unknown_thing"), std::string::npos) << e.message;
 }
 
 TEST(GltfIoRoundTrip, LargerAssetAndOtherExtensionsAreKept) {

@@ -344,6 +344,7 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
       }
     rep->landmark_noise_px = landmark_noise_px(asset, train_lm);
     rep->fit_prior_weight_px = exporter::fit_prior_weight_px(exporter::ShapeFitModel{}.prior_weight, rep->landmark_noise_px);
+    rep->fit_huber_px = exporter::fit_huber_px(exporter::ShapeFitModel{}.huber_px, rep->landmark_noise_px);
   }
   SubjectFitter fitter;
   std::string err;
@@ -987,6 +988,7 @@ std::string report_json(const EvalReport& rep) {
   j["fit"] = {{"landmark_rms_median_px", json_num(rep.fit_landmark_rms_median_px)},
               {"landmark_noise_px", json_num(rep.landmark_noise_px)},
               {"prior_weight_px", json_num(rep.fit_prior_weight_px)},
+              {"huber_px", json_num(rep.fit_huber_px)},
               {"texture_rms_median", json_num(rep.fit_texture_rms_median)},
               {"truth_check_px", json_num(rep.truth_check_px)}};
   j["mesh"] = {{"triangles", rep.mesh_triangles},

@@ -137,6 +137,7 @@ struct EvalReport {
   double truth_check_px = -1;     // mean |projected true landmark - .pts landmark|, capture views
   double landmark_noise_px = 0;   // the training frames' landmark noise, as the exporter measures it
   double fit_prior_weight_px = 0; // the fit's shape prior from it (exporter::fit_prior_weight_px)
+  double fit_huber_px = 0;        // and its Huber threshold (exporter::fit_huber_px)
   uint32_t mesh_triangles = 0;    // non-rigid 3-D triangles of the subject
   uint32_t layout_triangles[2] = {0, 0};   // of them, in each view's layout
   bool mirror_far_side = false;   // EvalOptions::mirror_far_side of the run

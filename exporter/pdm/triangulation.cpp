@@ -35,6 +35,15 @@ bool usable(const ViewLandmarks& lm, int id) {
   return lm.present && lm.visible[static_cast<size_t>(id)];
 }
 
+// The median of |x| over the standard deviation, for x Gaussian.
+constexpr double kMedianAbsPerSigma = 0.6745;
+
+// The upper median (of an even count, the larger middle value); v must not be empty.
+double upper_median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
 }  // namespace
 
 int Shape3D::count(PointSource s) const {
@@ -73,7 +82,7 @@ cv::Vec3d triangulate_point(const StereoRig& rig, const cv::Point2d& px1, const 
 
 double epipolar_gate_for_noise(double median_px) {
   if (!std::isfinite(median_px)) return kEpipolarGatePx;
-  return std::max(kEpipolarGatePx, 3.0 * median_px / 0.6745);
+  return std::max(kEpipolarGatePx, 3.0 * median_px / kMedianAbsPerSigma);
 }
 
 std::vector<std::pair<int, double>> landmark_epipolar_medians(
@@ -88,9 +97,7 @@ std::vector<std::pair<int, double>> landmark_epipolar_medians(
       if (f[0].present && f[1].present && f[0].visible[ii] && f[1].visible[ii])
         d.push_back(epipolar_distance_px(rig, f[0].points[ii], f[1].points[ii]));
     }
-    if (d.size() < 3) continue;
-    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-    out.emplace_back(id, d[d.size() / 2]);   // the upper median of an even count
+    if (d.size() >= 3) out.emplace_back(id, upper_median(std::move(d)));
   }
   return out;
 }
@@ -99,12 +106,11 @@ double typical_epipolar_distance_px(const std::vector<std::pair<int, double>>& m
   if (medians.empty()) return -1;
   std::vector<double> m;
   for (const auto& e : medians) m.push_back(e.second);
-  std::nth_element(m.begin(), m.begin() + static_cast<std::ptrdiff_t>(m.size() / 2), m.end());
-  return m[m.size() / 2];
+  return upper_median(std::move(m));
 }
 
 double landmark_noise_px(double typical_epipolar_px) {
-  return typical_epipolar_px > 0 ? typical_epipolar_px / (0.6745 * std::sqrt(2.0)) : 0.0;
+  return typical_epipolar_px > 0 ? typical_epipolar_px / (kMedianAbsPerSigma * std::sqrt(2.0)) : 0.0;
 }
 
 Status triangulate_landmarks(const StereoRig& rig, const ViewLandmarks& v1,

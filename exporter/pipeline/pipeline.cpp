@@ -387,7 +387,7 @@ Status Exporter::step_landmarks() {
     for (uint32_t f : train_frames_) frames.push_back(&lm_[f]);
     const std::vector<std::pair<int, double>> medians = landmark_epipolar_medians(rig_, frames);
     rep_->epipolar_median_px = typical_epipolar_distance_px(medians);
-    epipolar_gate_px_ = medians.empty() ? kEpipolarGatePx : epipolar_gate_for_noise(rep_->epipolar_median_px);
+    epipolar_gate_px_ = epipolar_gate_for_noise(rep_->epipolar_median_px);   // -1 (none measured): the fixed gate
     rep_->epipolar_gate_px = epipolar_gate_px_;
     rep_->landmark_noise_px = landmark_noise_px(rep_->epipolar_median_px);
     for (const auto& e : medians)

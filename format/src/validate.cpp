@@ -66,6 +66,25 @@ void check_triangles(ValidationReport* r, const std::vector<uint32_t>& t, size_t
   }
 }
 
+// Landmark ids of a part's vertices (rule 24): -1 or a valid id, each at most once; the first
+// finding is reported.
+void check_landmark_ids(ValidationReport* r, const std::vector<int32_t>& ids, const std::string& markup,
+                        const std::string& ptr, const std::string& vertex) {
+  std::set<int32_t> seen;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const int32_t id = ids[i];
+    if (id == -1) continue;
+    if (id < -1 || (markup == "ibug68" && id > 67)) {
+      r->add("FACET_LANDMARK_ID_INVALID", Severity::kError, ptr, vertex + " " + std::to_string(i) + " has landmark id " + std::to_string(id));
+      return;
+    }
+    if (!seen.insert(id).second) {
+      r->add("FACET_LANDMARK_ID_INVALID", Severity::kWarning, ptr, "landmark id " + std::to_string(id) + " appears twice");
+      return;
+    }
+  }
+}
+
 void check_image(ValidationReport* r, const Image& im, uint32_t w, uint32_t h, const std::string& ptr, const std::string& what) {
   if (im.width_px != w || im.height_px != h) {
     r->add("FACET_IMAGE_SIZE_MISMATCH", Severity::kError, ptr,
@@ -247,19 +266,7 @@ ValidationReport validate(const Asset& a) {
       r.add("FACET_MODES_NOT_ORTHONORMAL", Severity::kError, sp + "/modes",
             "u_" + std::to_string(wi) + " . u_" + std::to_string(wj) + " deviates by " + num(worst) + " from the identity (tolerance " + num(kOrthoTolerance) + ")");
   }
-  std::set<int32_t> seen;
-  for (size_t i = 0; i < s.landmark_ids.size(); ++i) {
-    const int32_t id = s.landmark_ids[i];
-    if (id == -1) continue;
-    if (id < -1 || (a.subject.landmark_markup == "ibug68" && id > 67)) {
-      r.add("FACET_LANDMARK_ID_INVALID", Severity::kError, sp + "/landmarkIds", "vertex " + std::to_string(i) + " has landmark id " + std::to_string(id));
-      break;
-    }
-    if (!seen.insert(id).second) {
-      r.add("FACET_LANDMARK_ID_INVALID", Severity::kWarning, sp + "/landmarkIds", "landmark id " + std::to_string(id) + " appears twice");
-      break;
-    }
-  }
+  check_landmark_ids(&r, s.landmark_ids, a.subject.landmark_markup, sp + "/landmarkIds", "vertex");
 
   // Rigid part.
   const RigidPart& rp = a.rigid;
@@ -269,21 +276,7 @@ ValidationReport validate(const Asset& a) {
     check_count(&r, rp.uv0.size(), 2 * R, "/meshes/1/primitives/0/attributes/TEXCOORD_0", "rigid uv0");
     check_count(&r, rp.uv1.size(), 2 * R, "/meshes/1/primitives/0/attributes/TEXCOORD_1", "rigid uv1");
     check_count(&r, rp.landmark_ids.size(), R, kExt + "/rigid/landmarkIds", "rigid landmark ids");
-    std::set<int32_t> rigid_seen;
-    for (size_t i = 0; i < rp.landmark_ids.size(); ++i) {
-      const int32_t id = rp.landmark_ids[i];
-      if (id == -1) continue;
-      if (id < -1 || (a.subject.landmark_markup == "ibug68" && id > 67)) {
-        r.add("FACET_LANDMARK_ID_INVALID", Severity::kError, kExt + "/rigid/landmarkIds",
-              "rigid vertex " + std::to_string(i) + " has landmark id " + std::to_string(id));
-        break;
-      }
-      if (!rigid_seen.insert(id).second) {
-        r.add("FACET_LANDMARK_ID_INVALID", Severity::kWarning, kExt + "/rigid/landmarkIds",
-              "landmark id " + std::to_string(id) + " appears twice");
-        break;
-      }
-    }
+    check_landmark_ids(&r, rp.landmark_ids, a.subject.landmark_markup, kExt + "/rigid/landmarkIds", "rigid vertex");
     check_triangles(&r, rp.triangles, R, "/meshes/1/primitives/0/indices");
     check_finite(&r, rp.positions, "/meshes/1/primitives/0/attributes/POSITION");
     check_finite(&r, rp.uv0, "/meshes/1/primitives/0/attributes/TEXCOORD_0");

@@ -27,7 +27,6 @@
 #include "facet/exporter/camera_model.h"
 #include "facet/exporter/corpus.h"
 #include "facet/exporter/landmarks.h"
-#include "facet/exporter/shape_fit.h"
 #include "facet/format/gltf_io.h"
 #include "facet/synthesize.hpp"
 #include "facet/workspace.hpp"
@@ -343,13 +342,13 @@ bool run_evaluation(const EvalOptions& opt, EvalReport* rep, std::string* error)
         train_lm.push_back(pair);
       }
     rep->landmark_noise_px = landmark_noise_px(asset, train_lm);
-    rep->fit_prior_weight_px = exporter::fit_prior_weight_px(exporter::ShapeFitModel{}.prior_weight, rep->landmark_noise_px);
-    rep->fit_huber_px = exporter::fit_huber_px(exporter::ShapeFitModel{}.huber_px, rep->landmark_noise_px);
   }
   SubjectFitter fitter;
   std::string err;
   if (!SubjectFitter::create(asset, avatar, &fitter, &err, rep->landmark_noise_px))
     return fail(opt.subject_path + ": " + err);
+  rep->fit_prior_weight_px = fitter.shape_model().prior_weight;
+  rep->fit_huber_px = fitter.shape_model().huber_px;
 
   // --- targets: the two capture views and every novel yaw rendered for a held-out utterance ---------
   std::vector<Target> targets;

@@ -208,6 +208,8 @@ bool SubjectFitter::fit(const exporter::FrameLandmarks& view0, const exporter::F
   return true;
 }
 
+const exporter::ShapeFitModel& SubjectFitter::shape_model() const { return impl_->shape->model(); }
+
 cv::Mat SubjectFitter::frame_to_layout(uint32_t view, const FrameFit& fit, const cv::Mat& rgb) const {
   return exporter::warp_to_layout(impl_->layouts[view], rgb, project_vertices(view, fit));
 }

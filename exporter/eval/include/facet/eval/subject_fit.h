@@ -30,6 +30,7 @@
 #include "facet/exporter/camera_model.h"
 #include "facet/exporter/corpus.h"
 #include "facet/exporter/landmarks.h"
+#include "facet/exporter/shape_fit.h"
 #include "facet/format/asset.h"
 
 namespace facet::eval {
@@ -66,6 +67,9 @@ class SubjectFitter {
   // The frame `rgb` of capture view `view` warped into that view's full-size layout through the
   // fitted mesh (what a perfect texture model would have to reproduce; diagnostics).
   cv::Mat frame_to_layout(uint32_t view, const FrameFit& fit, const cv::Mat& rgb) const;
+
+  // The shape fit's model as built (its prior weight and Huber threshold, for the report).
+  const exporter::ShapeFitModel& shape_model() const;
 
   // Capture pixels of the mesh vertices in `view` under a fitted pose and shape (diagnostics).
   std::vector<cv::Point2d> project_vertices(uint32_t view, const FrameFit& fit) const;
